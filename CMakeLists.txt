@@ -1,0 +1,89 @@
+cmake_minimum_required(VERSION 3.20)
+project(drl VERSION 0.1.0 DESCRIPTION "Dynamic Robot Localization: header-only 3/6 DoF localization"
+        LANGUAGES CXX)
+
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+include(GNUInstallDirs)
+include(CMakePackageConfigHelpers)
+
+option(DRL_BUILD_TESTS "Build the drl tests" ${PROJECT_IS_TOP_LEVEL})
+option(DRL_BUILD_EXAMPLES "Build the drl examples and tools" ${PROJECT_IS_TOP_LEVEL})
+option(DRL_BUILD_BENCHMARKS "Build the drl benchmarks" ${PROJECT_IS_TOP_LEVEL})
+option(DRL_WITH_PCL "Provide the drl::pcl component (PCL adapters, PCD/PLY IO)" ON)
+option(DRL_WITH_OCTOMAP "Provide the drl::octomap component" ON)
+set(DRL_SHARED_DIR "${CMAKE_CURRENT_SOURCE_DIR}/../shared" CACHE PATH
+    "Folder with the shared datasets (tests needing it skip when it is absent)")
+option(DRL_SANITIZE "Build the project's own targets with ASan + UBSan" OFF)
+
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+
+# --- drl::drl: the header-only core (Eigen only) -------------------------------------------
+add_library(drl INTERFACE)
+add_library(drl::drl ALIAS drl)
+target_include_directories(drl INTERFACE $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+                                         $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_compile_features(drl INTERFACE cxx_std_20)
+target_link_libraries(drl INTERFACE Eigen3::Eigen)
+set(drl_export_targets drl)
+
+# --- drl::pcl: adapters and IO that need PCL ------------------------------------------------
+if(DRL_WITH_PCL)
+  # drl needs none of PCL's VTK-based parts, and Debian's VTK configuration fails without MPI
+  # development files (VTK::mpi -> MPI::MPI_C): keep VTK out of the search altogether.
+  set(CMAKE_DISABLE_FIND_PACKAGE_VTK ON)
+  find_package(PCL 1.10 REQUIRED COMPONENTS common io kdtree search registration features)
+  add_library(drl_pcl INTERFACE)
+  add_library(drl::pcl ALIAS drl_pcl)
+  set_target_properties(drl_pcl PROPERTIES EXPORT_NAME pcl)
+  target_link_libraries(drl_pcl INTERFACE drl pcl_common pcl_io pcl_kdtree pcl_search)
+  list(APPEND drl_export_targets drl_pcl)
+endif()
+
+# --- drl::octomap ---------------------------------------------------------------------------
+if(DRL_WITH_OCTOMAP)
+  find_package(octomap REQUIRED)
+  add_library(drl_octomap INTERFACE)
+  add_library(drl::octomap ALIAS drl_octomap)
+  set_target_properties(drl_octomap PROPERTIES EXPORT_NAME octomap)
+  target_link_libraries(drl_octomap INTERFACE drl ${OCTOMAP_LIBRARIES})
+  target_include_directories(drl_octomap SYSTEM INTERFACE ${OCTOMAP_INCLUDE_DIRS})
+  list(APPEND drl_export_targets drl_octomap)
+endif()
+
+# --- Settings for the project's own executables (never exported) --------------------------
+# Warnings as errors for our code only. No -march=native: Debian's PCL is built without it and
+# sharing Eigen objects across that boundary crashes (see docs/pitfalls in ARCHITECTURE).
+add_library(drl_project_options INTERFACE)
+target_compile_options(drl_project_options INTERFACE -Wall -Wextra -Wpedantic -Werror)
+if(DRL_SANITIZE)
+  target_compile_options(drl_project_options INTERFACE -fsanitize=address,undefined
+                                                       -fno-omit-frame-pointer -fno-sanitize-recover=all)
+  target_link_options(drl_project_options INTERFACE -fsanitize=address,undefined)
+endif()
+
+if(DRL_BUILD_EXAMPLES)
+  add_subdirectory(tools)
+  add_subdirectory(examples)
+endif()
+if(DRL_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(DRL_BUILD_BENCHMARKS)
+  add_subdirectory(benchmarks)
+endif()
+
+# --- Install and export -----------------------------------------------------------------------
+install(DIRECTORY include/drl DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(TARGETS ${drl_export_targets} EXPORT drlTargets)
+install(EXPORT drlTargets NAMESPACE drl:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/drl)
+configure_package_config_file(cmake/drlConfig.cmake.in ${CMAKE_CURRENT_BINARY_DIR}/drlConfig.cmake
+                              INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/drl)
+write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/drlConfigVersion.cmake
+                                 COMPATIBILITY SameMinorVersion ARCH_INDEPENDENT)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/drlConfig.cmake
+              ${CMAKE_CURRENT_BINARY_DIR}/drlConfigVersion.cmake
+        DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/drl)

@@ -1,0 +1,13 @@
+# Every benchmarks/bench_<name>.cpp is one Google Benchmark executable. They are built in CI and
+# run by hand (scripts/run_benchmarks.sh): benchmarks measure speed, tests check correctness.
+find_package(benchmark REQUIRED)
+file(GLOB drl_bench_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/bench_*.cpp)
+foreach(source IN LISTS drl_bench_sources)
+  get_filename_component(name ${source} NAME_WE)
+  add_executable(${name} ${source})
+  target_link_libraries(${name} PRIVATE drl::drl drl_project_options benchmark::benchmark)
+  if(TARGET drl::pcl)
+    target_link_libraries(${name} PRIVATE drl::pcl pcl_registration)
+  endif()
+  target_compile_definitions(${name} PRIVATE DRL_SHARED_DIR="${DRL_SHARED_DIR}")
+endforeach()

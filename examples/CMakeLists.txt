@@ -1,0 +1,13 @@
+# Every examples/<name>.cpp is one installed example program named <name>.
+find_package(yaml-cpp REQUIRED)
+file(GLOB drl_tool_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+foreach(source IN LISTS drl_tool_sources)
+  get_filename_component(name ${source} NAME_WE)
+  add_executable(${name} ${source})
+  target_link_libraries(${name} PRIVATE drl::drl drl_project_options)
+  if(TARGET drl::pcl)
+    target_link_libraries(${name} PRIVATE drl::pcl)
+  endif()
+  target_link_libraries(${name} PRIVATE yaml-cpp)
+  install(TARGETS ${name} RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+endforeach()

@@ -1,0 +1,2 @@
+#pragma once
+// Placeholder until the reader/writer land (see dataset.hpp for the interface).

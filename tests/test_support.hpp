@@ -1,0 +1,40 @@
+#pragma once
+// Helpers shared by the tests: where the shared datasets are, and skipping when they are not.
+
+#include <catch2/catch.hpp>
+#include <cstdlib>
+#include <filesystem>
+#include <string>
+
+namespace drl::test {
+
+/// Path inside ../shared (the datasets), or "" when that folder is absent.
+inline std::string sharedPath(const std::string& relative) {
+  const std::filesystem::path p = std::filesystem::path(DRL_SHARED_DIR) / relative;
+  return std::filesystem::exists(p) ? p.string() : std::string();
+}
+
+/// Directory of the built tools (set by ctest), falling back to the build tree.
+inline std::string toolsDir() {
+  const char* env = std::getenv("DRL_TOOLS_DIR");
+  return env ? std::string(env) : std::string(DRL_BINARY_DIR) + "/tools";
+}
+
+/// A scratch directory for one test, emptied first.
+inline std::filesystem::path scratchDir(const std::string& name) {
+  const auto dir = std::filesystem::path(DRL_BINARY_DIR) / "test_scratch" / name;
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  return dir;
+}
+
+}  // namespace drl::test
+
+/// Skips the rest of a test (with a message) when a shared dataset file is missing.
+#define DRL_REQUIRE_SHARED(var, relative)                                                   \
+  const std::string var = ::drl::test::sharedPath(relative);                                \
+  if (var.empty()) {                                                                        \
+    WARN("SKIPPED: " << (relative) << " not found under " << DRL_SHARED_DIR                 \
+                     << " (the shared datasets are absent)");                               \
+    return;                                                                                 \
+  }
