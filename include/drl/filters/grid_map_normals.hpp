@@ -1,0 +1,68 @@
+#pragma once
+// Reference cloud with line normals for a 2D occupancy-grid map. The normal of each occupied
+// cell comes from PCA over the occupied cells within a radius (the eigenvector of the smallest
+// eigenvalue), oriented towards free space: the side whose neighbourhood holds more free
+// cells. Point-to-line ICP only needs the line, but a consistent orientation lets validation
+// reject matches against the back of a wall.
+
+#include <Eigen/Eigenvalues>
+#include <cmath>
+#include <vector>
+
+#include "drl/io/occupancy_grid.hpp"
+
+namespace drl {
+
+struct PlanarMapCloud {
+  std::vector<Eigen::Vector2f> points;
+  std::vector<Eigen::Vector2f> normals;  // unit, towards free space; zero where undefined
+};
+
+inline PlanarMapCloud planarMapFromGrid(const OccupancyGrid& grid, double normal_radius = 0.05,
+                                        int occupied_threshold = OccupancyGrid::kOccupied) {
+  PlanarMapCloud out;
+  const int k = std::max(1, static_cast<int>(std::ceil(normal_radius / grid.resolution)));
+  const double r2 = (k + 0.5) * (k + 0.5);
+  out.points.reserve(grid.occupiedCount(occupied_threshold));
+  for (int j = 0; j < grid.height; ++j) {
+    for (int i = 0; i < grid.width; ++i) {
+      if (grid.at(i, j) < occupied_threshold) continue;
+      Eigen::Vector2d mean = Eigen::Vector2d::Zero();
+      Eigen::Matrix2d cov = Eigen::Matrix2d::Zero();
+      Eigen::Vector2d free_dir = Eigen::Vector2d::Zero();
+      int n = 0;
+      for (int dj = -k; dj <= k; ++dj) {
+        for (int di = -k; di <= k; ++di) {
+          if (di * di + dj * dj > r2 || !grid.inside(i + di, j + dj)) continue;
+          const std::int8_t v = grid.at(i + di, j + dj);
+          const Eigen::Vector2d d(di, dj);
+          if (v >= occupied_threshold) {
+            mean += d;
+            cov += d * d.transpose();
+            ++n;
+          } else if (v == OccupancyGrid::kFree) {
+            free_dir += d;
+          }
+        }
+      }
+      Eigen::Vector2d normal = Eigen::Vector2d::Zero();
+      if (n >= 2) {
+        mean /= n;
+        cov = cov / n - mean * mean.transpose();
+        Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> es(cov);
+        normal = es.eigenvectors().col(0);  // smallest eigenvalue first
+        // Oriented towards the free side (grid frame), then rotated into the map frame.
+        if (normal.dot(free_dir) < 0.0) normal = -normal;
+        normal = grid.origin.linear() * normal;
+      } else if (free_dir.norm() > 0.0) {
+        normal = grid.origin.linear() * free_dir.normalized();  // isolated cell
+      }
+      const Eigen::Vector2d c = grid.cellCenter(i, j);
+      out.points.emplace_back(static_cast<float>(c.x()), static_cast<float>(c.y()));
+      out.normals.push_back(normal.cast<float>());
+    }
+  }
+  return out;
+}
+
+}  // namespace drl

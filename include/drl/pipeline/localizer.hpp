@@ -1,0 +1,314 @@
+#pragma once
+// The localization pipeline of the paper (section 2, Figure 1) as one compile-time type:
+//   preprocess -> guess from odometry -> tracking registration -> validation
+//   -> (rejected) recovery registration -> validation      [gated, section 2.5]
+//   -> (lost or no pose) global estimation -> refinement -> validation
+//   -> map update on accepted poses -> report.
+// Stages are policies; NoStage / NoMapUpdate / NoObserver are removed by `if constexpr`.
+// Nothing allocates per update once the buffers have grown to the scan size.
+
+#include <Eigen/LU>
+#include <chrono>
+#include <cmath>
+#include <optional>
+#include <utility>
+#include <vector>
+
+#include "drl/core/error.hpp"
+#include "drl/core/pose.hpp"
+#include "drl/pipeline/stages.hpp"
+#include "drl/pipeline/update_report.hpp"
+#include "drl/validation/euclidean_validator.hpp"
+
+namespace drl {
+
+/// DRL's escalation rules (paper section 2.5).
+struct EscalationConfig {
+  /// Recovery runs after a tracking rejection once at least this many consecutive updates
+  /// failed (1 = right away) and at least this long passed since the last valid pose.
+  std::uint32_t recovery_min_failures = 1;
+  double recovery_min_time_without_pose = 0.0;  // s
+  /// Lost after this many consecutive failures, or this long without a valid pose.
+  std::uint32_t lost_after_failures = 25;
+  double lost_after_time = 5.0;  // s
+  /// An odometry delta beyond these (per update) is treated as a jump and not trusted: the
+  /// stages then start from the last pose instead.
+  double max_odometry_translation = 1.0;  // m
+  double max_odometry_rotation = radians(90.0);
+};
+
+struct LocalizerConfig {
+  EscalationConfig escalation;
+  ValidationConfig tracking_validation;
+  ValidationConfig recovery_validation{.min_inlier_ratio = 0.5, .max_correction_translation = 3.0,
+                                       .max_correction_rotation = radians(90.0)};
+  ValidationConfig global_validation{.min_inlier_ratio = 0.6, .max_correction_translation = 1e9,
+                                     .max_correction_rotation = 1e9};
+};
+
+/// A global-stage hypothesis before refinement.
+struct PoseHypothesis {
+  Pose3 pose = Pose3::Identity();
+  double score = 0.0;
+};
+
+template <class Map, class Preprocess, class Tracking, class Recovery = NoStage,
+          class Global = NoStage, class MapUpdater = NoMapUpdate, class Observer = NoObserver,
+          class Validator = EuclideanValidator>
+class Localizer {
+ public:
+  using Vec = typename Map::Vec;
+  static constexpr bool kHasRecovery = !is_no_stage_v<Recovery>;
+  static constexpr bool kHasGlobal = !is_no_stage_v<Global>;
+  static constexpr bool kHasMapUpdate = !std::is_same_v<MapUpdater, NoMapUpdate>;
+
+  LocalizerConfig config;
+  Preprocess preprocess;
+  Tracking tracking;
+  [[no_unique_address]] Recovery recovery;
+  [[no_unique_address]] Global global;
+  [[no_unique_address]] MapUpdater map_updater;
+  [[no_unique_address]] Observer observer;
+  [[no_unique_address]] Validator validator;
+
+  Localizer() = default;
+  Localizer(Map map, Preprocess p, Tracking t, Recovery r = {}, LocalizerConfig c = {})
+      : config(c), preprocess(std::move(p)), tracking(std::move(t)), recovery(std::move(r)),
+        map_(std::move(map)) {}
+
+  void setMap(Map map) { map_ = std::move(map); }
+  const Map& map() const { return map_; }
+
+  /// Sets (or resets) the pose of the robot base in the map at `stamp`.
+  void setPose(const Pose3& pose, double stamp) {
+    if (!isFinite(pose) || !std::isfinite(stamp)) throw Error("localizer: initial pose must be finite");
+    pose_ = pose;
+    last_odometry_.reset();
+    last_stamp_ = stamp;
+    last_valid_stamp_ = stamp;
+    failures_ = 0;
+    lost_ = false;
+  }
+  bool hasPose() const { return pose_.has_value(); }
+  const std::optional<Pose3>& pose() const { return pose_; }
+  bool lost() const { return lost_; }
+
+  /// One update: `cloud` in the robot base frame at `stamp`, `odometry` the base pose in the
+  /// odometry frame at the same time (pass Identity every time to run without odometry).
+  template <class Cloud>
+  UpdateReport update(const Cloud& cloud, const Pose3& odometry, double stamp);
+
+  /// Points of the last update after preprocessing (robot frame).
+  const std::vector<Vec>& filteredCloud() const { return source_; }
+
+ private:
+  using Clock = std::chrono::steady_clock;
+  static double seconds(Clock::time_point a, Clock::time_point b) {
+    return std::chrono::duration<double>(b - a).count();
+  }
+
+  template <class Registration>
+  bool runStage(Stage stage, Registration& reg, const ValidationConfig& vc, const Pose3& guess,
+                UpdateReport& report);
+  bool runGlobal(UpdateReport& report);
+  void accept(const UpdateReport& report, const Pose3& odometry, double stamp);
+
+  /// Covariance = rmse^2 * information^-1 (Gauss-Newton approximation), planar (x, y, yaw)
+  /// placed in the (x, y, z, roll, pitch, yaw) layout.
+  static void fillCovariance(UpdateReport& report) {
+    const double s2 = report.registration.rmse * report.registration.rmse;
+    const Eigen::Matrix3d info = report.registration.information.template topLeftCorner<3, 3>();
+    const Eigen::FullPivLU<Eigen::Matrix3d> lu(info);
+    const Eigen::Matrix3d cov = lu.isInvertible() ? Eigen::Matrix3d(s2 * lu.inverse()) : Eigen::Matrix3d::Zero();
+    const int idx[3] = {0, 1, 5};
+    report.covariance.setZero();
+    for (int a = 0; a < 3; ++a)
+      for (int b = 0; b < 3; ++b) report.covariance(idx[a], idx[b]) = cov(a, b);
+  }
+
+  Map map_;
+  std::optional<Pose3> pose_;            // last accepted pose
+  std::optional<Pose3> last_odometry_;   // odometry at the last accepted pose
+  double last_stamp_ = -INFINITY;
+  double last_valid_stamp_ = -INFINITY;
+  std::uint32_t failures_ = 0;
+  bool lost_ = false;
+  std::vector<Vec> source_;
+};
+
+// ---------------------------------------------------------------------------------------------
+
+template <class Map, class P, class T, class R, class G, class M, class O, class V>
+template <class Registration>
+bool Localizer<Map, P, T, R, G, M, O, V>::runStage(Stage stage, Registration& reg,
+                                                   const ValidationConfig& vc, const Pose3& guess,
+                                                   UpdateReport& report) {
+  const auto t0 = Clock::now();
+  report.registration = reg.align(map_, source_, guess);
+  const auto t1 = Clock::now();
+  report.validation = validator.validate(vc, report.registration, map_, source_, guess, pose_);
+  const auto t2 = Clock::now();
+  report.timings.registration += seconds(t0, t1);
+  report.timings.validation += seconds(t1, t2);
+  report.stage = stage;
+  ++report.stages_run;
+  return report.validation.accepted;
+}
+
+template <class Map, class P, class T, class R, class G, class M, class O, class V>
+bool Localizer<Map, P, T, R, G, M, O, V>::runGlobal(UpdateReport& report) {
+  if constexpr (kHasGlobal) {
+    const auto t0 = Clock::now();
+    const auto hypotheses = global.estimate(map_, source_);
+    report.timings.global += seconds(t0, Clock::now());
+    // Refine every hypothesis with the recovery (or tracking) registration and keep the
+    // best validated one.
+    bool found = false;
+    UpdateReport best = report;
+    for (const PoseHypothesis& h : hypotheses) {
+      UpdateReport trial = report;
+      bool ok;
+      if constexpr (kHasRecovery) {
+        ok = runStage(Stage::Global, recovery, config.global_validation, h.pose, trial);
+      } else {
+        ok = runStage(Stage::Global, tracking, config.global_validation, h.pose, trial);
+      }
+      report.timings = trial.timings;
+      if (ok && (!found || trial.validation.inlier_ratio > best.validation.inlier_ratio)) {
+        best = trial;
+        found = true;
+      }
+    }
+    if (found) {
+      best.timings = report.timings;
+      report = best;
+    }
+    return found;
+  } else {
+    (void)report;
+    return false;
+  }
+}
+
+template <class Map, class P, class T, class R, class G, class M, class O, class V>
+void Localizer<Map, P, T, R, G, M, O, V>::accept(const UpdateReport& report, const Pose3& odometry,
+                                                 double stamp) {
+  pose_ = orthonormalized(report.registration.pose);
+  last_odometry_ = odometry;
+  last_valid_stamp_ = stamp;
+  failures_ = 0;
+  lost_ = false;
+}
+
+template <class Map, class P, class T, class R, class G, class M, class O, class V>
+template <class Cloud>
+UpdateReport Localizer<Map, P, T, R, G, M, O, V>::update(const Cloud& cloud, const Pose3& odometry,
+                                                         double stamp) {
+  const auto start = Clock::now();
+  UpdateReport report;
+  report.stamp = stamp;
+  report.points_in = static_cast<std::uint32_t>(cloudSize(cloud));
+  report.consecutive_failures = failures_;
+  auto finish = [&](Status s) {
+    report.status = s;
+    report.consecutive_failures = failures_;
+    report.timings.total = seconds(start, Clock::now());
+    observer.onUpdate(report);
+    return report;
+  };
+
+  // Bad input is reported and ignored: the state does not change.
+  if (!std::isfinite(stamp)) {
+    report.input_flags |= kInputNonFiniteStamp;
+    if (pose_) report.pose = report.guess = *pose_;
+    return finish(pose_ ? Status::Rejected : Status::NotInitialized);
+  }
+  if (stamp < last_stamp_) {
+    report.input_flags |= kInputTimeWentBackwards;
+    if (pose_) report.pose = report.guess = *pose_;
+    return finish(pose_ ? (lost_ ? Status::Lost : Status::Rejected) : Status::NotInitialized);
+  }
+  if (!isFinite(odometry)) {
+    report.input_flags |= kInputNonFiniteOdometry;
+    if (pose_) report.pose = report.guess = *pose_;
+    return finish(pose_ ? (lost_ ? Status::Lost : Status::Rejected) : Status::NotInitialized);
+  }
+
+  const auto t_filter = Clock::now();
+  preprocess.apply(cloud, source_);
+  report.points_filtered = static_cast<std::uint32_t>(source_.size());
+  report.timings.filtering = seconds(t_filter, Clock::now());
+
+  // Guess: last accepted pose moved by the odometry since then (dead reckoning).
+  Pose3 guess = pose_.value_or(Pose3::Identity());
+  if (pose_ && last_odometry_) {
+    const Pose3 delta = last_odometry_->inverse(Eigen::Isometry) * odometry;
+    if (delta.translation().norm() > config.escalation.max_odometry_translation ||
+        rotationAngle(delta.linear()) > config.escalation.max_odometry_rotation) {
+      report.input_flags |= kInputOdometryJump;
+      // The jump is not believed: continue from the last pose and re-anchor odometry.
+      last_odometry_ = odometry;
+    } else {
+      guess = *pose_ * delta;
+    }
+  } else if (pose_) {
+    last_odometry_ = odometry;
+  }
+  report.guess = guess;
+  report.pose = guess;
+  last_stamp_ = stamp;
+
+  if (source_.empty()) report.input_flags |= kInputEmptyCloud;
+
+  bool accepted = false;
+  // Once lost, a pipeline with a global stage relocalizes; one without keeps trying to track.
+  if (pose_ && (!lost_ || !kHasGlobal)) {
+    accepted = runStage(Stage::Tracking, tracking, config.tracking_validation, guess, report);
+    report.tracking_validation = report.validation;
+    if (accepted) {
+      report.pose = report.registration.pose;
+      accept(report, odometry, stamp);
+    }
+    if constexpr (kHasRecovery) {
+      const auto& e = config.escalation;
+      if (!accepted && failures_ + 1 >= e.recovery_min_failures &&
+          stamp - last_valid_stamp_ >= e.recovery_min_time_without_pose) {
+        UpdateReport trial = report;
+        if (runStage(Stage::Recovery, recovery, config.recovery_validation, guess, trial)) {
+          report = trial;
+          report.pose = report.registration.pose;
+          accept(report, odometry, stamp);
+          fillCovariance(report);
+          return finish(Status::Recovered);
+        }
+        report.timings = trial.timings;
+        report.stages_run = trial.stages_run;
+      }
+    }
+    if (accepted) {
+      fillCovariance(report);
+      return finish(Status::Tracking);
+    }
+  }
+
+  // Failure bookkeeping and the lost rule.
+  if (pose_) {
+    ++failures_;
+    const auto& e = config.escalation;
+    if (failures_ >= e.lost_after_failures || stamp - last_valid_stamp_ > e.lost_after_time) lost_ = true;
+  }
+  if constexpr (kHasGlobal) {
+    if (!pose_ || lost_) {
+      if (runGlobal(report)) {
+        report.pose = report.registration.pose;
+        accept(report, odometry, stamp);
+        fillCovariance(report);
+        return finish(Status::Relocalized);
+      }
+    }
+  }
+  if (!pose_) return finish(Status::NotInitialized);
+  return finish(lost_ ? Status::Lost : Status::Rejected);
+}
+
+}  // namespace drl

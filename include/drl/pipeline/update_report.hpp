@@ -1,0 +1,88 @@
+#pragma once
+// The report of one localization update: a value type with fixed-size storage only, so
+// producing one per scan never allocates.
+
+#include <Eigen/Core>
+#include <cstdint>
+
+#include "drl/core/pose.hpp"
+#include "drl/registration/registration_result.hpp"
+#include "drl/validation/validation.hpp"
+
+namespace drl {
+
+enum class Status : std::uint8_t {
+  Tracking,        // accepted from the tracking stage
+  Recovered,       // tracking rejected, accepted from the recovery stage
+  Relocalized,     // accepted from the global stage
+  Rejected,        // no stage produced an acceptable pose; pose = odometry prediction
+  Lost,            // too many failures or too long without a valid pose
+  NotInitialized,  // no pose yet and no global stage to find one
+};
+
+inline const char* toString(Status s) {
+  switch (s) {
+    case Status::Tracking: return "tracking";
+    case Status::Recovered: return "recovered";
+    case Status::Relocalized: return "relocalized";
+    case Status::Rejected: return "rejected";
+    case Status::Lost: return "lost";
+    case Status::NotInitialized: return "not_initialized";
+  }
+  return "unknown";
+}
+
+enum class Stage : std::uint8_t { None, Tracking, Recovery, Global };
+
+inline const char* toString(Stage s) {
+  switch (s) {
+    case Stage::None: return "none";
+    case Stage::Tracking: return "tracking";
+    case Stage::Recovery: return "recovery";
+    case Stage::Global: return "global";
+  }
+  return "unknown";
+}
+
+enum InputFlag : std::uint32_t {
+  kInputOk = 0,
+  kInputTimeWentBackwards = 1u << 0,  // stamp older than the previous update: ignored
+  kInputNonFiniteOdometry = 1u << 1,  // odometry pose not finite: ignored
+  kInputOdometryJump = 1u << 2,       // odometry moved implausibly far: its delta was dropped
+  kInputEmptyCloud = 1u << 3,         // no valid point after preprocessing
+  kInputNonFiniteStamp = 1u << 4,
+};
+
+struct StageTimings {  // seconds
+  double filtering = 0.0;
+  double normals = 0.0;
+  double registration = 0.0;
+  double validation = 0.0;
+  double global = 0.0;
+  double map_update = 0.0;
+  double total = 0.0;
+};
+
+struct UpdateReport {
+  double stamp = 0.0;
+  Pose3 pose = Pose3::Identity();   // robot base in the map (accepted, or the prediction)
+  Pose3 guess = Pose3::Identity();  // odometry-based prediction the stages started from
+  Status status = Status::NotInitialized;
+  Stage stage = Stage::None;  // stage whose result is reported
+  std::uint32_t input_flags = kInputOk;
+  std::uint32_t points_in = 0;        // points given to update()
+  std::uint32_t points_filtered = 0;  // after preprocessing (used by registration)
+  RegistrationResult registration;    // of the reported stage
+  Validation validation;              // of the reported stage
+  Validation tracking_validation;     // of the tracking stage, when it ran
+  int stages_run = 0;
+  std::uint32_t consecutive_failures = 0;
+  Eigen::Matrix<double, 6, 6> covariance = Eigen::Matrix<double, 6, 6>::Zero();  // x y z r p y
+  StageTimings timings;
+
+  bool accepted() const {
+    return status == Status::Tracking || status == Status::Recovered || status == Status::Relocalized;
+  }
+};
+
+}  // namespace drl

@@ -1,0 +1,203 @@
+#pragma once
+// 2D ICP on SE(2), exact 3 DoF (x, y, yaw): no z, roll or pitch can drift because none is
+// estimated. Two objectives, chosen at compile time:
+//  - PointToPoint: weighted closed-form SE(2) alignment of the correspondences each iteration
+//    (Besl & McKay ICP, the paper's tracking algorithm in section 4.1);
+//  - PointToLine: Gauss-Newton on the point-to-line residual n_q . (R p + t - q) (Censi's
+//    PL-ICP objective), with the map's line normals.
+// Correspondences come from the map's search structure (lookup grid or kd-tree), bounded by a
+// radius; a robust kernel re-weights residuals. Convergence on iterations, translation and
+// rotation epsilon, relative error change and a wall-time limit (paper section 2.4). All
+// scratch storage is reused between calls.
+
+#include <Eigen/Cholesky>
+#include <Eigen/Eigenvalues>
+#include <Eigen/Geometry>
+#include <chrono>
+#include <cmath>
+#include <vector>
+
+#include "drl/core/pose.hpp"
+#include "drl/registration/registration_result.hpp"
+#include "drl/registration/robust_kernel.hpp"
+#include "drl/search/planar_map.hpp"
+
+namespace drl {
+
+struct PointToPoint {};
+struct PointToLine {};
+
+struct Icp2Config {
+  float max_correspondence_distance = 0.5f;  // m
+  int max_iterations = 50;
+  double translation_epsilon = 1e-5;     // m, increment below which it has converged
+  double rotation_epsilon = 1e-5;        // rad
+  double relative_error_epsilon = 1e-6;  // relative change of the mean squared error
+  double max_time = 0.05;                // s of wall time
+  std::uint32_t min_correspondences = 10;
+  RobustKernel kernel{RobustKernelType::Huber, 0.05};
+};
+
+template <class Objective = PointToLine>
+class Icp2 {
+ public:
+  static constexpr bool kPointToLine = std::is_same_v<Objective, PointToLine>;
+  static constexpr int kDof = 3;
+  Icp2Config config;
+
+  Icp2() = default;
+  explicit Icp2(Icp2Config c) : config(c) {}
+
+  /// Aligns `source` (points in the robot frame) to the map starting from `guess`.
+  template <class Search>
+  RegistrationResult align(const PlanarMap<Search>& map, const std::vector<Eigen::Vector2f>& source,
+                           const Pose3& guess) const;
+};
+
+// ---------------------------------------------------------------------------------------------
+
+template <class Objective>
+template <class Search>
+RegistrationResult Icp2<Objective>::align(const PlanarMap<Search>& map,
+                                          const std::vector<Eigen::Vector2f>& source,
+                                          const Pose3& guess) const {
+  using Clock = std::chrono::steady_clock;
+  const auto start = Clock::now();
+  RegistrationResult result;
+  result.pose = toPose3(toPose2(guess));
+  if (source.empty() || map.empty() || !isFinite(guess)) return result;  // InvalidInput
+  if constexpr (kPointToLine) {
+    if (!map.hasNormals()) return result;
+  }
+
+  Pose2 T = toPose2(guess);
+  const float max_d2 = config.max_correspondence_distance * config.max_correspondence_distance;
+  double previous_mse = -1.0;
+  Eigen::Matrix3d last_information = Eigen::Matrix3d::Zero();
+
+  for (int it = 0; it < config.max_iterations; ++it) {
+    result.iterations = it + 1;
+    const Eigen::Matrix2f R = T.linear().cast<float>();
+    const Eigen::Vector2f t = T.translation().cast<float>();
+
+    Eigen::Matrix3d H = Eigen::Matrix3d::Zero();
+    Eigen::Vector3d g = Eigen::Vector3d::Zero();
+    // Point-to-point accumulators (weighted centroids and cross-covariance).
+    double wsum = 0.0;
+    Eigen::Vector2d mean_p = Eigen::Vector2d::Zero(), mean_q = Eigen::Vector2d::Zero();
+    Eigen::Matrix2d cross = Eigen::Matrix2d::Zero();
+    double sq_error = 0.0;
+    std::uint32_t matched = 0;
+
+    for (const Eigen::Vector2f& s : source) {
+      const Eigen::Vector2f p = R * s + t;
+      const Nearest nn = map.search.nearest(p);
+      if (!nn.found() || nn.squared_distance > max_d2) continue;
+      const Eigen::Vector2f& q = map.points[static_cast<std::size_t>(nn.index)];
+      ++matched;
+      if constexpr (kPointToLine) {
+        const Eigen::Vector2f& n = map.normals[static_cast<std::size_t>(nn.index)];
+        const double r = n.dot(p - q);
+        const double w = config.kernel.weight(r);
+        // d(residual)/d(tx, ty, theta) for a left perturbation of the pose.
+        const Eigen::Vector3d J(n.x(), n.y(), n.y() * p.x() - n.x() * p.y());
+        H += w * J * J.transpose();
+        g += w * r * J;
+        sq_error += r * r;
+      } else {
+        const double w = config.kernel.weight(std::sqrt(nn.squared_distance));
+        const Eigen::Vector2d pd = p.cast<double>(), qd = q.cast<double>();
+        wsum += w;
+        mean_p += w * pd;
+        mean_q += w * qd;
+        cross += w * pd * qd.transpose();
+        sq_error += nn.squared_distance;
+        // Information of the point-to-point residual: J = [I2, perp(p)], perp(p) = (-py, px).
+        H(0, 0) += w;
+        H(1, 1) += w;
+        H(0, 2) -= w * pd.y();
+        H(1, 2) += w * pd.x();
+        H(2, 2) += w * pd.squaredNorm();
+      }
+    }
+    result.correspondences = matched;
+    if (matched < config.min_correspondences) {
+      result.termination = Termination::TooFewCorrespondences;
+      result.pose = toPose3(T);
+      return result;
+    }
+    const double mse = sq_error / matched;
+    result.rmse = std::sqrt(mse);
+
+    double dx, dy, dth;
+    if constexpr (kPointToLine) {
+      last_information = H;
+      // Levenberg-style damping keeps a nearly singular system (a long corridor) bounded;
+      // true degeneracy is judged on the undamped information below.
+      Eigen::Matrix3d Hd = H;
+      Hd.diagonal().array() += 1e-9 * (1.0 + H.trace());
+      const Eigen::Vector3d delta = -Hd.ldlt().solve(g);
+      if (!delta.allFinite()) {
+        result.termination = Termination::Degenerate;
+        result.pose = toPose3(T);
+        return result;
+      }
+      dx = delta.x();
+      dy = delta.y();
+      dth = delta.z();
+    } else {
+      mean_p /= wsum;
+      mean_q /= wsum;
+      const Eigen::Matrix2d C = cross / wsum - mean_p * mean_q.transpose();
+      // Closed-form rotation maximising sum w q'^T R p' (2D Kabsch/Horn).
+      dth = std::atan2(C(0, 1) - C(1, 0), C(0, 0) + C(1, 1));
+      const Eigen::Matrix2d Rd = Eigen::Rotation2Dd(dth).toRotationMatrix();
+      const Eigen::Vector2d td = mean_q - Rd * mean_p;
+      dx = td.x();
+      dy = td.y();
+      H(2, 0) = H(0, 2);
+      H(2, 1) = H(1, 2);
+      last_information = H;
+    }
+    const Pose2 delta_pose = makePose2(dx, dy, dth);
+    T = delta_pose * T;
+    T.linear() = Eigen::Rotation2Dd(yawOf(T)).toRotationMatrix();  // keep R orthonormal
+
+    const double step_t = std::hypot(dx, dy);
+    const double step_r = std::abs(dth);
+    if (step_t < config.translation_epsilon && step_r < config.rotation_epsilon) {
+      result.termination = Termination::Converged;
+      break;
+    }
+    if (previous_mse >= 0.0 && std::abs(previous_mse - mse) <= config.relative_error_epsilon * previous_mse) {
+      result.termination = Termination::ErrorPlateau;
+      break;
+    }
+    previous_mse = mse;
+    if (std::chrono::duration<double>(Clock::now() - start).count() > config.max_time) {
+      result.termination = Termination::TimeLimit;
+      break;
+    }
+    result.termination = Termination::MaxIterations;
+  }
+
+  if constexpr (kPointToLine) {
+    // A single wall constrains only its normal direction: the smallest eigenvalue of the
+    // information (relative to the largest) tells. Point-to-point information is never
+    // singular with two or more points, so that objective cannot detect this.
+    Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(last_information);
+    const Eigen::Vector3d ev = es.eigenvalues();
+    if (!(ev(0) > 1e-6 * std::max(ev(2), 1e-12)) && result.usable()) {
+      result.termination = Termination::Degenerate;
+    }
+  }
+  result.pose = toPose3(T);
+  result.information.topLeftCorner<3, 3>() = last_information;
+  if (!isFinite(result.pose)) {
+    result.pose = toPose3(toPose2(guess));
+    result.termination = Termination::InvalidInput;
+  }
+  return result;
+}
+
+}  // namespace drl

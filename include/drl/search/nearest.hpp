@@ -1,0 +1,27 @@
+#pragma once
+// The correspondence-search contract shared by every search structure: build once over the
+// reference (map) points, then answer "nearest map point within max_distance" queries.
+//   void build(const std::vector<Vec>& points, float max_distance);
+//   Nearest nearest(const Vec& query) const;   // index < 0 when nothing is within range
+// Registration policies are templated on it, so the lookup is inlined in the hot loop.
+
+#include <concepts>
+#include <cstdint>
+#include <vector>
+
+namespace drl {
+
+struct Nearest {
+  std::int32_t index = -1;
+  float squared_distance = 0.0f;
+  bool found() const { return index >= 0; }
+};
+
+template <class S, class Vec>
+concept NearestSearch = requires(S s, const S cs, const std::vector<Vec>& pts, const Vec& q) {
+  s.build(pts, 1.0f);
+  { cs.nearest(q) } -> std::same_as<Nearest>;
+  { cs.maxDistance() } -> std::convertible_to<float>;
+};
+
+}  // namespace drl

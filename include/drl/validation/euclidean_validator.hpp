@@ -1,0 +1,116 @@
+#pragma once
+// DRL's Euclidean validator (paper section 2.5). An inlier is a sensor point with a map point
+// within inlier_distance once the cloud is placed at the estimated pose. The metrics:
+//  - inlier percentage and inlier RMSE;
+//  - angular distribution around the robot: the plane is split into sectors centred on the
+//    robot; confidence is higher when inliers are found all around (coverage = fraction of
+//    sectors holding at least one inlier, among the sectors holding any point) and lower when
+//    outliers outnumber inliers in many sectors (dominance);
+//  - translation / rotation correction versus the guess and versus the last accepted pose.
+// Every metric has a threshold; each stage (tracking, recovery, global) has its own config.
+
+#include <Eigen/Core>
+#include <array>
+#include <cmath>
+#include <numbers>
+#include <optional>
+#include <vector>
+
+#include "drl/core/pose.hpp"
+#include "drl/registration/registration_result.hpp"
+#include "drl/search/planar_map.hpp"
+#include "drl/validation/validation.hpp"
+
+namespace drl {
+
+struct ValidationConfig {
+  float inlier_distance = 0.05f;          // m
+  std::uint32_t min_points = 10;          // sensor points after filtering
+  double min_inlier_ratio = 0.5;          // [0, 1]
+  double max_inlier_rmse = 0.05;          // m
+  int angular_sectors = 16;
+  double min_inlier_angular_coverage = 0.0;   // [0, 1]; 0 disables
+  double max_outlier_angular_dominance = 1.0;  // [0, 1]; 1 disables
+  double max_correction_translation = 1.0;     // m versus the guess
+  double max_correction_rotation = radians(45.0);
+  double max_translation_from_last = 1e9;  // m versus the last accepted pose; huge = off
+  double max_rotation_from_last = 1e9;
+};
+
+class EuclideanValidator {
+ public:
+  static constexpr int kMaxSectors = 64;
+
+  template <class Search>
+  Validation validate(const ValidationConfig& c, const RegistrationResult& reg,
+                      const PlanarMap<Search>& map, const std::vector<Eigen::Vector2f>& source,
+                      const Pose3& guess, const std::optional<Pose3>& last_accepted) const {
+    Validation v;
+    v.points = static_cast<std::uint32_t>(source.size());
+    if (!reg.usable()) v.reasons |= kRejectRegistrationFailed;
+    if (!isFinite(reg.pose)) {
+      v.reasons |= kRejectNonFinite;
+      return v;
+    }
+    if (v.points < c.min_points) v.reasons |= kRejectTooFewPoints;
+
+    const Pose2 T = toPose2(reg.pose);
+    const Eigen::Matrix2f R = T.linear().cast<float>();
+    const Eigen::Vector2f t = T.translation().cast<float>();
+    const float inlier_d2 = c.inlier_distance * c.inlier_distance;
+    const int sectors = std::clamp(c.angular_sectors, 1, kMaxSectors);
+    std::array<std::uint32_t, kMaxSectors> in_sector{}, out_sector{};
+    double sq = 0.0;
+    for (const Eigen::Vector2f& s : source) {
+      const Nearest nn = map.search.nearest(R * s + t);
+      // Sector of the point around the robot, in the robot frame.
+      const double a = std::atan2(s.y(), s.x()) + std::numbers::pi;
+      const int k = std::min(sectors - 1, static_cast<int>(a / (2.0 * std::numbers::pi) * sectors));
+      if (nn.found() && nn.squared_distance <= inlier_d2) {
+        ++v.inliers;
+        sq += nn.squared_distance;
+        ++in_sector[static_cast<std::size_t>(k)];
+      } else {
+        ++out_sector[static_cast<std::size_t>(k)];
+      }
+    }
+    v.inlier_ratio = v.points ? static_cast<double>(v.inliers) / v.points : 0.0;
+    v.inlier_rmse = v.inliers ? std::sqrt(sq / v.inliers) : 0.0;
+    int non_empty = 0, covered = 0, dominated = 0;
+    for (int k = 0; k < sectors; ++k) {
+      const auto in = in_sector[static_cast<std::size_t>(k)], out = out_sector[static_cast<std::size_t>(k)];
+      if (in + out == 0) continue;
+      ++non_empty;
+      covered += in > 0;
+      dominated += out > in;
+    }
+    v.inlier_angular_coverage = non_empty ? static_cast<double>(covered) / non_empty : 0.0;
+    v.outlier_angular_dominance = non_empty ? static_cast<double>(dominated) / non_empty : 1.0;
+
+    const Pose3 from_guess = guess.inverse(Eigen::Isometry) * reg.pose;
+    v.correction_translation = from_guess.translation().norm();
+    v.correction_rotation = rotationAngle(from_guess.linear());
+    if (last_accepted) {
+      const Pose3 from_last = last_accepted->inverse(Eigen::Isometry) * reg.pose;
+      v.from_last_translation = from_last.translation().norm();
+      v.from_last_rotation = rotationAngle(from_last.linear());
+    }
+
+    if (v.inlier_ratio < c.min_inlier_ratio) v.reasons |= kRejectInlierRatio;
+    if (v.inliers == 0 || v.inlier_rmse > c.max_inlier_rmse) v.reasons |= kRejectInlierRmse;
+    if (v.inlier_angular_coverage < c.min_inlier_angular_coverage) v.reasons |= kRejectInlierAngularCoverage;
+    if (v.outlier_angular_dominance > c.max_outlier_angular_dominance) v.reasons |= kRejectOutlierAngularDominance;
+    if (v.correction_translation > c.max_correction_translation ||
+        v.correction_rotation > c.max_correction_rotation) {
+      v.reasons |= kRejectCorrectionFromGuess;
+    }
+    if (v.from_last_translation > c.max_translation_from_last ||
+        v.from_last_rotation > c.max_rotation_from_last) {
+      v.reasons |= kRejectCorrectionFromLastPose;
+    }
+    v.accepted = v.reasons == kRejectNone;
+    return v;
+  }
+};
+
+}  // namespace drl
