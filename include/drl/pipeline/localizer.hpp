@@ -58,6 +58,9 @@ template <class Map, class Preprocess, class Tracking, class Recovery = NoStage,
 class Localizer {
  public:
   using Vec = typename Map::Vec;
+  using MapType = Map;
+  using TrackingType = Tracking;
+  using RecoveryType = Recovery;
   static constexpr bool kHasRecovery = !is_no_stage_v<Recovery>;
   static constexpr bool kHasGlobal = !is_no_stage_v<Global>;
   static constexpr bool kHasMapUpdate = !std::is_same_v<MapUpdater, NoMapUpdate>;

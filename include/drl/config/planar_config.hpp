@@ -1,0 +1,48 @@
+#pragma once
+// Every runtime parameter of the 3 DoF pipeline in one aggregate (defaults are what
+// drl_localize uses on the Jarvis recording). Parameter files map onto it one-to-one
+// (drl/adapters/yaml_config.hpp); designated initialisers work in code.
+
+#include <cstdint>
+#include <string>
+
+#include "drl/pipeline/localizer.hpp"
+#include "drl/registration/icp_2d.hpp"
+#include "drl/sensors/scan_assembler.hpp"
+
+namespace drl {
+
+enum class PlanarObjective { PointToLine, PointToPoint };
+
+struct PlanarPreprocessConfig {
+  float min_range = 0.0f;
+  float max_range = 1e9f;
+  float voxel_size = 0.02f;
+  std::uint32_t max_points = 500;
+  std::uint64_t seed = 42;
+};
+
+struct PlanarMapConfig {
+  double normal_radius = 0.05;   // m, PCA neighbourhood for the grid map's line normals
+  float lookup_resolution = 0.01f;  // m, cell of the precomputed nearest-neighbour grid
+};
+
+struct PlanarStageConfig {
+  PlanarObjective objective = PlanarObjective::PointToLine;
+  Icp2Config icp;
+};
+
+struct PlanarPipelineConfig {
+  ScanAssemblyConfig assembly;
+  PlanarPreprocessConfig preprocessing;
+  PlanarMapConfig map;
+  PlanarStageConfig tracking{PlanarObjective::PointToLine,
+                             Icp2Config{.max_correspondence_distance = 0.3f, .max_iterations = 30}};
+  // The paper's recovery: a wider search, more iterations, a longer time limit (section 4.1).
+  PlanarStageConfig recovery{PlanarObjective::PointToPoint,
+                             Icp2Config{.max_correspondence_distance = 1.5f, .max_iterations = 150,
+                                        .max_time = 0.2}};
+  LocalizerConfig localizer;
+};
+
+}  // namespace drl
