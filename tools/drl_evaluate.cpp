@@ -1,0 +1,426 @@
+// drl_evaluate: compares an estimated TUM trajectory with a ground truth, the way the DRL paper
+// reports localization accuracy (translation and rotation error, mean and standard deviation
+// over all pose updates), and writes a summary, optional JSON / per-pose CSV and a PNG figure.
+// Exit codes: 0 success, 2 bad input or usage (the message names the file or the problem),
+// 1 unexpected internal failure. See docs/evaluation.md.
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <exception>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <numbers>
+#include <optional>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "drl/core/error.hpp"
+#include "drl/core/pose.hpp"
+#include "drl/eval/evaluation_plot.hpp"
+#include "drl/eval/trajectory_evaluation.hpp"
+#include "drl/io/occupancy_grid.hpp"
+#include "drl/io/tum_trajectory.hpp"
+
+namespace {
+
+constexpr int kExitBadInput = 2;
+
+const char* const kUsage = R"(usage: drl_evaluate [options] ESTIMATE.tum GROUND_TRUTH.tum
+
+Compares an estimated trajectory (TUM format "t x y z qx qy qz qw", one pose per
+accepted sensor update, stamped with the time the pose refers to) with a ground truth.
+
+options:
+  --mode 3dof|6dof            3dof (default): xy distance and |shortest yaw difference|;
+                              6dof: 3D distance and the angle of R_gt^T * R_est
+  --gt-correction "x y yaw" | "x y z roll pitch yaw"
+                              T_corr (m, rad): ground truth is mapped as
+                              pose_in_map = T_corr^-1 * pose_gt
+  --gt-time-offset S          an estimate stamped t is compared with the ground truth
+                              interpolated at t + S (s; Jarvis dataset: -0.135)
+  --max-gt-gap S              estimates between ground-truth samples more than S apart are not
+                              scored (default 0.5 s)
+  --align                     fit the rigid transform ground truth -> estimate (SE(2) in 3dof,
+                              SE(3) in 6dof; Umeyama/Horn, no scale), for a ground truth in an
+                              unknown frame
+  --search-time-offset MAX    also search the time offset in [S - MAX, S + MAX] minimising the
+                              translation RMSE (after alignment when --align is given)
+  --sensor-updates N          sensor scans offered to the localizer: prints coverage =
+                              estimates / N
+  --json FILE                 write the summary as JSON
+  --errors-csv FILE           write per-estimate errors as CSV
+  --plot FILE.png             write a figure: paths in the xy plane and errors over time
+  --map FILE.yaml             ROS map_server occupancy grid drawn under the paths (--plot)
+  --title TEXT                figure title (default: the two file names)
+  --help                      print this help
+)";
+
+struct UsageError : drl::Error {
+  using drl::Error::Error;
+};
+
+struct Arguments {
+  std::string estimate_file;
+  std::string ground_truth_file;
+  drl::eval::EvaluationOptions options;
+  std::string json_file;
+  std::string csv_file;
+  std::string plot_file;
+  std::string map_file;
+  std::string title;
+  bool help = false;
+};
+
+double parseNumber(const std::string& text, const std::string& option) {
+  std::size_t used = 0;
+  double v = 0.0;
+  try {
+    v = std::stod(text, &used);
+  } catch (const std::exception&) {
+    used = 0;
+  }
+  if (text.empty() || used != text.size() || !std::isfinite(v)) {
+    throw UsageError(option + ": '" + text + "' is not a number");
+  }
+  return v;
+}
+
+Arguments parseArguments(int argc, char** argv) {
+  Arguments a;
+  std::vector<std::string> positional;
+  for (int i = 1; i < argc; ++i) {
+    std::string arg = argv[i];
+    std::optional<std::string> inline_value;
+    if (arg.rfind("--", 0) == 0) {
+      const auto eq = arg.find('=');
+      if (eq != std::string::npos) {
+        inline_value = arg.substr(eq + 1);
+        arg = arg.substr(0, eq);
+      }
+    }
+    const auto value = [&]() -> std::string {
+      if (inline_value) return *inline_value;
+      if (i + 1 >= argc) throw UsageError(arg + " needs a value");
+      return argv[++i];
+    };
+    const auto no_value = [&] {
+      if (inline_value) throw UsageError(arg + " takes no value");
+    };
+    if (arg == "--help" || arg == "-h") {
+      no_value();
+      a.help = true;
+    } else if (arg == "--mode") {
+      const std::string m = value();
+      if (m == "3dof") {
+        a.options.mode = drl::eval::ErrorMode::Planar3Dof;
+      } else if (m == "6dof") {
+        a.options.mode = drl::eval::ErrorMode::Full6Dof;
+      } else {
+        throw UsageError("--mode: '" + m + "' is neither 3dof nor 6dof");
+      }
+    } else if (arg == "--gt-correction") {
+      const std::string v = value();
+      try {
+        a.options.gt_correction = drl::eval::parsePose(v);
+      } catch (const drl::Error& e) {
+        throw UsageError(std::string("--gt-correction: ") + e.what());
+      }
+    } else if (arg == "--gt-time-offset") {
+      a.options.gt_time_offset = parseNumber(value(), arg);
+    } else if (arg == "--max-gt-gap") {
+      a.options.max_gt_gap = parseNumber(value(), arg);
+      if (!(a.options.max_gt_gap > 0.0)) throw UsageError("--max-gt-gap must be positive");
+    } else if (arg == "--align") {
+      no_value();
+      a.options.align = true;
+    } else if (arg == "--search-time-offset") {
+      a.options.search_time_offset = parseNumber(value(), arg);
+      if (!(a.options.search_time_offset > 0.0)) {
+        throw UsageError("--search-time-offset must be positive");
+      }
+    } else if (arg == "--sensor-updates") {
+      const std::string v = value();
+      const double n = parseNumber(v, arg);
+      if (!(n >= 1.0) || n != std::floor(n) || n > 1e15) {
+        throw UsageError("--sensor-updates: '" + v + "' is not a positive integer");
+      }
+      a.options.sensor_updates = static_cast<std::size_t>(n);
+    } else if (arg == "--json") {
+      a.json_file = value();
+    } else if (arg == "--errors-csv") {
+      a.csv_file = value();
+    } else if (arg == "--plot") {
+      a.plot_file = value();
+    } else if (arg == "--map") {
+      a.map_file = value();
+    } else if (arg == "--title") {
+      a.title = value();
+    } else if (arg.size() > 1 && arg[0] == '-') {
+      throw UsageError("unknown option '" + arg + "'");
+    } else {
+      positional.push_back(arg);
+    }
+  }
+  if (a.help) return a;
+  if (positional.size() != 2) {
+    throw UsageError("expected 2 trajectory files (estimate, ground truth), got " +
+                     std::to_string(positional.size()));
+  }
+  a.estimate_file = positional[0];
+  a.ground_truth_file = positional[1];
+  return a;
+}
+
+drl::Trajectory readTrajectory(const std::string& path, const char* what) {
+  if (!std::filesystem::exists(path)) {
+    throw drl::Error(std::string(what) + " file '" + path + "' does not exist");
+  }
+  drl::Trajectory t = drl::readTumTrajectory(path);
+  if (t.empty()) throw drl::Error(std::string(what) + " file '" + path + "' contains no poses");
+  return t;
+}
+
+/// x y z roll pitch yaw of a pose, ZYX Euler angles (the makePose3 convention).
+std::vector<double> xyzrpy(const drl::Pose3& p) {
+  const Eigen::Matrix3d& r = p.linear();
+  const double pitch = std::asin(std::clamp(-r(2, 0), -1.0, 1.0));
+  const double roll = std::atan2(r(2, 1), r(2, 2));
+  const double yaw = std::atan2(r(1, 0), r(0, 0));
+  const Eigen::Vector3d& t = p.translation();
+  // + 0.0 turns -0 into 0, which would otherwise be printed as "-0".
+  return {t.x() + 0.0, t.y() + 0.0, t.z() + 0.0, roll + 0.0, pitch + 0.0, yaw + 0.0};
+}
+
+/// Rounding noise (1e-16) printed as "-0.000000" or "1.6e-16" reads like a real value.
+std::vector<double> tidy(std::vector<double> v, double eps) {
+  for (double& x : v) x = std::abs(x) < eps ? 0.0 : x;
+  return v;
+}
+
+std::string formatPose(const drl::Pose3& p) {
+  const auto v = tidy(xyzrpy(p), 5e-7);
+  char buf[256];
+  std::snprintf(buf, sizeof buf, "x %.6f  y %.6f  z %.6f  roll %.6f  pitch %.6f  yaw %.6f (m, rad)",
+                v[0], v[1], v[2], v[3], v[4], v[5]);
+  return buf;
+}
+
+/// Value for --gt-correction reproducing an alignment: A = T_corr^-1, so T_corr = A^-1.
+std::string correctionArgument(const drl::Pose3& alignment_times_correction_inv, bool planar) {
+  const auto v = tidy(xyzrpy(alignment_times_correction_inv.inverse()), 1e-12);
+  char buf[256];
+  if (planar) {
+    std::snprintf(buf, sizeof buf, "\"%.9g %.9g %.9g\"", v[0], v[1], v[5]);
+  } else {
+    std::snprintf(buf, sizeof buf, "\"%.9g %.9g %.9g %.9g %.9g %.9g\"", v[0], v[1], v[2], v[3],
+                  v[4], v[5]);
+  }
+  return buf;
+}
+
+std::string jsonString(const std::string& s) {
+  std::string out = "\"";
+  for (char c : s) {
+    switch (c) {
+      case '"':
+        out += "\\\"";
+        break;
+      case '\\':
+        out += "\\\\";
+        break;
+      case '\n':
+        out += "\\n";
+        break;
+      case '\t':
+        out += "\\t";
+        break;
+      default:
+        if (static_cast<unsigned char>(c) < 0x20) {
+          char buf[8];
+          std::snprintf(buf, sizeof buf, "\\u%04x", c);
+          out += buf;
+        } else {
+          out += c;
+        }
+    }
+  }
+  return out + "\"";
+}
+
+std::string jsonNumber(double v) {
+  if (!std::isfinite(v)) return "null";
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.10g", v);
+  return buf;
+}
+
+std::string jsonPose(const drl::Pose3& p) {
+  const auto v = xyzrpy(p);
+  return "{\"x\": " + jsonNumber(v[0]) + ", \"y\": " + jsonNumber(v[1]) +
+         ", \"z\": " + jsonNumber(v[2]) + ", \"roll\": " + jsonNumber(v[3]) +
+         ", \"pitch\": " + jsonNumber(v[4]) + ", \"yaw\": " + jsonNumber(v[5]) + "}";
+}
+
+std::string jsonStats(const drl::eval::ErrorStatistics& s, double unit) {
+  return "{\"count\": " + std::to_string(s.count) + ", \"mean\": " + jsonNumber(s.mean * unit) +
+         ", \"std\": " + jsonNumber(s.std_dev * unit) +
+         ", \"median\": " + jsonNumber(s.median * unit) + ", \"p95\": " + jsonNumber(s.p95 * unit) +
+         ", \"max\": " + jsonNumber(s.max * unit) + ", \"rmse\": " + jsonNumber(s.rmse * unit) +
+         "}";
+}
+
+void writeJson(const std::string& path, const Arguments& a, const drl::eval::EvaluationResult& r) {
+  std::ofstream f(path);
+  if (!f) throw drl::Error("cannot write JSON file '" + path + "'");
+  const bool planar = a.options.mode == drl::eval::ErrorMode::Planar3Dof;
+  f << "{\n"
+    << "  \"estimate_file\": " << jsonString(a.estimate_file) << ",\n"
+    << "  \"ground_truth_file\": " << jsonString(a.ground_truth_file) << ",\n"
+    << "  \"mode\": \"" << (planar ? "3dof" : "6dof") << "\",\n"
+    << "  \"estimates\": " << r.estimates << ",\n"
+    << "  \"scored\": " << r.scored << ",\n"
+    << "  \"not_scored\": " << r.notScored() << ",\n"
+    << "  \"not_scored_outside_gt_span\": " << r.outside_span << ",\n"
+    << "  \"not_scored_gt_gap\": " << r.gap_too_large << ",\n"
+    << "  \"sensor_updates\": "
+    << (r.sensor_updates ? std::to_string(*r.sensor_updates) : std::string("null")) << ",\n"
+    << "  \"coverage\": " << (r.coverage ? jsonNumber(*r.coverage) : std::string("null")) << ",\n"
+    << "  \"gt_correction\": " << jsonPose(a.options.gt_correction) << ",\n"
+    << "  \"gt_time_offset_s\": " << jsonNumber(r.time_offset) << ",\n"
+    << "  \"time_offset_searched\": " << (a.options.search_time_offset > 0 ? "true" : "false")
+    << ",\n"
+    << "  \"max_gt_gap_s\": " << jsonNumber(a.options.max_gt_gap) << ",\n"
+    << "  \"aligned\": " << (a.options.align ? "true" : "false") << ",\n"
+    << "  \"alignment\": " << jsonPose(r.alignment) << ",\n"
+    << "  \"translation_error_mm\": " << jsonStats(r.translation, 1000.0) << ",\n"
+    << "  \"rotation_error_deg\": " << jsonStats(r.rotation, 180.0 / std::numbers::pi) << ",\n"
+    << "  \"std_definition\": \"sample standard deviation (divides by n - 1)\",\n"
+    << "  \"p95_definition\": \"linear interpolation between closest ranks\"\n"
+    << "}\n";
+  if (!f) throw drl::Error("error writing JSON file '" + path + "'");
+}
+
+void writeCsv(const std::string& path, const drl::eval::EvaluationResult& r) {
+  std::FILE* f = std::fopen(path.c_str(), "w");
+  if (!f) throw drl::Error("cannot write CSV file '" + path + "'");
+  std::fprintf(f, "t,trans_err_m,rot_err_deg,est_x,est_y,est_yaw_rad,gt_x,gt_y,gt_yaw_rad\n");
+  for (const auto& e : r.errors) {
+    std::fprintf(f, "%.9f,%.9f,%.9f,%.9f,%.9f,%.9f,%.9f,%.9f,%.9f\n", e.stamp, e.translation,
+                 drl::degrees(e.rotation), e.estimate.translation().x(),
+                 e.estimate.translation().y(), drl::yawOf(e.estimate),
+                 e.ground_truth.translation().x(), e.ground_truth.translation().y(),
+                 drl::yawOf(e.ground_truth));
+  }
+  if (std::fclose(f) != 0) throw drl::Error("error writing CSV file '" + path + "'");
+}
+
+void printStatsRow(const char* name, const drl::eval::ErrorStatistics& s, double unit,
+                   int decimals) {
+  std::printf("  %-18s", name);
+  for (double v : {s.mean, s.std_dev, s.median, s.p95, s.max, s.rmse}) {
+    std::printf(" %10.*f", decimals, v * unit);
+  }
+  std::printf("\n");
+}
+
+void printSummary(const Arguments& a, const drl::eval::EvaluationResult& r) {
+  const bool planar = a.options.mode == drl::eval::ErrorMode::Planar3Dof;
+  std::printf("estimate:      %s\n", a.estimate_file.c_str());
+  std::printf("ground truth:  %s\n", a.ground_truth_file.c_str());
+  std::printf("mode:          %s\n", planar ? "3dof (xy distance, |shortest yaw difference|)"
+                                            : "6dof (3D distance, angle of R_gt^T R_est)");
+  std::printf("gt correction: pose_in_map = T_corr^-1 * pose_gt, T_corr = %s\n",
+              formatPose(a.options.gt_correction).c_str());
+  std::printf("time offset:   estimate at t vs ground truth at t + (%.6f) s%s\n", r.time_offset,
+              a.options.search_time_offset > 0 ? " (searched)" : "");
+  if (a.options.align) {
+    std::printf("alignment:     pose = A * T_corr^-1 * pose_gt, A = %s\n",
+                formatPose(r.alignment).c_str());
+    std::printf("               (equivalent to --gt-correction %s%s)\n",
+                correctionArgument(r.alignment * a.options.gt_correction.inverse(), planar).c_str(),
+                a.options.search_time_offset > 0 ? " with --gt-time-offset as above" : "");
+  }
+  std::printf("estimates:     %zu\n", r.estimates);
+  std::printf("scored:        %zu\n", r.scored);
+  std::printf(
+      "not scored:    %zu (%zu outside the ground-truth time span, %zu in ground-truth "
+      "gaps > %g s)\n",
+      r.notScored(), r.outside_span, r.gap_too_large, a.options.max_gt_gap);
+  if (r.coverage) {
+    std::printf("coverage:      %.2f %% (%zu estimates / %zu sensor updates; scored %zu)\n",
+                100.0 * *r.coverage, r.estimates, *r.sensor_updates, r.scored);
+  }
+  std::printf("\n  %-18s %10s %10s %10s %10s %10s %10s\n", "error", "mean", "std", "median", "p95",
+              "max", "rmse");
+  printStatsRow("translation (mm)", r.translation, 1000.0, 3);
+  printStatsRow("rotation (deg)", r.rotation, 180.0 / std::numbers::pi, 4);
+  std::printf(
+      "  (over %zu scored estimates; std = sample standard deviation, n - 1; p95 = linear "
+      "interpolation between closest ranks)\n",
+      r.scored);
+}
+
+void writePlot(const Arguments& a, const drl::Trajectory& estimate,
+               const drl::Trajectory& ground_truth, const drl::eval::EvaluationResult& r) {
+  std::optional<drl::OccupancyGrid> map;
+  if (!a.map_file.empty()) map = drl::loadOccupancyGrid(a.map_file);
+  drl::eval::PlotOptions po;
+  po.map = map ? &*map : nullptr;
+  po.title = a.title.empty() ? std::filesystem::path(a.estimate_file).filename().string() + " vs " +
+                                   std::filesystem::path(a.ground_truth_file).filename().string()
+                             : a.title;
+  const double deg = 180.0 / std::numbers::pi;
+  using drl::eval::formatSignificant;
+  po.subtitle = "translation " + formatSignificant(r.translation.mean * 1000.0) + " \u00b1 " +
+                formatSignificant(r.translation.std_dev * 1000.0) + " mm   rotation " +
+                formatSignificant(r.rotation.mean * deg) + " \u00b1 " +
+                formatSignificant(r.rotation.std_dev * deg) + "\u00b0   scored " +
+                std::to_string(r.scored) + " / " + std::to_string(r.estimates);
+  drl::eval::writeEvaluationPlot(a.plot_file, r, estimate,
+                                 drl::eval::groundTruthInEstimateFrame(ground_truth, a.options, r),
+                                 po);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  Arguments a;
+  try {
+    a = parseArguments(argc, argv);
+  } catch (const UsageError& e) {
+    std::cerr << "drl_evaluate: " << e.what() << "\n\n" << kUsage;
+    return kExitBadInput;
+  }
+  if (a.help) {
+    std::cout << kUsage;
+    return 0;
+  }
+  try {
+    if (!a.map_file.empty() && a.plot_file.empty()) {
+      std::cerr << "drl_evaluate: note: --map is only used with --plot\n";
+    }
+    const drl::Trajectory estimate = readTrajectory(a.estimate_file, "estimate");
+    const drl::Trajectory ground_truth = readTrajectory(a.ground_truth_file, "ground-truth");
+    drl::eval::EvaluationResult r;
+    try {
+      r = drl::eval::evaluate(estimate, ground_truth, a.options);
+    } catch (const drl::Error& e) {
+      throw drl::Error("cannot evaluate '" + a.estimate_file + "' against '" + a.ground_truth_file +
+                       "': " + e.what());
+    }
+    printSummary(a, r);
+    if (!a.json_file.empty()) writeJson(a.json_file, a, r);
+    if (!a.csv_file.empty()) writeCsv(a.csv_file, r);
+    if (!a.plot_file.empty()) writePlot(a, estimate, ground_truth, r);
+    return 0;
+  } catch (const drl::Error& e) {
+    std::cerr << "drl_evaluate: error: " << e.what() << "\n";
+    return kExitBadInput;
+  } catch (const std::exception& e) {
+    std::cerr << "drl_evaluate: internal error: " << e.what() << "\n";
+    return 1;
+  }
+}
