@@ -17,8 +17,9 @@
 #include <drl/io/occupancy_grid.hpp>
 #include <drl/io/tum_trajectory.hpp>
 #include <drl/pipeline/planar_localizer.hpp>
-#include <drl/sensors/scan_assembler.hpp>
+#include <drl/pipeline/scan_replay.hpp>
 #include <map>
+#include <optional>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -33,6 +34,7 @@ struct Options {
   bool have_initial_pose = false;
   double x = 0, y = 0, yaw = 0;
   bool quiet = false;
+  bool odometry_only = false;  // baseline: dead reckoning from the initial pose, no registration
   double merge_window = 0.2;  // s: other lasers' scans older than this are not merged
 };
 
@@ -49,6 +51,7 @@ void usage(std::FILE* f) {
                "  --config FILE.yaml     parameters (see docs/parameters.md); unknown keys are errors\n"
                "  --trajectory OUT.tum   accepted poses, stamped with the time they refer to\n"
                "  --diagnostics OUT.csv  one row per update: status, metrics, stage times\n"
+               "  --odometry-only        baseline: odometry from the initial pose, no registration\n"
                "  --quiet                no progress line\n");
 }
 
@@ -86,6 +89,8 @@ Options parse(int argc, char** argv) {
       o.odom_frame = value(i);
     } else if (a == "--quiet") {
       o.quiet = true;
+    } else if (a == "--odometry-only") {
+      o.odometry_only = true;
     } else if (a == "--initial-pose") {
       std::istringstream ss(value(i));
       std::string extra;
@@ -127,35 +132,17 @@ template <class L>
 int run(const Options& o, const drl::PlanarPipelineConfig& cfg, const drl::OccupancyGrid& grid,
         const drl::Dataset& data) {
   using Clock = std::chrono::steady_clock;
-  drl::TransformBuffer tf;
-  data.fillTransformBuffer(tf);
-  if (!tf.hasFrame(o.base_frame)) fail("dataset has no frame '" + o.base_frame + "' (see --base-frame)");
-  if (!tf.hasFrame(o.odom_frame)) fail("dataset has no frame '" + o.odom_frame + "' (see --odom-frame)");
-
-  std::vector<const std::vector<drl::LaserScan>*> streams;
-  for (const auto& t : o.scan_topics) {
-    auto it = data.scans.find(t);
-    if (it == data.scans.end()) {
-      std::string known;
-      for (const auto& [name, s] : data.scans) known += " " + name;
-      fail("dataset has no scan topic '" + t + "' (it has:" + known + ")");
-    }
-    streams.push_back(&it->second);
-  }
-  const auto& primary = *streams.front();
-  if (primary.empty()) fail("scan topic '" + o.scan_topics.front() + "' has no scans");
+  drl::ScanAssemblyConfig ac = cfg.assembly;
+  ac.target_frame = o.base_frame;
+  ac.fixed_frame = o.odom_frame;
+  drl::ScanReplay replay(data, o.scan_topics, ac);
+  replay.merge_window = o.merge_window;
+  if (replay.size() == 0) fail("scan topic '" + o.scan_topics.front() + "' has no scans");
 
   const auto t_map = Clock::now();
   L localizer = drl::makePlanarLocalizer<L>(grid, cfg);
   const double map_seconds = std::chrono::duration<double>(Clock::now() - t_map).count();
-  localizer.setPose(drl::toPose3(drl::makePose2(o.x, o.y, o.yaw)), primary.front().stamp);
-
-  drl::ScanAssemblyConfig ac = cfg.assembly;
-  ac.target_frame = o.base_frame;
-  ac.fixed_frame = o.odom_frame;
-  drl::ScanAssembler assembler(ac);
-  drl::PointCloud cloud;
-  std::vector<std::size_t> cursor(streams.size(), 0);
+  localizer.setPose(drl::toPose3(drl::makePose2(o.x, o.y, o.yaw)), replay.scan(0).stamp);
 
   std::FILE* traj = nullptr;
   std::FILE* diag = nullptr;
@@ -173,33 +160,31 @@ int run(const Options& o, const drl::PlanarPipelineConfig& cfg, const drl::Occup
   }
 
   std::map<drl::Status, int> counts;
+  std::optional<drl::Pose3> odom_origin;  // map <- odom for --odometry-only
   std::vector<double> total_ms, assembly_ms, filter_ms, reg_ms, val_ms, full_ms;
   int skipped = 0;
   const bool progress = !o.quiet && isatty(fileno(stderr));
-  for (std::size_t k = 0; k < primary.size(); ++k) {
-    const drl::LaserScan& scan = primary[k];
-    const double stamp = drl::ScanAssembler::referenceTime(scan);
+  for (std::size_t k = 0; k < replay.size(); ++k) {
     const auto t0 = Clock::now();
-    drl::Pose3 odom;
+    drl::ReplayInput in;
     try {
-      cloud.clear();
-      assembler.append(scan, tf, stamp, cloud);
-      // Merge the latest scan of every other laser recorded up to this one.
-      for (std::size_t s = 1; s < streams.size(); ++s) {
-        const auto& other = *streams[s];
-        while (cursor[s] + 1 < other.size() && other[cursor[s] + 1].stamp <= stamp) ++cursor[s];
-        if (!other.empty() && other[cursor[s]].stamp <= stamp && stamp - other[cursor[s]].stamp < o.merge_window) {
-          assembler.append(other[cursor[s]], tf, stamp, cloud);
-        }
-      }
-      odom = tf.lookup(tf.frameId(o.odom_frame), tf.frameId(o.base_frame), stamp);
+      in = replay.input(k);
     } catch (const drl::TransformError& e) {
       // Scans at the very ends of a recording may lie outside the odometry's time range.
       ++skipped;
       if (!o.quiet) std::fprintf(stderr, "\ndrl_localize: scan %zu skipped: %s\n", k, e.what());
       continue;
     }
+    const double stamp = in.stamp;
+    const drl::Pose3& odom = in.odometry;
+    const drl::PointCloud& cloud = *in.cloud;
     const double assembly = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+    if (o.odometry_only) {
+      if (!odom_origin) odom_origin = drl::toPose3(drl::makePose2(o.x, o.y, o.yaw)) * odom.inverse(Eigen::Isometry);
+      if (traj) drl::writeTumLine(traj, {stamp, *odom_origin * odom});
+      ++counts[drl::Status::Tracking];
+      continue;
+    }
     const drl::UpdateReport r = localizer.update(cloud, odom, stamp);
     const double full = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
     ++counts[r.status];
@@ -225,8 +210,8 @@ int run(const Options& o, const drl::PlanarPipelineConfig& cfg, const drl::Occup
                    r.timings.filtering * 1e3, r.timings.normals * 1e3, r.timings.registration * 1e3,
                    r.timings.validation * 1e3, r.timings.total * 1e3, full);
     }
-    if (progress && (k % 10 == 0 || k + 1 == primary.size())) {
-      std::fprintf(stderr, "\r[%zu/%zu] %-10s", k + 1, primary.size(), drl::toString(r.status));
+    if (progress && (k % 10 == 0 || k + 1 == replay.size())) {
+      std::fprintf(stderr, "\r[%zu/%zu] %-10s", k + 1, replay.size(), drl::toString(r.status));
     }
   }
   if (progress) std::fprintf(stderr, "\n");
@@ -238,10 +223,10 @@ int run(const Options& o, const drl::PlanarPipelineConfig& cfg, const drl::Occup
   struct rusage ru;
   getrusage(RUSAGE_SELF, &ru);
   std::printf("drl_localize: %d updates from %zu scans (%d skipped), map built in %.1f ms\n", updates,
-              primary.size(), skipped, map_seconds * 1e3);
+              replay.size(), skipped, map_seconds * 1e3);
   std::printf("  status: tracking %d, recovered %d, rejected %d, lost %d; pose for %.1f%% of scans\n",
               counts[drl::Status::Tracking], counts[drl::Status::Recovered], counts[drl::Status::Rejected],
-              counts[drl::Status::Lost], 100.0 * accepted / static_cast<double>(primary.size()));
+              counts[drl::Status::Lost], 100.0 * accepted / static_cast<double>(replay.size()));
   std::printf("  time per update (ms)       median   mean    p95\n");
   auto row = [](const char* name, const std::vector<double>& v) {
     std::printf("    %-22s %7.3f %7.3f %7.3f\n", name, median(v), mean(v), percentile(v, 0.95));

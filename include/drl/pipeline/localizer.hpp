@@ -39,8 +39,13 @@ struct EscalationConfig {
 
 struct LocalizerConfig {
   EscalationConfig escalation;
-  ValidationConfig tracking_validation;
-  ValidationConfig recovery_validation{.min_inlier_ratio = 0.5, .max_correction_translation = 3.0,
+  // Tracking corrects odometry drift between two scans: centimetres, a few degrees. A larger
+  // correction means the registration slid into another minimum (the wrong poses that score
+  // well are slides along walls), which recovery, with its stricter fit checks, must confirm.
+  ValidationConfig tracking_validation{.max_correction_translation = 0.2,
+                                       .max_correction_rotation = radians(10.0)};
+  ValidationConfig recovery_validation{.min_inlier_ratio = 0.6, .max_inlier_rmse = 0.03,
+                                       .max_correction_translation = 3.0,
                                        .max_correction_rotation = radians(90.0)};
   ValidationConfig global_validation{.min_inlier_ratio = 0.6, .max_correction_translation = 1e9,
                                      .max_correction_rotation = 1e9};

@@ -1,0 +1,88 @@
+#pragma once
+// Replays the laser scans of a dataset as localization inputs: for each scan of the primary
+// topic, the de-skewed cloud (merged with the latest scan of every other laser) in the base
+// frame at the scan's reference time, and the odometry pose of the base at that time. Used by
+// drl_localize, the tests and the benchmarks, so all three feed the pipeline identically.
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "drl/core/error.hpp"
+#include "drl/core/point_cloud.hpp"
+#include "drl/core/transform_buffer.hpp"
+#include "drl/io/dataset.hpp"
+#include "drl/sensors/scan_assembler.hpp"
+
+namespace drl {
+
+struct ReplayInput {
+  double stamp = 0.0;                  // reference time of the cloud and the odometry
+  const PointCloud* cloud = nullptr;   // valid until the next call
+  Pose3 odometry = Pose3::Identity();  // base in the odometry frame at `stamp`
+};
+
+class ScanReplay {
+ public:
+  /// Scans older than this (s) relative to the primary scan are not merged.
+  double merge_window = 0.2;
+
+  /// `topics` must name scan topics of `data`; the first paces the updates. `assembly`'s
+  /// target/fixed frames are the base and odometry frames.
+  ScanReplay(const Dataset& data, std::vector<std::string> topics, ScanAssemblyConfig assembly)
+      : assembler_(assembly) {
+    data.fillTransformBuffer(tf_);
+    for (const char* which : {"target", "fixed"}) {
+      const std::string& f = which[0] == 't' ? assembly.target_frame : assembly.fixed_frame;
+      if (!tf_.hasFrame(f)) throw Error("dataset has no frame '" + f + "' (the " + which + " frame)");
+    }
+    if (topics.empty()) throw Error("scan replay: no scan topic given");
+    for (const auto& t : topics) {
+      auto it = data.scans.find(t);
+      if (it == data.scans.end()) {
+        std::string known;
+        for (const auto& [name, s] : data.scans) known += " " + name;
+        throw Error("dataset has no scan topic '" + t + "' (it has:" + known + ")");
+      }
+      streams_.push_back(&it->second);
+    }
+    cursor_.assign(streams_.size(), 0);
+    base_ = tf_.frameId(assembly.target_frame);
+    odom_ = tf_.frameId(assembly.fixed_frame);
+  }
+
+  std::size_t size() const { return streams_.front()->size(); }
+  const LaserScan& scan(std::size_t k) const { return (*streams_.front())[k]; }
+  const TransformBuffer& transforms() const { return tf_; }
+
+  /// Input for primary scan k (k increasing). Throws drl::TransformError when the odometry
+  /// does not cover the scan (typically the first or last scan of a recording).
+  ReplayInput input(std::size_t k) {
+    const LaserScan& s = scan(k);
+    ReplayInput in;
+    in.stamp = ScanAssembler::referenceTime(s);
+    cloud_.clear();
+    assembler_.append(s, tf_, in.stamp, cloud_);
+    for (std::size_t j = 1; j < streams_.size(); ++j) {
+      const auto& other = *streams_[j];
+      while (cursor_[j] + 1 < other.size() && other[cursor_[j] + 1].stamp <= in.stamp) ++cursor_[j];
+      if (!other.empty() && other[cursor_[j]].stamp <= in.stamp &&
+          in.stamp - other[cursor_[j]].stamp < merge_window) {
+        assembler_.append(other[cursor_[j]], tf_, in.stamp, cloud_);
+      }
+    }
+    in.odometry = tf_.lookup(odom_, base_, in.stamp);
+    in.cloud = &cloud_;
+    return in;
+  }
+
+ private:
+  TransformBuffer tf_;
+  ScanAssembler assembler_;
+  std::vector<const std::vector<LaserScan>*> streams_;
+  std::vector<std::size_t> cursor_;
+  FrameId base_ = -1, odom_ = -1;
+  PointCloud cloud_;
+};
+
+}  // namespace drl
