@@ -1,0 +1,36 @@
+#!/usr/bin/env bash
+# Installs drl's Debian build and test dependencies when any is missing (idempotent: does
+# nothing, and touches no network, when everything is already installed).
+set -euo pipefail
+
+packages=(
+  build-essential cmake pkg-config
+  libeigen3-dev        # core
+  libpcl-dev           # PCL adapters, PCD/PLY IO, PCL baselines in benchmarks
+  liboctomap-dev       # OctoMap component
+  catch2               # tests (Catch2 v2)
+  libbenchmark-dev     # microbenchmarks
+  libyaml-cpp-dev      # parameter files of the example programs
+  python3-rosbag       # tools/rosbag_to_dataset (ROS 1 bag reader, no ROS install needed)
+)
+
+missing=()
+for p in "${packages[@]}"; do
+  if ! dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed"; then
+    missing+=("$p")
+  fi
+done
+if [ ${#missing[@]} -eq 0 ]; then
+  echo "drl: all Debian dependencies are installed"
+  exit 0
+fi
+
+echo "drl: installing missing Debian packages: ${missing[*]}"
+SUDO=""
+if [ "$(id -u)" -ne 0 ]; then
+  command -v sudo >/dev/null || { echo "drl: need root (or sudo) to install ${missing[*]}" >&2; exit 1; }
+  SUDO="sudo"
+fi
+export DEBIAN_FRONTEND=noninteractive
+$SUDO apt-get update -q
+$SUDO apt-get install -y -q --no-install-recommends "${missing[@]}"
