@@ -1,6 +1,7 @@
 # Every tests/test_<name>.cpp is one Catch2 v2 executable sharing one precompiled Catch main;
 # each TEST_CASE is registered with ctest by catch_discover_tests.
 find_package(Catch2 2 REQUIRED)
+find_package(yaml-cpp REQUIRED)  # parameter files (drl/adapters/yaml_config.hpp)
 include(Catch)
 
 add_library(drl_catch_main OBJECT catch_main.cpp)
@@ -10,7 +11,7 @@ file(GLOB drl_test_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.
 foreach(source IN LISTS drl_test_sources)
   get_filename_component(name ${source} NAME_WE)
   add_executable(${name} ${source})
-  target_link_libraries(${name} PRIVATE drl::drl drl_project_options drl_catch_main)
+  target_link_libraries(${name} PRIVATE drl::drl drl_project_options drl_catch_main yaml-cpp)
   if(TARGET drl::pcl)
     target_link_libraries(${name} PRIVATE drl::pcl)
     target_compile_definitions(${name} PRIVATE DRL_HAVE_PCL=1)

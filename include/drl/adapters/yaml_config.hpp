@@ -38,7 +38,7 @@ class YamlSection {
         value = v.as<bool>();
       } else if constexpr (std::is_floating_point_v<T>) {
         const double d = v.as<double>();
-        if (!std::isfinite(d)) fail(key + ": must be finite");
+        if (std::isnan(d)) fail(key + ": must be a number, not NaN");  // .inf is allowed (no limit)
         value = static_cast<T>(d);
       } else if constexpr (std::is_integral_v<T>) {
         const long long i = v.as<long long>();
