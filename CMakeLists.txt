@@ -59,8 +59,11 @@ endif()
 add_library(drl_project_options INTERFACE)
 target_compile_options(drl_project_options INTERFACE -Wall -Wextra -Wpedantic -Werror)
 if(DRL_SANITIZE)
+  # GCC 12 reports false maybe-uninitialized warnings inside the standard library when ASan
+  # instruments it (e.g. std::function in Catch2's main); they are not ours to fix.
   target_compile_options(drl_project_options INTERFACE -fsanitize=address,undefined
-                                                       -fno-omit-frame-pointer -fno-sanitize-recover=all)
+                                                       -fno-omit-frame-pointer -fno-sanitize-recover=all
+                                                       -Wno-maybe-uninitialized)
   target_link_options(drl_project_options INTERFACE -fsanitize=address,undefined)
 endif()
 

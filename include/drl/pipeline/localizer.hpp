@@ -14,8 +14,10 @@
 #include <utility>
 #include <vector>
 
+#include "drl/core/cloud_traits.hpp"
 #include "drl/core/error.hpp"
 #include "drl/core/pose.hpp"
+#include "drl/pipeline/pose_hypothesis.hpp"
 #include "drl/pipeline/stages.hpp"
 #include "drl/pipeline/update_report.hpp"
 #include "drl/validation/euclidean_validator.hpp"
@@ -51,11 +53,6 @@ struct LocalizerConfig {
                                      .max_correction_rotation = 1e9};
 };
 
-/// A global-stage hypothesis before refinement.
-struct PoseHypothesis {
-  Pose3 pose = Pose3::Identity();
-  double score = 0.0;
-};
 
 template <class Map, class Preprocess, class Tracking, class Recovery = NoStage,
           class Global = NoStage, class MapUpdater = NoMapUpdate, class Observer = NoObserver,
@@ -82,9 +79,14 @@ class Localizer {
   Localizer() = default;
   Localizer(Map map, Preprocess p, Tracking t, Recovery r = {}, LocalizerConfig c = {})
       : config(c), preprocess(std::move(p)), tracking(std::move(t)), recovery(std::move(r)),
-        map_(std::move(map)) {}
+        map_(std::move(map)) {
+    prepareStages();
+  }
 
-  void setMap(Map map) { map_ = std::move(map); }
+  void setMap(Map map) {
+    map_ = std::move(map);
+    prepareStages();
+  }
   const Map& map() const { return map_; }
 
   /// Sets (or resets) the pose of the robot base in the map at `stamp`.
@@ -115,16 +117,33 @@ class Localizer {
     return std::chrono::duration<double>(b - a).count();
   }
 
+  /// Stages that precompute per-map data (NDT cells, global-search grids) do it here, once.
+  void prepareStages() {
+    auto prepare = [this](auto& stage) {
+      if constexpr (requires { stage.prepare(map_); }) stage.prepare(map_);
+    };
+    prepare(tracking);
+    prepare(recovery);
+    prepare(global);
+  }
+
   template <class Registration>
   bool runStage(Stage stage, Registration& reg, const ValidationConfig& vc, const Pose3& guess,
                 UpdateReport& report);
   bool runGlobal(UpdateReport& report);
   void accept(const UpdateReport& report, const Pose3& odometry, double stamp);
 
-  /// Covariance = rmse^2 * information^-1 (Gauss-Newton approximation), planar (x, y, yaw)
-  /// placed in the (x, y, z, roll, pitch, yaw) layout.
+  /// Covariance = rmse^2 * information^-1 (Gauss-Newton approximation). Planar (x, y, yaw)
+  /// is placed in the (x, y, z, roll, pitch, yaw) layout; 6 DoF is used as it is.
   static void fillCovariance(UpdateReport& report) {
     const double s2 = report.registration.rmse * report.registration.rmse;
+    if constexpr (Vec::RowsAtCompileTime == 3) {
+      const Eigen::Matrix<double, 6, 6>& info6 = report.registration.information;
+      const Eigen::FullPivLU<Eigen::Matrix<double, 6, 6>> lu6(info6);
+      report.covariance = lu6.isInvertible() ? Eigen::Matrix<double, 6, 6>(s2 * lu6.inverse())
+                                             : Eigen::Matrix<double, 6, 6>::Zero();
+      return;
+    }
     const Eigen::Matrix3d info = report.registration.information.template topLeftCorner<3, 3>();
     const Eigen::FullPivLU<Eigen::Matrix3d> lu(info);
     const Eigen::Matrix3d cov = lu.isInvertible() ? Eigen::Matrix3d(s2 * lu.inverse()) : Eigen::Matrix3d::Zero();

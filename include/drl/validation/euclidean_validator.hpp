@@ -18,7 +18,7 @@
 
 #include "drl/core/pose.hpp"
 #include "drl/registration/registration_result.hpp"
-#include "drl/search/planar_map.hpp"
+#include "drl/search/nearest.hpp"
 #include "drl/validation/validation.hpp"
 
 namespace drl {
@@ -41,10 +41,14 @@ class EuclideanValidator {
  public:
   static constexpr int kMaxSectors = 64;
 
-  template <class Search>
-  Validation validate(const ValidationConfig& c, const RegistrationResult& reg,
-                      const PlanarMap<Search>& map, const std::vector<Eigen::Vector2f>& source,
-                      const Pose3& guess, const std::optional<Pose3>& last_accepted) const {
+  /// Works for planar maps (Vec = Vector2f, pose projected to SE(2)) and spatial maps
+  /// (Vec = Vector3f); sectors are azimuth sectors around the robot's z axis in both.
+  template <class Map>
+  Validation validate(const ValidationConfig& c, const RegistrationResult& reg, const Map& map,
+                      const std::vector<typename Map::Vec>& source, const Pose3& guess,
+                      const std::optional<Pose3>& last_accepted) const {
+    using Vec = typename Map::Vec;
+    constexpr int D = Vec::RowsAtCompileTime;
     Validation v;
     v.points = static_cast<std::uint32_t>(source.size());
     if (!reg.usable()) v.reasons |= kRejectRegistrationFailed;
@@ -54,14 +58,21 @@ class EuclideanValidator {
     }
     if (v.points < c.min_points) v.reasons |= kRejectTooFewPoints;
 
-    const Pose2 T = toPose2(reg.pose);
-    const Eigen::Matrix2f R = T.linear().cast<float>();
-    const Eigen::Vector2f t = T.translation().cast<float>();
+    Eigen::Matrix<float, D, D> R;
+    Eigen::Matrix<float, D, 1> t;
+    if constexpr (D == 2) {
+      const Pose2 T = toPose2(reg.pose);
+      R = T.linear().cast<float>();
+      t = T.translation().cast<float>();
+    } else {
+      R = reg.pose.linear().cast<float>();
+      t = reg.pose.translation().cast<float>();
+    }
     const float inlier_d2 = c.inlier_distance * c.inlier_distance;
     const int sectors = std::clamp(c.angular_sectors, 1, kMaxSectors);
     std::array<std::uint32_t, kMaxSectors> in_sector{}, out_sector{};
     double sq = 0.0;
-    for (const Eigen::Vector2f& s : source) {
+    for (const Vec& s : source) {
       const Nearest nn = map.search.nearest(R * s + t);
       // Sector of the point around the robot, in the robot frame.
       const double a = std::atan2(s.y(), s.x()) + std::numbers::pi;
