@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # The main example on data the project makes itself: installs what is missing, builds, simulates
-# 25 s of a robot with a NAV350-like laser in a synthetic room (exact ground truth), localizes
+# 25 s of a robot with a NAV350-like laser in a synthetic room (2 cm map) (exact ground truth), localizes
 # it with drl_localize and scores the result with drl_evaluate (summary + PNG plot).
 # Output in out/example/. Usage: scripts/run_example.sh [extra drl_simulate options]
 set -euo pipefail
@@ -15,7 +15,7 @@ out=out/example
 rm -rf "$out"
 mkdir -p "$out"
 echo "== simulating (drl_simulate) =="
-"$bin/tools/drl_simulate" "$out/sim" --seed 1 "$@"
+"$bin/tools/drl_simulate" "$out/sim" --seed 1 --map-resolution 0.02 "$@"
 pose=$(awk '$1 == "initial_pose" { print $2, $3, $4 }' "$out/sim/simulation.txt")
 scans=$(awk '$1 == "scans" && $2 == "/scan" { print $4 }' "$out/sim/dataset.txt")
 echo "== localizing (drl_localize) from the initial pose $pose =="
