@@ -123,8 +123,10 @@ inline Canvas renderEvaluationPlot(const EvaluationResult& result, const Traject
     ymin = std::min(ymin, gy[i]);
     ymax = std::max(ymax, gy[i]);
   }
-  // Crop margin: 10% of the extent plus half a metre, enough to show the surrounding walls.
-  const double margin = 0.1 * std::max(xmax - xmin, ymax - ymin) + 0.5;
+  // Crop margin: 10% of the extent plus half a metre; over a map, 30% plus 2 m, so the walls the
+  // laser was matched against are in view (rooms are usually larger than the driven path).
+  const double extent = std::max(xmax - xmin, ymax - ymin);
+  const double margin = options.map != nullptr ? 0.3 * extent + 2.0 : 0.1 * extent + 0.5;
   xmin -= margin;
   xmax += margin;
   ymin -= margin;
