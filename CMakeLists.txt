@@ -34,11 +34,17 @@ if(DRL_WITH_PCL)
   # drl needs none of PCL's VTK-based parts, and Debian's VTK configuration fails without MPI
   # development files (VTK::mpi -> MPI::MPI_C): keep VTK out of the search altogether.
   set(CMAKE_DISABLE_FIND_PACKAGE_VTK ON)
-  find_package(PCL 1.10 REQUIRED COMPONENTS common io kdtree search registration features)
+  set(DRL_PCL_COMPONENTS common io kdtree search octree filters sample_consensus features keypoints
+                         registration surface)
+  find_package(PCL 1.10 REQUIRED COMPONENTS ${DRL_PCL_COMPONENTS})
+  string(REPLACE ";" " " DRL_PCL_COMPONENTS_STRING "${DRL_PCL_COMPONENTS}")
   add_library(drl_pcl INTERFACE)
   add_library(drl::pcl ALIAS drl_pcl)
   set_target_properties(drl_pcl PROPERTIES EXPORT_NAME pcl)
-  target_link_libraries(drl_pcl INTERFACE drl pcl_common pcl_io pcl_kdtree pcl_search)
+  # Every PCL library an adapter header may need (IO, kd-trees, filters, features, keypoints,
+  # registration, MLS surfaces); linking one that a program does not use costs nothing.
+  list(TRANSFORM DRL_PCL_COMPONENTS PREPEND pcl_ OUTPUT_VARIABLE drl_pcl_libraries)
+  target_link_libraries(drl_pcl INTERFACE drl ${drl_pcl_libraries})
   list(APPEND drl_export_targets drl_pcl)
 endif()
 
