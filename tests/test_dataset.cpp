@@ -776,3 +776,79 @@ TEST_CASE("a 200 000-point cloud frame loads in a few milliseconds") {
   CHECK(sameCloud(frame.cloud, big));
   CHECK(per_frame_ms < 30.0);  // a few ms on the 2-core CI machine; generous for sanitizers
 }
+
+TEST_CASE("rosbag_to_dataset converts PointCloud2 topics into cloud streams") {
+  if (!haveRosbag()) {
+    WARN("SKIPPED: /usr/bin/python3 cannot import rosbag (apt-get install python3-rosbag)");
+    return;
+  }
+  const auto dir = drl::test::scratchDir("dataset_converter_clouds");
+  // No recording here has a PointCloud2 topic: write a small bag with the message class
+  // generated from its definition (an organized 3 x 2 cloud with a NaN pixel, padding bytes
+  // and normals; the third message is older than the second).
+  writeText(dir / "make_bag.py", R"PY(import sys, struct, math
+import rosbag, genpy
+from genpy.dynamic import generate_dynamic
+SEP = "=" * 80 + "\n"
+DEF = ("std_msgs/Header header\nuint32 height\nuint32 width\nPointField[] fields\nbool is_bigendian\n"
+       "uint32 point_step\nuint32 row_step\nuint8[] data\nbool is_dense\n" + SEP +
+       "MSG: std_msgs/Header\nuint32 seq\ntime stamp\nstring frame_id\n" + SEP +
+       "MSG: sensor_msgs/PointField\nuint8 INT8=1\nuint8 UINT8=2\nuint8 INT16=3\nuint8 UINT16=4\n"
+       "uint8 INT32=5\nuint8 UINT32=6\nuint8 FLOAT32=7\nuint8 FLOAT64=8\nstring name\n"
+       "uint32 offset\nuint8 datatype\nuint32 count\n")
+types = generate_dynamic("sensor_msgs/PointCloud2", DEF)
+PC2, PF = types["sensor_msgs/PointCloud2"], types["sensor_msgs/PointField"]
+out = sys.argv[1]
+with rosbag.Bag(out, "w") as bag:
+    for k, stamp in enumerate([10.0, 10.1, 10.05]):  # the last one out of order
+        msg = PC2()
+        msg.header.stamp = genpy.Time.from_sec(stamp)
+        msg.header.frame_id = "/camera_depth_optical_frame"
+        msg.height, msg.width = 2, 3  # organized, with padding bytes in each point
+        names = [("x", 0), ("y", 4), ("z", 8), ("normal_x", 16), ("normal_y", 20), ("normal_z", 24)]
+        msg.fields = [PF(name=n, offset=o, datatype=7, count=1) for n, o in names]
+        msg.fields.append(PF(name="rgb", offset=12, datatype=7, count=1))
+        msg.point_step, msg.row_step = 32, 32 * 3
+        data = b""
+        for i in range(6):
+            x = float("nan") if i == 4 else k + 0.5 * i
+            data += struct.pack("<ffff", x, -i, 2.0 + i, 0.0) + struct.pack("<fff4x", 0, 0, -1)
+        msg.data = data
+        msg.is_dense = False
+        bag.write("/camera/depth/points", msg, genpy.Time.from_sec(20.0 + k))  # record order
+print("ok")
+)PY");
+  const fs::path bag = dir / "clouds.bag";
+  REQUIRE(std::system(("/usr/bin/python3 '" + (dir / "make_bag.py").string() + "' '" +
+                       bag.string() + "' > /dev/null 2>&1")
+                          .c_str()) == 0);
+  const fs::path out = dir / "out";
+  std::string log;
+  REQUIRE(runConverter("'" + bag.string() + "' '" + out.string() +
+                           "' --cloud-topic camera/depth/points",
+                       dir / "log.txt", log) == 0);
+  INFO(log);
+  CHECK_THAT(log, Catch::Contains("sorted"));
+  const drl::Dataset ds = drl::readDataset(out.string());
+  REQUIRE(ds.clouds.count("/camera/depth/points") == 1);
+  const auto& frames = ds.clouds.at("/camera/depth/points");
+  REQUIRE(frames.size() == 3);
+  CHECK(frames[1].stamp == Approx(10.05));
+  CHECK(frames[2].stamp == Approx(10.1));
+  const drl::StampedCloud c = ds.loadCloud("/camera/depth/points", 2);
+  CHECK(c.frame_id == "camera_depth_optical_frame");
+  REQUIRE(c.cloud.size() == 5);  // the NaN pixel is dropped
+  REQUIRE(c.cloud.hasNormals());
+  CHECK(c.cloud.points[0] == Eigen::Vector3f(1.0f, 0.0f, 2.0f));  // message 1 (k = 1)
+  CHECK(c.cloud.points[4] == Eigen::Vector3f(3.5f, -5.0f, 7.0f));
+  CHECK(c.cloud.normals[3] == Eigen::Vector3f(0.0f, 0.0f, -1.0f));
+  CHECK(c.cloud.intensities.empty());
+  CHECK(ds.loadCloud("/camera/depth/points", 1).cloud.points[0].x() == 2.0f);  // message 2
+
+  SECTION("a topic of another type is refused") {
+    CHECK(runConverter("'" + bag.string() + "' '" + (dir / "bad").string() +
+                           "' --scan-topic /camera/depth/points",
+                       dir / "bad.txt", log) == 2);
+    CHECK_THAT(log, Catch::Contains("sensor_msgs/PointCloud2"));
+  }
+}

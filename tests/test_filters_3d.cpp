@@ -108,6 +108,16 @@ TEST_CASE("neighbour grid answers k-nearest and radius queries exactly") {
     });
     CHECK(found == brute);
   }
+  // Cell-by-cell queries give the same neighbours as one query per point.
+  std::size_t visited = 0;
+  std::vector<drl::NeighbourGrid::Neighbour> each, single;
+  grid.forEachKnn(6, each, [&](std::uint32_t i, const auto& nb) {
+    ++visited;
+    grid.knn(pts[i], 6, single, i);
+    REQUIRE(nb.size() == single.size());
+    for (std::size_t j = 0; j < nb.size(); ++j) CHECK(nb[j].first == single[j].first);
+  });
+  CHECK(visited == 3000u);
   // Skipping the query's own index, and fewer points than k.
   grid.knn(pts[7], 1, knn, 7);
   REQUIRE(knn.size() == 1);

@@ -43,6 +43,7 @@ class NeighbourGrid {
     mask_ = cap - 1;
     nextGeneration();
     cell_count_.clear();
+    cell_keys_.clear();
     point_cell_.resize(n);
     lo_ = Key{std::numeric_limits<std::int32_t>::max(), std::numeric_limits<std::int32_t>::max(),
               std::numeric_limits<std::int32_t>::max()};
@@ -77,12 +78,12 @@ class NeighbourGrid {
     }
   }
 
-  /// Cell edge for k-nearest queries: the 3 x 3 x 3 block of cells around a point should hold
-  /// about 4k points, so the k nearest are nearly always found in it (one ring of cells: on a
-  /// surface the k-th neighbour is then at 0.85 cell, within the ring's guaranteed reach). The
-  /// size is measured rather than derived from a density model: trial grids are built and the
-  /// block population is counted around up to 256 sample points (surfaces, thick noisy
-  /// surfaces and volumes all give the right answer). Leaves the grid built with that size.
+  /// Cell edge for k-nearest queries: about 1.6 times the typical distance to the k-th
+  /// neighbour, so the k nearest of nearly every point lie within the 3 x 3 x 3 block of
+  /// cells around it (what forEachKnn needs to skip its fallback). Measured, not modelled: a
+  /// trial grid is built and the k-th neighbour distance of up to 256 sample points is taken
+  /// (their median), so surfaces, thick noisy surfaces and volumes all get the right size.
+  /// Leaves the grid built with the returned size.
   float suggestCellSize(const std::vector<Vec>& points, std::size_t k) {
     Vec lo = Vec::Constant(std::numeric_limits<float>::max());
     Vec hi = Vec::Constant(std::numeric_limits<float>::lowest());
@@ -93,44 +94,30 @@ class NeighbourGrid {
       hi = hi.cwiseMax(p);
       ++n;
     }
-    if (n < 2) {
+    if (n < 2 || k == 0) {
       build(points, 1.0f);
       return 1.0f;
     }
     const Vec ext = (hi - lo).cwiseMax(Vec::Constant(1e-6f));
-    // Start from the spacing of points spread over the largest face of the bounding box.
+    // Trial: the spacing of the points spread over the largest face of the bounding box,
+    // scaled to hold about k per cell.
     std::array<float, 3> e = {ext.x(), ext.y(), ext.z()};
     std::sort(e.begin(), e.end());
-    float s = std::max(std::sqrt(e[1] * e[2] / static_cast<float>(n)) *
-                           std::sqrt(static_cast<float>(2 * k) / 9.0f),
-                       1e-6f * e[2]);
-    const float target = static_cast<float>(4 * std::max<std::size_t>(k, 1));
+    const float trial = std::max(
+        std::sqrt(e[1] * e[2] * static_cast<float>(k) / static_cast<float>(n)), 1e-6f * e[2]);
+    build(points, trial);
+    sample_.clear();
     const std::size_t step = std::max<std::size_t>(1, points.size() / 256);
-    for (int pass = 0; pass < 6; ++pass) {
-      build(points, s);
-      double block = 0.0;
-      std::size_t samples = 0;
-      for (std::size_t i = 0; i < points.size(); i += step) {
-        Key c;
-        if (!keyOf(points[i], c)) continue;
-        for (std::int32_t x = c[0] - 1; x <= c[0] + 1; ++x) {
-          for (std::int32_t y = c[1] - 1; y <= c[1] + 1; ++y) {
-            for (std::int32_t z = c[2] - 1; z <= c[2] + 1; ++z) {
-              const std::uint32_t cell = find(Key{x, y, z});
-              if (cell != kNone)
-                block += static_cast<double>(cell_begin_[cell + 1] - cell_begin_[cell]);
-            }
-          }
-        }
-        ++samples;
-      }
-      block /= static_cast<double>(std::max<std::size_t>(samples, 1));
-      // Block counts grow with the square of the cell on surfaces, the cube in volumes: the
-      // square root is the cautious step, repeated until the count is within 25 %.
-      const float ratio = target / static_cast<float>(std::max(block, 1.0));
-      if (ratio > 0.8f && ratio < 1.25f) return s;
-      s *= std::clamp(std::sqrt(ratio), 0.25f, 4.0f);
+    for (std::size_t i = 0; i < points.size(); i += step) {
+      if (!points[i].allFinite()) continue;
+      knn(points[i], k, scratch_, static_cast<std::int64_t>(i));
+      if (!scratch_.empty()) sample_.push_back(std::sqrt(scratch_.back().first));
     }
+    if (sample_.empty()) return trial;
+    std::nth_element(sample_.begin(),
+                     sample_.begin() + static_cast<std::ptrdiff_t>(sample_.size() / 2),
+                     sample_.end());
+    const float s = std::max(1.6f * sample_[sample_.size() / 2], 1e-6f * e[2]);
     build(points, s);
     return s;
   }
@@ -165,6 +152,61 @@ class NeighbourGrid {
     }
   }
 
+  /// For every valid point i of the last build: f(i, neighbours) with its k nearest other
+  /// points within max_radius, nearest first (as knn(points[i], k, out, i, max_radius)).
+  /// Works cell by cell: the 27 cells around a cell are looked up once for all of its points,
+  /// and only a point whose k-th neighbour might lie beyond them falls back to knn(). On a
+  /// 200 000-point frame the hash table no longer fits in cache, and the lookups, not the
+  /// distances, are what costs; this takes several times fewer of them.
+  template <class F>
+  void forEachKnn(std::size_t k, std::vector<Neighbour>& out, F&& f,
+                  float max_radius = std::numeric_limits<float>::infinity()) const {
+    const float max_r2 = max_radius * max_radius;
+    std::array<std::uint32_t, 27> lo_pos{}, hi_pos{};
+    for (std::size_t cell = 0; cell + 1 < cell_begin_.size(); ++cell) {
+      const Key& c = cell_keys_[cell];
+      std::size_t ranges = 0;
+      for (std::int32_t x = c[0] - 1; x <= c[0] + 1; ++x) {
+        for (std::int32_t y = c[1] - 1; y <= c[1] + 1; ++y) {
+          for (std::int32_t z = c[2] - 1; z <= c[2] + 1; ++z) {
+            const std::uint32_t nb = find(Key{x, y, z});
+            if (nb == kNone) continue;
+            lo_pos[ranges] = cell_begin_[nb];
+            hi_pos[ranges] = cell_begin_[nb + 1];
+            ++ranges;
+          }
+        }
+      }
+      for (std::uint32_t pos = cell_begin_[cell]; pos < cell_begin_[cell + 1]; ++pos) {
+        const Vec& q = sorted_[pos];
+        const std::uint32_t self = sorted_index_[pos];
+        out.clear();
+        if (k > 0) {
+          for (std::size_t r = 0; r < ranges; ++r) {
+            for (std::uint32_t i = lo_pos[r]; i < hi_pos[r]; ++i) {
+              if (i == pos) continue;
+              const float d2 = (sorted_[i] - q).squaredNorm();
+              if (d2 > max_r2) continue;
+              insertSorted(out, k, d2, sorted_index_[i]);
+            }
+          }
+        }
+        // Points outside the block are at least one cell plus the distance to the nearest
+        // face of q's cell away.
+        float margin = std::numeric_limits<float>::max();
+        for (int d = 0; d < 3; ++d) {
+          const float t = q[d] * inv_cell_ - static_cast<float>(c[d]);
+          margin = std::min(margin, std::min(t, 1.0f - t) * cell_);
+        }
+        const float bound = cell_ + std::max(margin, 0.0f);
+        const bool complete =
+            (out.size() == k && out.back().first <= bound * bound) || bound * bound >= max_r2;
+        if (!complete) knn(q, k, out, self, max_radius);
+        f(self, static_cast<const std::vector<Neighbour>&>(out));
+      }
+    }
+  }
+
   /// The k nearest points to q within max_radius, nearest first, into `out` (fewer when the
   /// grid holds fewer). `skip` is left out (pass the query's own index, or -1).
   void knn(const Vec& q, std::size_t k, std::vector<Neighbour>& out, std::int64_t skip = -1,
@@ -191,15 +233,7 @@ class NeighbourGrid {
           if (static_cast<std::int64_t>(sorted_index_[i]) == skip) continue;
           const float d2 = (sorted_[i] - q).squaredNorm();
           if (d2 > max_r2) continue;
-          if (out.size() == k && d2 >= out.back().first) continue;
-          // Insertion into the sorted list: k is small (tens), so this beats a heap.
-          if (out.size() < k) out.emplace_back(d2, sorted_index_[i]);
-          std::size_t j = out.size() - 1;
-          while (j > 0 && out[j - 1].first > d2) {
-            out[j] = out[j - 1];
-            --j;
-          }
-          out[j] = Neighbour(d2, sorted_index_[i]);
+          insertSorted(out, k, d2, sorted_index_[i]);
         }
       });
       const float bound = static_cast<float>(ring) * cell_ + margin;
@@ -216,6 +250,19 @@ class NeighbourGrid {
     std::uint32_t cell = 0;
     Key key = Key::Zero();
   };
+
+  /// Insertion into the sorted list of the k best: k is small (tens), so this beats a heap.
+  static void insertSorted(std::vector<Neighbour>& out, std::size_t k, float d2,
+                           std::uint32_t index) {
+    if (out.size() == k && d2 >= out.back().first) return;
+    if (out.size() < k) out.emplace_back(d2, index);
+    std::size_t j = out.size() - 1;
+    while (j > 0 && out[j - 1].first > d2) {
+      out[j] = out[j - 1];
+      --j;
+    }
+    out[j] = Neighbour(d2, index);
+  }
 
   bool keyOf(const Vec& p, Key& k) const {
     for (int d = 0; d < 3; ++d) {
@@ -256,6 +303,7 @@ class NeighbourGrid {
         slot.key = k;
         slot.cell = static_cast<std::uint32_t>(cell_count_.size());
         cell_count_.push_back(1);
+        cell_keys_.push_back(k);
         return slot.cell;
       }
       if (slot.key == k) {
@@ -302,11 +350,14 @@ class NeighbourGrid {
   Key lo_ = Key::Zero(), hi_ = Key::Zero();
   std::vector<Slot> slots_;
   std::vector<std::uint32_t> cell_count_;
+  std::vector<Key> cell_keys_;
   std::vector<std::uint32_t> cell_begin_;
   std::vector<std::uint32_t> fill_;
   std::vector<std::uint32_t> point_cell_;
   std::vector<Vec> sorted_;
   std::vector<std::uint32_t> sorted_index_;
+  std::vector<float> sample_;       // suggestCellSize
+  std::vector<Neighbour> scratch_;  // suggestCellSize
 };
 
 }  // namespace drl

@@ -54,38 +54,50 @@ class NormalEstimation {
       grid_.suggestCellSize(points, k_);  // builds the grid
     }
     const float max_r = radius_ > 0.0f ? radius_ : std::numeric_limits<float>::infinity();
-    for (std::size_t i = 0; i < points.size(); ++i) {
+    const auto estimate = [&](std::size_t i, const auto& for_each_neighbour) {
       const Eigen::Vector3f& p = points[i];
-      if (!p.allFinite()) continue;
       // Accumulated relative to p: a depth frame is metres from the origin and float sums
       // of squares would lose the millimetre structure otherwise.
       Eigen::Vector3d s = Eigen::Vector3d::Zero();
       Eigen::Matrix3d ss = Eigen::Matrix3d::Zero();
       std::size_t n = 0;
-      const auto add = [&](std::uint32_t j) {
+      for_each_neighbour([&](std::uint32_t j) {
         const Eigen::Vector3d d = (points[j] - p).cast<double>();
         s += d;
         ss += d * d.transpose();
         ++n;
-      };
-      if (k_ == 0) {
-        grid_.forEachInRadius(p, radius_, [&](std::uint32_t j, float) { add(j); });
-      } else {
-        grid_.knn(p, k_, neighbours_, -1, max_r);
-        for (const auto& nb : neighbours_) add(nb.second);
-      }
-      if (n < 3) continue;
+      });
+      if (n < 3) return;
       const Eigen::Vector3d mean = s / static_cast<double>(n);
       const Eigen::Matrix3d cov = ss / static_cast<double>(n) - mean * mean.transpose();
       Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig;
       eig.computeDirect(cov);
       const Eigen::Vector3d ev = eig.eigenvalues();  // ascending
       const double total = ev.sum();
-      if (!(total > 0.0) || !(ev(1) > 1e-6 * total)) continue;  // a line or a single point
+      if (!(total > 0.0) || !(ev(1) > 1e-6 * total)) return;  // a line or a single point
       Eigen::Vector3f nrm = eig.eigenvectors().col(0).cast<float>().normalized();
       if (nrm.dot(viewpoint_ - p) < 0.0f) nrm = -nrm;
       normals[i] = nrm;
       curvatures[i] = static_cast<float>(std::max(0.0, ev(0)) / total);
+    };
+    if (k_ == 0) {
+      for (std::size_t i = 0; i < points.size(); ++i) {
+        if (!points[i].allFinite()) continue;
+        estimate(i, [&](const auto& add) {
+          grid_.forEachInRadius(points[i], radius_, [&](std::uint32_t j, float) { add(j); });
+        });
+      }
+    } else {
+      // k - 1 others: the point itself belongs to its neighbourhood, as in PCL.
+      grid_.forEachKnn(
+          k_ - 1, neighbours_,
+          [&](std::uint32_t i, const auto& nb) {
+            estimate(i, [&](const auto& add) {
+              add(i);
+              for (const auto& x : nb) add(x.second);
+            });
+          },
+          max_r);
     }
   }
 

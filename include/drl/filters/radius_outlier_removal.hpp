@@ -29,13 +29,15 @@ class RadiusOutlierRemoval {
     out.clear();
     kept_.clear();
     grid_.build(in, radius_);  // a 3 x 3 x 3 block of cells covers the whole sphere
+    inlier_.assign(in.size(), 0);
+    // Bounded by the radius (= the cell), the k nearest are always found in the 27 cells
+    // around a point, and min_neighbours nearest are all it takes to decide.
+    grid_.forEachKnn(
+        min_, neighbours_, [&](std::uint32_t i, const auto& nb) { inlier_[i] = nb.size() >= min_; },
+        radius_);
     for (std::size_t i = 0; i < in.size(); ++i) {
       if (!in[i].allFinite()) continue;
-      // Bounded by the radius, the search visits at most the 27 cells around the point, and
-      // min_neighbours nearest are all it needs to decide.
-      grid_.knn(in[i], min_, neighbours_, static_cast<std::int64_t>(i), radius_);
-      const bool inlier = neighbours_.size() >= min_;
-      if (inlier != negative_) {
+      if ((inlier_[i] != 0) != negative_) {
         out.push_back(in[i]);
         kept_.push_back(static_cast<std::uint32_t>(i));
       }
@@ -52,6 +54,7 @@ class RadiusOutlierRemoval {
   NeighbourGrid grid_;
   std::vector<NeighbourGrid::Neighbour> neighbours_;
   std::vector<std::uint32_t> kept_;
+  std::vector<std::uint8_t> inlier_;
 };
 
 }  // namespace drl

@@ -44,18 +44,16 @@ class StatisticalOutlierRemoval {
     }
     double sum = 0.0, sum2 = 0.0;
     std::size_t n = 0;
-    for (std::size_t i = 0; i < in.size(); ++i) {
-      if (!in[i].allFinite()) continue;
-      grid_.knn(in[i], k_, neighbours_, static_cast<std::int64_t>(i));
-      if (neighbours_.empty()) continue;
+    grid_.forEachKnn(k_, neighbours_, [&](std::uint32_t i, const auto& nb) {
+      if (nb.empty()) return;
       float s = 0.0f;
-      for (const auto& nb : neighbours_) s += std::sqrt(nb.first);
-      const float mean = s / static_cast<float>(neighbours_.size());
+      for (const auto& x : nb) s += std::sqrt(x.first);
+      const float mean = s / static_cast<float>(nb.size());
       mean_distance_[i] = mean;
       sum += mean;
       sum2 += static_cast<double>(mean) * mean;
       ++n;
-    }
+    });
     if (n == 0) {
       threshold_ = 0.0f;
     } else {
