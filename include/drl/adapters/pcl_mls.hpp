@@ -6,17 +6,17 @@
 // frame. One of the few headers that include PCL; the rest of drl does not need it.
 //
 // Linking. PCL compiles MovingLeastSquares<PointXYZ, PointNormal> into libpcl_surface, which
-// drl::pcl does not link. So unless DRL_PCL_SURFACE_LINKED is defined (by a program that links
-// pcl_surface itself), this header compiles PCL's template implementation
-// (pcl/surface/impl/mls.hpp) into the including translation unit. That file also defines a few
-// non-inline pcl::MLSResult functions: without DRL_PCL_SURFACE_LINKED, include this header in
-// only one translation unit of a program (a tool or a test is one).
+// drl::pcl links, so by default only the declarations are included. A program that cannot link
+// pcl_surface defines DRL_PCL_MLS_HEADER_ONLY: PCL's template implementation
+// (pcl/surface/impl/mls.hpp) is then compiled into the including translation unit. That file
+// also defines a few non-inline pcl::MLSResult functions, so in that mode include this header in
+// only one translation unit of a program.
 
 #include <pcl/point_cloud.h>
 #include <pcl/point_types.h>
 #include <pcl/search/kdtree.h>
 #include <pcl/surface/mls.h>
-#ifndef DRL_PCL_SURFACE_LINKED
+#ifdef DRL_PCL_MLS_HEADER_ONLY
 // GCC 12 reports a false maybe-uninitialized in PCL's centroid code (an Eigen::Vector4d filled
 // through SSE stores) once it is inlined into this translation unit: PCL's code, not ours to
 // fix, and -Werror would otherwise refuse it.
