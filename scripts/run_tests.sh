@@ -18,8 +18,10 @@ cmake --build build/release -j "$jobs"
 
 if [ "$sanitizers" = 1 ]; then
   echo "== ASan + UBSan build =="
-  cmake -S . -B build/sanitize -DCMAKE_BUILD_TYPE=RelWithDebInfo -DDRL_SANITIZE=ON \
-        -DDRL_BUILD_BENCHMARKS=OFF
+  # -O1 with line tables only: much faster to compile than -O2 -g on 2 cores, and ASan's
+  # reports still name the file and line.
+  cmake -S . -B build/sanitize -DCMAKE_BUILD_TYPE=Debug -DCMAKE_CXX_FLAGS_DEBUG="-O1 -g1" \
+        -DDRL_SANITIZE=ON -DDRL_BUILD_BENCHMARKS=OFF
   cmake --build build/sanitize -j "$jobs"
   # The consumer test builds an ordinary (non-sanitized) project; it already ran above.
   (cd build/sanitize && ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 \
