@@ -104,7 +104,9 @@ inline FrameId TransformBuffer::idFor(const std::string& raw) {
 }
 
 inline FrameId TransformBuffer::frameId(const std::string& raw) const {
-  auto it = ids_.find(normalize(raw));
+  // Only names with a leading '/' need the normalised copy: the per-scan lookups of ordinary
+  // names must not allocate.
+  auto it = (!raw.empty() && raw.front() == '/') ? ids_.find(normalize(raw)) : ids_.find(raw);
   if (it == ids_.end()) throw TransformError("transform buffer: unknown frame '" + raw + "'");
   return it->second;
 }
