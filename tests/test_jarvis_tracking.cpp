@@ -74,7 +74,9 @@ TEST_CASE("Jarvis circular path fast: accuracy against ground truth (paper tests
   }
   const drl::Dataset data = drl::readDataset(dir);
   const drl::OccupancyGrid grid = drl::loadOccupancyGrid(map);
-  const drl::PlanarPipelineConfig cfg;
+  drl::PlanarPipelineConfig cfg;
+  cfg.tracking.icp.max_time = 1e9;  // no wall-time limit: results must not depend on load
+  cfg.recovery.icp.max_time = 1e9;
 
   const RunResult r = run<drl::PlanarLocalizer<drl::PointToLine, drl::PointToPoint>>(data, grid, cfg);
   const auto e = score(r, data);

@@ -28,7 +28,16 @@ double err(const drl::Pose3& p, const drl::Pose2& truth) {
   return (drl::toPose2(p).translation() - truth.translation()).norm();
 }
 
-Localizer makeLocalizer() { return drl::makePlanarLocalizer<Localizer>(world().grid, drl::PlanarPipelineConfig{}); }
+// Default parameters, but no wall-time limits: results must not depend on the machine's load
+// (sanitizer builds on a busy CI machine run many times slower).
+drl::PlanarPipelineConfig untimedConfig() {
+  drl::PlanarPipelineConfig c;
+  c.tracking.icp.max_time = 1e9;
+  c.recovery.icp.max_time = 1e9;
+  return c;
+}
+
+Localizer makeLocalizer() { return drl::makePlanarLocalizer<Localizer>(world().grid, untimedConfig()); }
 
 }  // namespace
 

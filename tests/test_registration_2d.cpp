@@ -91,7 +91,8 @@ void checkRecoversOffset(double noise) {
   auto map = drl::PlanarMap<Search>::fromCloud(drl::planarMapFromGrid(g), 1.0f);
   const drl::Pose2 truth = drl::makePose2(4.0, 2.5, 0.4);
   auto source = toPlanar(drl::test::scanFrom(segs, truth, 720, noise));
-  drl::Icp2<Objective> icp({.max_correspondence_distance = 1.0f, .max_iterations = 100});
+  // No wall-time limit here: the result must not depend on how loaded the machine is.
+  drl::Icp2<Objective> icp({.max_correspondence_distance = 1.0f, .max_iterations = 100, .max_time = 1e9});
   const drl::Pose3 guess = drl::toPose3(drl::makePose2(4.25, 2.35, 0.4 + drl::radians(6.0)));
   const drl::RegistrationResult r = icp.align(map, source, guess);
   INFO("termination " << drl::toString(r.termination) << " iterations " << r.iterations);

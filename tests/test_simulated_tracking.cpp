@@ -31,7 +31,9 @@ Outcome simulateAndTrack(const drl::sim::PlanarCurve& curve, std::uint64_t seed,
 
   std::vector<std::string> topics{"/scan"};
   if (second_laser) topics.push_back("/scan_back");
-  const drl::PlanarPipelineConfig cfg;
+  drl::PlanarPipelineConfig cfg;
+  cfg.tracking.icp.max_time = 1e9;  // no wall-time limit: results must not depend on load
+  cfg.recovery.icp.max_time = 1e9;
   drl::ScanReplay replay(data, topics, cfg.assembly);
   Localizer loc = drl::makePlanarLocalizer<Localizer>(grid, cfg);
   loc.setPose(drl::toPose3(motion.startPose()), replay.scan(0).stamp);
