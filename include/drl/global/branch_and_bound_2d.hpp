@@ -1,0 +1,423 @@
+#pragma once
+// Global 3 DoF localization from a single scan: an exhaustive search over (x, y, yaw) that
+// is exact on its lattice but prunes almost all of it by branch and bound.
+//
+//  - Score of a pose: mean over the scan points of a precomputed likelihood grid (a Gaussian
+//    of the distance to the nearest map point), Olson 2009, "Real-time correlative scan
+//    matching" (the correlative cost, rasterised once per map).
+//  - Lattice: translations on the grid's cells (linear resolution r), rotations in steps
+//    chosen so that the farthest scan point moves by at most one cell between two steps
+//    (Olson 2009; Hess et al. 2016: acos(1 - r^2 / (2 d_max^2))).
+//  - Bound: for each rotation, the translations are split into a quadtree whose nodes at
+//    height h cover 2^h x 2^h lattice translations; the score of a node read from the level-h
+//    max-pooled precomputation grid bounds every translation under it from above (Hess et al.
+//    2016, "Real-Time Loop Closure in 2D LIDAR SLAM", Cartographer's
+//    FastCorrelativeScanMatcher2D). Roots of every rotation are scored and visited best first
+//    and children depth first, best first, so a good leaf comes early and raises the pruning
+//    threshold.
+//
+// Unlike Cartographer, which returns one best match, this keeps up to max_hypotheses leaves
+// that are DISTINCT from each other (greedy non-maximum suppression: a leaf within
+// nms_translation and nms_rotation of a better one is dropped), because the global stage must
+// see the rivals of the best pose: in a long room the wrong poses that score well are slides
+// along the long axis, and a symmetric room has several equally good poses. The pruning
+// threshold is the largest of min_score, relative_score * best, and the worst kept score once
+// max_hypotheses are held, so every distinct pose scoring at least relative_score * best (and
+// min_score) is found, up to max_hypotheses.
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+#include <algorithm>
+#include <array>
+#include <chrono>
+#include <cmath>
+#include <cstdint>
+#include <limits>
+#include <numbers>
+#include <optional>
+#include <vector>
+
+#include "drl/core/error.hpp"
+#include "drl/core/pose.hpp"
+#include "drl/global/likelihood_grid.hpp"
+#include "drl/global/precomputation_grids.hpp"
+#include "drl/pipeline/pose_hypothesis.hpp"
+#include "drl/search/planar_map.hpp"
+
+namespace drl {
+
+/// A search region: robot positions in center +- half_extent (map frame, m) and headings in
+/// yaw_center +- yaw_half_range (rad; >= pi means every heading).
+struct SearchRegion {
+  Eigen::Vector2d center = Eigen::Vector2d::Zero();
+  Eigen::Vector2d half_extent = Eigen::Vector2d::Constant(1.0);
+  double yaw_center = 0.0;
+  double yaw_half_range = std::numbers::pi;
+};
+
+struct BranchAndBoundConfig {
+  /// Score grid: cell size = linear resolution of the search lattice, Gaussian sigma.
+  LikelihoodGridConfig grid{.resolution = 0.05f, .sigma = 0.0f, .truncation_sigmas = 3.0f};
+  /// Precomputation levels; the roots cover 2^(levels-1) cells per axis.
+  int levels = 7;
+  /// Rotation step (rad); 0 derives it from the scan's farthest point (Olson 2009), clamped to
+  /// [min_angular_step, max_angular_step].
+  double angular_step = 0.0;
+  double min_angular_step = radians(0.05);
+  double max_angular_step = radians(5.0);
+  /// Where to search; nullopt = every position over the map's bounding box, every heading.
+  std::optional<SearchRegion> region;
+  /// Scan points used by the search (evenly strided subsample of the finite points); the
+  /// score's resolution is 1 / max_points, the cost is linear in it. The search only has to
+  /// put the truth among the hypotheses (refinement and validation use the whole scan): on
+  /// Jarvis 100, 150 and 200 points gave the same results, 100 in half the time of 200.
+  std::uint32_t max_points = 100;
+  /// Points farther than this from the robot are not used (m).
+  float max_range = 1e9f;
+  /// Fewer usable points than this: no hypothesis (a pose from a handful of points is noise).
+  std::uint32_t min_points = 10;
+  /// Hypotheses must score at least min_score and relative_score * best, in [0, 1]. The
+  /// lower relative_score, the more rivals are reported but the less is pruned (on Jarvis 0.5
+  /// costs 3x the time of 0.75). 0.75 keeps every rival that could come within
+  /// HypothesisRankingConfig::min_ratio_over_rival (1.2) of the best after refinement.
+  double min_score = 0.3;
+  double relative_score = 0.75;
+  std::uint32_t max_hypotheses = 8;
+  /// Non-maximum suppression: two poses closer than both are the same hypothesis.
+  double nms_translation = 0.5;  // m
+  double nms_rotation = radians(10.0);
+  /// The result is ambiguous when best / second-best distinct score is below this.
+  double ambiguity_ratio = 1.05;
+};
+
+struct BranchAndBoundResult {
+  std::vector<PoseHypothesis> hypotheses;  // best first, mutually distinct, scores in [0, 1]
+  bool ambiguous = false;                  // a distinct rival scores nearly as well as the best
+  /// best / second-best score; +inf with fewer than two hypotheses (then every distinct
+  /// pose the search skipped scored below relative_score * best: the ratio is at least
+  /// 1 / relative_score).
+  double best_over_second = std::numeric_limits<double>::infinity();
+  // Search statistics.
+  std::uint32_t points = 0;        // scan points used
+  std::uint32_t angles = 0;        // rotations searched
+  double angular_step = 0.0;       // rad
+  std::uint64_t nodes_scored = 0;  // quadtree nodes (roots, inner, leaves) scored
+  double time = 0.0;               // s
+};
+
+class BranchAndBound2D {
+ public:
+  BranchAndBoundConfig config;
+
+  BranchAndBound2D() = default;
+  explicit BranchAndBound2D(BranchAndBoundConfig c) : config(std::move(c)) {}
+
+  /// Builds the likelihood and precomputation grids once per map (the Localizer calls this
+  /// when the map is set; search() calls it on first use). A new map, or a change of
+  /// config.grid or config.levels, needs another prepare(). Jarvis (20.5 x 7.65 m): ~2 ms.
+  template <class Search>
+  void prepare(const PlanarMap<Search>& map) {
+    prepare(map.points);
+  }
+  void prepare(const std::vector<Eigen::Vector2f>& map_points) {
+    if (config.levels < 1 || config.levels > 16)
+      throw Error("branch and bound: levels must be within [1, 16]");
+    grid_ = LikelihoodGrid(config.grid);
+    grid_.build(map_points);
+    pyramid_ = PrecomputationGrids();
+    if (!grid_.empty()) pyramid_.build(grid_, config.levels);
+    // The default window: every robot position over the map points' bounding box.
+    map_lo_ = Eigen::Vector2d::Constant(std::numeric_limits<double>::infinity());
+    map_hi_ = -map_lo_;
+    for (const auto& p : map_points) {
+      if (!p.allFinite()) continue;
+      map_lo_ = map_lo_.cwiseMin(p.cast<double>());
+      map_hi_ = map_hi_.cwiseMax(p.cast<double>());
+    }
+    prepared_ = true;
+  }
+  bool prepared() const { return prepared_; }
+  const LikelihoodGrid& likelihoodGrid() const { return grid_; }
+  const PrecomputationGrids& precomputationGrids() const { return pyramid_; }
+
+  /// The Localizer's global-stage entry point: hypotheses best first (empty when none).
+  template <class Search>
+  std::vector<PoseHypothesis> estimate(const PlanarMap<Search>& map,
+                                       const std::vector<Eigen::Vector2f>& source) {
+    return search(map, source).hypotheses;
+  }
+
+  /// Full result: hypotheses, ambiguity and statistics. Prepares on first use.
+  template <class Search>
+  BranchAndBoundResult search(const PlanarMap<Search>& map,
+                              const std::vector<Eigen::Vector2f>& source) {
+    if (!prepared_) prepare(map);
+    return search(source);
+  }
+
+  /// Search against the prepared map.
+  BranchAndBoundResult search(const std::vector<Eigen::Vector2f>& source);
+
+  /// Mean likelihood of the scan at a pose, in [0, 1] (the search's objective, for tests and
+  /// diagnostics; uses the level-0 grid without lattice rounding of the pose).
+  double scoreAt(const std::vector<Eigen::Vector2f>& source, const Pose2& pose) const {
+    if (grid_.empty()) return 0.0;
+    double s = 0.0;
+    std::size_t n = 0;
+    for (const auto& p : source) {
+      if (!p.allFinite()) continue;
+      s += grid_.score((pose * p.cast<double>()).cast<float>());
+      ++n;
+    }
+    return n ? s / static_cast<double>(n) : 0.0;
+  }
+
+ private:
+  struct Candidate {
+    std::int32_t tx = 0, ty = 0;  // lattice translation (cells)
+    std::uint32_t angle = 0;      // index into angles_
+    std::uint32_t score = 0;      // sum of grid values (bound for inner nodes)
+  };
+
+  std::uint32_t scoreNode(std::uint32_t angle, std::int32_t tx, std::int32_t ty, int h) const {
+    const PrecomputationGrids::Level L = pyramid_.level(h);
+    const std::size_t n = points_used_;
+    const std::int32_t* xs = cell_x_.data() + static_cast<std::size_t>(angle) * n;
+    const std::int32_t* ys = cell_y_.data() + static_cast<std::size_t>(angle) * n;
+    const std::int32_t ox = tx + L.offset, oy = ty + L.offset;
+    const auto stride = static_cast<std::uint32_t>(L.stride),
+               rows = static_cast<std::uint32_t>(L.rows);
+    std::uint32_t sum = 0;
+    for (std::size_t k = 0; k < n; ++k) {
+      const auto i = static_cast<std::uint32_t>(xs[k] + ox),
+                 j = static_cast<std::uint32_t>(ys[k] + oy);
+      if (i < stride && j < rows) sum += L.data[static_cast<std::size_t>(j) * stride + i];
+    }
+    return sum;
+  }
+
+  std::size_t maxHypotheses() const { return std::max<std::uint32_t>(config.max_hypotheses, 1); }
+  /// relative_score * best as a score sum.
+  std::uint32_t relativeSum() const {
+    if (kept_.empty()) return 0;
+    return static_cast<std::uint32_t>(
+        std::ceil(std::clamp(config.relative_score, 0.0, 1.0) * kept_.front().score));
+  }
+  std::uint32_t threshold() const {
+    std::uint32_t t = std::max(min_sum_, relativeSum());
+    if (kept_.size() >= maxHypotheses()) t = std::max(t, kept_.back().score);
+    return t;
+  }
+
+  bool near(const Candidate& a, const Candidate& b) const {
+    const double r = grid_.resolution();
+    const double dt =
+        r * std::hypot(static_cast<double>(a.tx - b.tx), static_cast<double>(a.ty - b.ty));
+    const double da = std::abs(normalizeAngle(angles_[a.angle] - angles_[b.angle]));
+    return dt <= config.nms_translation && da <= config.nms_rotation;
+  }
+
+  /// Greedy non-maximum suppression on insertion; kept_ stays sorted best first.
+  void offer(const Candidate& c) {
+    for (const Candidate& k : kept_) {
+      if (k.score >= c.score && near(k, c)) return;  // a better pose already stands for it
+    }
+    std::erase_if(kept_, [&](const Candidate& k) { return near(k, c); });
+    const auto pos =
+        std::upper_bound(kept_.begin(), kept_.end(), c,
+                         [](const Candidate& a, const Candidate& b) { return a.score > b.score; });
+    kept_.insert(pos, c);
+    // The relative threshold may have risen: drop what no longer qualifies.
+    const std::uint32_t floor = std::max(relativeSum(), min_sum_);
+    while (!kept_.empty() && kept_.back().score < floor) kept_.pop_back();
+    if (kept_.size() > maxHypotheses()) kept_.resize(maxHypotheses());
+  }
+
+  void descend(const Candidate& node, int h) {
+    if (h == 0) {
+      offer(node);
+      return;
+    }
+    const std::int32_t s = 1 << (h - 1);
+    std::array<Candidate, 4> children;
+    int n = 0;
+    for (int c = 0; c < 4; ++c) {
+      const std::int32_t tx = node.tx + ((c & 1) ? s : 0), ty = node.ty + ((c & 2) ? s : 0);
+      if (tx > tx_max_ || ty > ty_max_) continue;
+      Candidate child{tx, ty, node.angle, scoreNode(node.angle, tx, ty, h - 1)};
+      ++nodes_;
+      if (child.score < threshold()) continue;
+      children[static_cast<std::size_t>(n++)] = child;
+    }
+    // Insertion sort, best first (at most four; std::sort trips GCC's -Warray-bounds here).
+    for (int c = 1; c < n; ++c) {
+      for (int d = c; d > 0 && children[static_cast<std::size_t>(d)].score >
+                                   children[static_cast<std::size_t>(d - 1)].score;
+           --d) {
+        std::swap(children[static_cast<std::size_t>(d)], children[static_cast<std::size_t>(d - 1)]);
+      }
+    }
+    for (int c = 0; c < n; ++c) {
+      // The threshold rises as leaves are found: re-check before descending.
+      if (children[static_cast<std::size_t>(c)].score < threshold()) break;
+      descend(children[static_cast<std::size_t>(c)], h - 1);
+    }
+  }
+
+  LikelihoodGrid grid_;
+  PrecomputationGrids pyramid_;
+  Eigen::Vector2d map_lo_ = Eigen::Vector2d::Zero(), map_hi_ = Eigen::Vector2d::Zero();
+  bool prepared_ = false;
+
+  // Per-search state, kept to reuse the buffers.
+  std::vector<Eigen::Vector2f> points_;
+  std::vector<double> angles_;
+  std::vector<std::int32_t> cell_x_, cell_y_;  // [angle][point] rotated point cells
+  std::vector<Candidate> roots_, kept_;
+  std::size_t points_used_ = 0;
+  std::int32_t tx_max_ = 0, ty_max_ = 0;
+  std::uint32_t min_sum_ = 0;
+  std::uint64_t nodes_ = 0;
+};
+
+// ---------------------------------------------------------------------------------------------
+
+inline BranchAndBoundResult BranchAndBound2D::search(const std::vector<Eigen::Vector2f>& source) {
+  using Clock = std::chrono::steady_clock;
+  const auto start = Clock::now();
+  BranchAndBoundResult result;
+  kept_.clear();
+  nodes_ = 0;
+  if (!prepared_ || grid_.empty()) return result;
+
+  // Translation window on the lattice t = r * (tx, ty): the region, clipped to the map
+  // points' bounding box (a robot outside it sees no wall from inside; the clip also keeps
+  // huge regions from overflowing the lattice indices).
+  const double r = grid_.resolution();
+  Eigen::Vector2d lo = map_lo_, hi = map_hi_;
+  if (config.region) {
+    const SearchRegion& g = *config.region;
+    // An infinite half extent means "no limit"; anything NaN or a non-finite centre is
+    // nothing to search.
+    if (!g.center.allFinite() || g.half_extent.hasNaN() || !std::isfinite(g.yaw_center) ||
+        std::isnan(g.yaw_half_range)) {
+      return result;
+    }
+    lo = lo.cwiseMax(g.center - g.half_extent.cwiseAbs());
+    hi = hi.cwiseMin(g.center + g.half_extent.cwiseAbs());
+  }
+  if (!lo.allFinite() || !hi.allFinite()) return result;
+  const auto tx_min = static_cast<std::int32_t>(std::ceil(lo.x() / r - 1e-9));
+  const auto ty_min = static_cast<std::int32_t>(std::ceil(lo.y() / r - 1e-9));
+  tx_max_ = static_cast<std::int32_t>(std::floor(hi.x() / r + 1e-9));
+  ty_max_ = static_cast<std::int32_t>(std::floor(hi.y() / r + 1e-9));
+  if (tx_min > tx_max_ || ty_min > ty_max_) return result;
+
+  // Search points: finite, within range, evenly strided down to max_points. Points farther
+  // than the grid's diagonal never land on the map from inside it: dropping them also bounds
+  // the farthest point, hence the number of rotations.
+  points_.clear();
+  float d_max = 0.0f;
+  const auto diagonal = static_cast<float>(r * std::hypot(grid_.width(), grid_.height()));
+  const float max_range = std::min(config.max_range, diagonal);
+  const float max_range2 = max_range * max_range;
+  std::size_t usable = 0;
+  for (const auto& p : source) usable += p.allFinite() && p.squaredNorm() <= max_range2;
+  const std::size_t want =
+      std::min<std::size_t>(usable, std::max<std::uint32_t>(config.max_points, 1));
+  if (usable < std::max<std::uint32_t>(config.min_points, 1)) return result;
+  {
+    std::size_t k = 0;
+    for (const auto& p : source) {
+      if (!(p.allFinite() && p.squaredNorm() <= max_range2)) continue;
+      // Bresenham-like even pick of `want` out of `usable`.
+      if ((k * want) / usable != ((k + 1) * want) / usable) {
+        points_.push_back(p);
+        d_max = std::max(d_max, p.norm());
+      }
+      ++k;
+    }
+  }
+  points_used_ = points_.size();
+  result.points = static_cast<std::uint32_t>(points_used_);
+
+  // Rotation lattice (Olson 2009: the farthest point moves at most one cell per step).
+  double step = config.angular_step;
+  if (!(step > 0.0)) {
+    const double d = std::max<double>(d_max, r);
+    step = std::acos(std::clamp(1.0 - r * r / (2.0 * d * d), -1.0, 1.0));
+    step = std::clamp(step, config.min_angular_step, config.max_angular_step);
+  }
+  angles_.clear();
+  double yaw_c = 0.0, yaw_half = std::numbers::pi;
+  if (config.region) {
+    yaw_c = config.region->yaw_center;
+    yaw_half = std::max(0.0, config.region->yaw_half_range);
+  }
+  if (yaw_half >= std::numbers::pi) {
+    const auto n = static_cast<std::uint32_t>(std::ceil(2.0 * std::numbers::pi / step - 1e-9));
+    step = 2.0 * std::numbers::pi / n;
+    for (std::uint32_t k = 0; k < n; ++k) angles_.push_back(normalizeAngle(yaw_c + k * step));
+  } else {
+    const auto n = static_cast<std::int32_t>(std::floor(yaw_half / step + 1e-9));
+    for (std::int32_t k = -n; k <= n; ++k) angles_.push_back(normalizeAngle(yaw_c + k * step));
+  }
+  result.angles = static_cast<std::uint32_t>(angles_.size());
+  result.angular_step = step;
+
+  // Rotated point cells relative to the grid: a point p at pose (R, r * t) lies in grid cell
+  // floor(R p / r) + t - origin, so the per-rotation part is computed once.
+  const std::size_t n = points_used_;
+  cell_x_.resize(angles_.size() * n);
+  cell_y_.resize(angles_.size() * n);
+  const float inv_r = 1.0f / grid_.resolution();
+  for (std::size_t a = 0; a < angles_.size(); ++a) {
+    const Eigen::Matrix2f R = Eigen::Rotation2Df(static_cast<float>(angles_[a])).toRotationMatrix();
+    for (std::size_t k = 0; k < n; ++k) {
+      const Eigen::Vector2f q = R * points_[k] * inv_r;
+      cell_x_[a * n + k] = static_cast<std::int32_t>(std::floor(q.x())) - grid_.originX();
+      cell_y_[a * n + k] = static_cast<std::int32_t>(std::floor(q.y())) - grid_.originY();
+    }
+  }
+
+  min_sum_ = static_cast<std::uint32_t>(std::ceil(
+      std::clamp(config.min_score, 0.0, 1.0) * LikelihoodGrid::kMaxValue * static_cast<double>(n)));
+  min_sum_ = std::max<std::uint32_t>(min_sum_, 1);  // a pose matching nothing is no hypothesis
+
+  // Roots at the top level of every rotation, visited best first.
+  const int top = pyramid_.levels() - 1;
+  const std::int32_t span = 1 << top;
+  roots_.clear();
+  for (std::uint32_t a = 0; a < angles_.size(); ++a) {
+    for (std::int32_t ty = ty_min; ty <= ty_max_; ty += span) {
+      for (std::int32_t tx = tx_min; tx <= tx_max_; tx += span) {
+        const std::uint32_t s = scoreNode(a, tx, ty, top);
+        ++nodes_;
+        if (s >= min_sum_) roots_.push_back({tx, ty, a, s});
+      }
+    }
+  }
+  std::sort(roots_.begin(), roots_.end(),
+            [](const Candidate& a, const Candidate& b) { return a.score > b.score; });
+  for (const Candidate& root : roots_) {
+    if (root.score < threshold()) break;
+    descend(root, top);
+  }
+
+  const double norm = 1.0 / (LikelihoodGrid::kMaxValue * static_cast<double>(n));
+  for (const Candidate& c : kept_) {
+    PoseHypothesis h;
+    h.pose = toPose3(makePose2(r * c.tx, r * c.ty, angles_[c.angle]));
+    h.score = c.score * norm;
+    result.hypotheses.push_back(h);
+  }
+  if (result.hypotheses.size() >= 2 && result.hypotheses[1].score > 0.0) {
+    result.best_over_second = result.hypotheses[0].score / result.hypotheses[1].score;
+    result.ambiguous = result.best_over_second < config.ambiguity_ratio;
+  }
+  result.nodes_scored = nodes_;
+  result.time = std::chrono::duration<double>(Clock::now() - start).count();
+  return result;
+}
+
+}  // namespace drl
