@@ -73,6 +73,7 @@ if(DRL_SANITIZE)
   target_link_options(drl_project_options INTERFACE -fsanitize=address,undefined)
 endif()
 
+include(cmake/DrlPrograms.cmake)
 if(DRL_BUILD_EXAMPLES)
   add_subdirectory(tools)
   add_subdirectory(examples)
