@@ -590,3 +590,265 @@ TEST_CASE("rosbag_to_dataset options and errors") {
   const bool failed = log.find("error:") != std::string::npos;
   CHECK(fs::exists(out / "dataset.txt") == !failed);
 }
+
+// ---------------------------------------------------------------------------------------------
+// Cloud streams.
+
+namespace {
+
+drl::PointCloud makeCloud(std::size_t n, bool normals, bool intensities, float seed) {
+  drl::PointCloud c;
+  for (std::size_t i = 0; i < n; ++i) {
+    const float f = static_cast<float>(i);
+    c.points.emplace_back(seed + 0.001f * f, -1.0f / (f + 1.0f), 1e-7f * f + 3.4e38f * (i == 2));
+    if (normals) c.normals.emplace_back(0.0f, std::sin(f), std::cos(f));
+    if (intensities) c.intensities.push_back(f * 0.5f);
+  }
+  if (n > 3) c.points[3].x() = kNaN;  // stored as they are: a cloud file is not filtered
+  return c;
+}
+
+bool sameCloud(const drl::PointCloud& a, const drl::PointCloud& b) {
+  const auto same3 = [](const Eigen::Vector3f& p, const Eigen::Vector3f& q) {
+    return sameFloat(p.x(), q.x()) && sameFloat(p.y(), q.y()) && sameFloat(p.z(), q.z());
+  };
+  if (a.points.size() != b.points.size() || a.normals.size() != b.normals.size() ||
+      a.intensities.size() != b.intensities.size()) {
+    return false;
+  }
+  for (std::size_t i = 0; i < a.points.size(); ++i) {
+    if (!same3(a.points[i], b.points[i])) return false;
+  }
+  for (std::size_t i = 0; i < a.normals.size(); ++i) {
+    if (!same3(a.normals[i], b.normals[i])) return false;
+  }
+  for (std::size_t i = 0; i < a.intensities.size(); ++i) {
+    if (!sameFloat(a.intensities[i], b.intensities[i])) return false;
+  }
+  return true;
+}
+
+/// The synthetic dataset plus two cloud streams written into `dir`.
+drl::Dataset makeWithClouds(const fs::path& dir, std::vector<drl::PointCloud>& written) {
+  drl::Dataset ds = makeSynthetic();
+  written = {makeCloud(1000, false, false, 1.0f), makeCloud(0, false, false, 0.0f),
+             makeCloud(17, true, true, 2.0f)};
+  for (std::size_t k = 0; k < written.size(); ++k) {
+    ds.appendCloud(dir.string(), "/camera/depth/points", 1411657682.042859022 + 0.0333 * k,
+                   "camera_depth_optical_frame", written[k]);
+  }
+  ds.appendCloud(dir.string(), "map_cloud", 5.0, "", makeCloud(5, true, false, 3.0f));
+  drl::writeDataset(ds, dir.string());
+  return ds;
+}
+
+}  // namespace
+
+TEST_CASE("cloud streams round trip bit-identical and load lazily") {
+  const auto dir = drl::test::scratchDir("dataset_clouds");
+  std::vector<drl::PointCloud> written;
+  makeWithClouds(dir / "ds", written);
+  CHECK(fs::exists(dir / "ds" / "clouds" / "camera.depth.points" / "000002.bin"));
+  CHECK(fs::file_size(dir / "ds" / "clouds" / "camera.depth.points" / "000000.bin") ==
+        32 + 1000 * 12);
+  const auto manifest = readText(dir / "ds" / "dataset.txt");
+  CHECK_THAT(manifest, Catch::Contains("clouds /camera/depth/points clouds/camera.depth.points 3 "
+                                       "camera_depth_optical_frame\n"));
+  CHECK_THAT(manifest, Catch::Contains("clouds map_cloud clouds/map_cloud 1 -\n"));
+  const auto index = readLines(dir / "ds" / "clouds" / "camera.depth.points" / "index.txt");
+  REQUIRE(index.size() == 4);
+  CHECK(index[3] == split(index[3])[0] + " camera_depth_optical_frame 000002.bin 17 1 1");
+
+  const drl::Dataset ds = drl::readDataset((dir / "ds").string());
+  REQUIRE(ds.clouds.size() == 2);
+  const auto& frames = ds.clouds.at("/camera/depth/points");
+  REQUIRE(frames.size() == 3);
+  CHECK(frames[0].points == 1000);
+  CHECK(!frames[0].has_normals);
+  CHECK(frames[2].has_normals);
+  CHECK(frames[2].has_intensities);
+  CHECK(frames[1].stamp == Approx(1411657682.042859022 + 0.0333).margin(1e-6));
+  drl::StampedCloud frame;
+  for (std::size_t k = 0; k < 3; ++k) {
+    INFO("frame " << k);
+    ds.loadCloud("/camera/depth/points", k, frame);
+    CHECK(frame.frame_id == "camera_depth_optical_frame");
+    CHECK(std::abs(frame.stamp - frames[k].stamp) < 1e-9);
+    CHECK(sameCloud(frame.cloud, written[k]));
+  }
+  CHECK(ds.loadCloud("map_cloud", 0).frame_id.empty());
+  CHECK(ds.loadCloud("map_cloud", 0).cloud.hasNormals());
+  CHECK_THROWS_WITH(ds.loadCloud("/camera/depth/points", 3), Catch::Contains("3 frames"));
+  CHECK_THROWS_WITH(ds.loadCloud("/nope", 0), Catch::Contains("/nope"));
+  // The rest of the dataset is untouched by the clouds.
+  CHECK(ds.scans.size() == 2);
+  CHECK(ds.ground_truth.size() == 4);
+
+  // Writing what was read elsewhere copies the frames.
+  drl::writeDataset(ds, (dir / "copy").string());
+  const drl::Dataset copy = drl::readDataset((dir / "copy").string());
+  CHECK(readText(dir / "copy" / "dataset.txt") == readText(dir / "ds" / "dataset.txt"));
+  CHECK(sameCloud(copy.loadCloud("/camera/depth/points", 2).cloud, written[2]));
+  CHECK_THAT(copy.clouds.at("/camera/depth/points")[2].file, Catch::Contains("copy"));
+}
+
+TEST_CASE("cloud streams: corrupt frames are reported naming the file") {
+  using Catch::Contains;
+  const auto root = drl::test::scratchDir("dataset_clouds_corrupt");
+  const fs::path dir = root / "ds";
+  std::vector<drl::PointCloud> written;
+  makeWithClouds(dir, written);
+  const fs::path stream = dir / "clouds" / "camera.depth.points";
+  const auto read = [&] { return drl::readDataset(dir.string()); };
+  REQUIRE_NOTHROW(read());
+
+  SECTION("truncated frame file") {
+    fs::resize_file(stream / "000000.bin", 32 + 999 * 12);
+    CHECK_THROWS_WITH(read(), Contains("000000.bin") && Contains("truncated"));
+  }
+  SECTION("missing frame file") {
+    fs::remove(stream / "000002.bin");
+    CHECK_THROWS_WITH(read(), Contains("000002.bin") && Contains("cannot open"));
+  }
+  SECTION("missing index") {
+    fs::remove(stream / "index.txt");
+    CHECK_THROWS_WITH(read(), Contains("index.txt") && Contains("cannot open"));
+  }
+  SECTION("fewer frames than the manifest says") {
+    auto lines = readLines(stream / "index.txt");
+    lines.pop_back();
+    writeLines(stream / "index.txt", lines);
+    CHECK_THROWS_WITH(read(), Contains("index.txt") && Contains("expected 3 cloud frames"));
+  }
+  SECTION("bad index line") {
+    auto lines = readLines(stream / "index.txt");
+    lines[2] += " extra";
+    writeLines(stream / "index.txt", lines);
+    CHECK_THROWS_WITH(read(), Contains("index.txt' line 3") && Contains("6 fields"));
+  }
+  SECTION("file outside the stream directory") {
+    auto lines = readLines(stream / "index.txt");
+    auto t = split(lines[1]);
+    t[2] = "../x.bin";
+    lines[1] = join(t);
+    writeLines(stream / "index.txt", lines);
+    CHECK_THROWS_WITH(read(), Contains("index.txt' line 2") && Contains("plain file name"));
+  }
+  SECTION("frames swapped after opening") {
+    const drl::Dataset ds = read();
+    fs::copy_file(stream / "000002.bin", stream / "000000.bin",
+                  fs::copy_options::overwrite_existing);
+    CHECK_THROWS_WITH(ds.loadCloud("/camera/depth/points", 0),
+                      Contains("000000.bin") && Contains("does not match"));
+  }
+  SECTION("not a cloud file") {
+    const drl::Dataset ds = read();
+    std::string bytes = readText(stream / "000001.bin");
+    bytes[0] = 'X';
+    writeText(stream / "000001.bin", bytes);
+    CHECK_THROWS_WITH(ds.loadCloud("/camera/depth/points", 1),
+                      Contains("000001.bin") && Contains("magic"));
+  }
+  SECTION("frames out of order are refused on writing") {
+    drl::Dataset ds = read();
+    CHECK_THROWS_WITH(
+        ds.appendCloud((root / "other").string(), "/camera/depth/points", 1.0, "f", written[0]),
+        Contains("stamp order"));
+  }
+}
+
+TEST_CASE("a 200 000-point cloud frame loads in a few milliseconds") {
+  const auto dir = drl::test::scratchDir("dataset_clouds_speed");
+  drl::Dataset ds;
+  drl::PointCloud big = makeCloud(200000, false, false, 1.0f);
+  for (int k = 0; k < 5; ++k) ds.appendCloud(dir.string(), "/points", 10.0 + k, "cam", big);
+  drl::writeDataset(ds, dir.string());
+  const auto t0 = std::chrono::steady_clock::now();
+  const drl::Dataset back = drl::readDataset(dir.string());
+  const double open_s = secondsSince(t0);
+  drl::StampedCloud frame;
+  back.loadCloud("/points", 0, frame);  // warm: the buffers now have their capacity
+  const auto t1 = std::chrono::steady_clock::now();
+  for (std::size_t k = 1; k < 5; ++k) back.loadCloud("/points", k, frame);
+  const double per_frame_ms = secondsSince(t1) * 1000.0 / 4.0;
+  WARN("dataset with 5 x 200k-point frames opened in " << open_s * 1000.0 << " ms, one frame "
+                                                       << per_frame_ms << " ms");
+  CHECK(sameCloud(frame.cloud, big));
+  CHECK(per_frame_ms < 30.0);  // a few ms on the 2-core CI machine; generous for sanitizers
+}
+
+TEST_CASE("rosbag_to_dataset converts PointCloud2 topics into cloud streams") {
+  if (!haveRosbag()) {
+    WARN("SKIPPED: /usr/bin/python3 cannot import rosbag (apt-get install python3-rosbag)");
+    return;
+  }
+  const auto dir = drl::test::scratchDir("dataset_converter_clouds");
+  // No recording here has a PointCloud2 topic: write a small bag with the message class
+  // generated from its definition (an organized 3 x 2 cloud with a NaN pixel, padding bytes
+  // and normals; the third message is older than the second).
+  writeText(dir / "make_bag.py", R"PY(import sys, struct, math
+import rosbag, genpy
+from genpy.dynamic import generate_dynamic
+SEP = "=" * 80 + "\n"
+DEF = ("std_msgs/Header header\nuint32 height\nuint32 width\nPointField[] fields\nbool is_bigendian\n"
+       "uint32 point_step\nuint32 row_step\nuint8[] data\nbool is_dense\n" + SEP +
+       "MSG: std_msgs/Header\nuint32 seq\ntime stamp\nstring frame_id\n" + SEP +
+       "MSG: sensor_msgs/PointField\nuint8 INT8=1\nuint8 UINT8=2\nuint8 INT16=3\nuint8 UINT16=4\n"
+       "uint8 INT32=5\nuint8 UINT32=6\nuint8 FLOAT32=7\nuint8 FLOAT64=8\nstring name\n"
+       "uint32 offset\nuint8 datatype\nuint32 count\n")
+types = generate_dynamic("sensor_msgs/PointCloud2", DEF)
+PC2, PF = types["sensor_msgs/PointCloud2"], types["sensor_msgs/PointField"]
+out = sys.argv[1]
+with rosbag.Bag(out, "w") as bag:
+    for k, stamp in enumerate([10.0, 10.1, 10.05]):  # the last one out of order
+        msg = PC2()
+        msg.header.stamp = genpy.Time.from_sec(stamp)
+        msg.header.frame_id = "/camera_depth_optical_frame"
+        msg.height, msg.width = 2, 3  # organized, with padding bytes in each point
+        names = [("x", 0), ("y", 4), ("z", 8), ("normal_x", 16), ("normal_y", 20), ("normal_z", 24)]
+        msg.fields = [PF(name=n, offset=o, datatype=7, count=1) for n, o in names]
+        msg.fields.append(PF(name="rgb", offset=12, datatype=7, count=1))
+        msg.point_step, msg.row_step = 32, 32 * 3
+        data = b""
+        for i in range(6):
+            x = float("nan") if i == 4 else k + 0.5 * i
+            data += struct.pack("<ffff", x, -i, 2.0 + i, 0.0) + struct.pack("<fff4x", 0, 0, -1)
+        msg.data = data
+        msg.is_dense = False
+        bag.write("/camera/depth/points", msg, genpy.Time.from_sec(20.0 + k))  # record order
+print("ok")
+)PY");
+  const fs::path bag = dir / "clouds.bag";
+  REQUIRE(std::system(("/usr/bin/python3 '" + (dir / "make_bag.py").string() + "' '" +
+                       bag.string() + "' > /dev/null 2>&1")
+                          .c_str()) == 0);
+  const fs::path out = dir / "out";
+  std::string log;
+  REQUIRE(runConverter("'" + bag.string() + "' '" + out.string() +
+                           "' --cloud-topic camera/depth/points",
+                       dir / "log.txt", log) == 0);
+  INFO(log);
+  CHECK_THAT(log, Catch::Contains("sorted"));
+  const drl::Dataset ds = drl::readDataset(out.string());
+  REQUIRE(ds.clouds.count("/camera/depth/points") == 1);
+  const auto& frames = ds.clouds.at("/camera/depth/points");
+  REQUIRE(frames.size() == 3);
+  CHECK(frames[1].stamp == Approx(10.05));
+  CHECK(frames[2].stamp == Approx(10.1));
+  const drl::StampedCloud c = ds.loadCloud("/camera/depth/points", 2);
+  CHECK(c.frame_id == "camera_depth_optical_frame");
+  REQUIRE(c.cloud.size() == 5);  // the NaN pixel is dropped
+  REQUIRE(c.cloud.hasNormals());
+  CHECK(c.cloud.points[0] == Eigen::Vector3f(1.0f, 0.0f, 2.0f));  // message 1 (k = 1)
+  CHECK(c.cloud.points[4] == Eigen::Vector3f(3.5f, -5.0f, 7.0f));
+  CHECK(c.cloud.normals[3] == Eigen::Vector3f(0.0f, 0.0f, -1.0f));
+  CHECK(c.cloud.intensities.empty());
+  CHECK(ds.loadCloud("/camera/depth/points", 1).cloud.points[0].x() == 2.0f);  // message 2
+
+  SECTION("a topic of another type is refused") {
+    CHECK(runConverter("'" + bag.string() + "' '" + (dir / "bad").string() +
+                           "' --scan-topic /camera/depth/points",
+                       dir / "bad.txt", log) == 2);
+    CHECK_THAT(log, Catch::Contains("sensor_msgs/PointCloud2"));
+  }
+}

@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "drl/core/point_cloud.hpp"
 #include "drl/core/pose.hpp"
 #include "drl/core/transform_buffer.hpp"
 #include "drl/io/tum_trajectory.hpp"
@@ -31,23 +32,56 @@ struct OdometrySample {
   Eigen::Matrix<double, 6, 6> twist_covariance = Eigen::Matrix<double, 6, 6>::Zero();
 };
 
+/// One frame of a point cloud stream: what the dataset says about it. The points stay on disk
+/// until Dataset::loadCloud reads them (300 depth frames of 200 000 points are 720 MB).
+struct CloudFrame {
+  double stamp = 0.0;
+  std::string frame_id;
+  std::string file;  // path of the frame's binary file (drl/io/cloud_file.hpp)
+  std::size_t points = 0;
+  bool has_normals = false;
+  bool has_intensities = false;
+};
+
+/// A loaded cloud frame.
+struct StampedCloud {
+  double stamp = 0.0;
+  std::string frame_id;
+  PointCloud cloud;
+};
+
 struct Dataset {
-  std::string source;                                      // bag path or "simulated ..."
-  std::map<std::string, std::vector<LaserScan>> scans;     // topic -> scans in stamp order
-  std::vector<TransformSample> transforms;                 // /tf and /tf_static, in file order
+  std::string source;                                           // bag path or "simulated ..."
+  std::map<std::string, std::vector<LaserScan>> scans;          // topic -> scans in stamp order
+  std::vector<TransformSample> transforms;                      // /tf and /tf_static, in file order
   std::map<std::string, std::vector<OdometrySample>> odometry;  // topic -> messages
-  Trajectory ground_truth;                                 // empty when none was recorded
-  std::string ground_truth_frame;                          // frame of the ground truth poses
+  Trajectory ground_truth;                                      // empty when none was recorded
+  std::string ground_truth_frame;                               // frame of the ground truth poses
+  std::map<std::string, std::vector<CloudFrame>> clouds;        // topic -> frames in stamp order
 
   /// Fills a transform buffer with every transform of the dataset.
   void fillTransformBuffer(TransformBuffer& buffer) const;
+
+  /// Reads frame `index` of cloud stream `topic` from disk. Throws drl::Error naming the file
+  /// when it is missing, truncated or does not match the dataset's index.
+  StampedCloud loadCloud(const std::string& topic, std::size_t index) const;
+  /// The same into `out`, reusing its buffers: replaying a stream does not allocate once the
+  /// largest frame has been seen.
+  void loadCloud(const std::string& topic, std::size_t index, StampedCloud& out) const;
+
+  /// Writes `cloud` as the next frame of stream `topic` under `directory` (the dataset
+  /// directory that writeDataset will then be given) and appends its CloudFrame. Frames go to
+  /// disk one at a time, so a long stream never has to be held in memory.
+  const CloudFrame& appendCloud(const std::string& directory, const std::string& topic,
+                                double stamp, const std::string& frame_id, const PointCloud& cloud);
 };
 
 /// Reads a dataset directory. Throws drl::Error naming the file and line on a missing,
 /// truncated or malformed file.
 Dataset readDataset(const std::string& directory);
 
-/// Writes a dataset directory (created if needed) in the same format.
+/// Writes a dataset directory (created if needed) in the same format. Cloud frames whose file
+/// is not already the one this directory needs (a dataset read elsewhere) are copied.
 void writeDataset(const Dataset& dataset, const std::string& directory);
 
 }  // namespace drl

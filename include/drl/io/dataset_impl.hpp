@@ -22,6 +22,7 @@
 #include <vector>
 
 #include "drl/core/error.hpp"
+#include "drl/io/cloud_file.hpp"
 #include "drl/io/dataset.hpp"
 
 namespace drl {
@@ -41,6 +42,10 @@ inline constexpr const char* kOdometryHeader =
     "# stamp frame_id child_frame_id x y z qx qy qz qw vx vy vz wx wy wz pose_covariance[36] "
     "twist_covariance[36] (row-major)\n";
 inline constexpr const char* kTumHeader = "# t x y z qx qy qz qw\n";
+inline constexpr const char* kCloudIndexHeader =
+    "# stamp frame_id file points normals intensities  (frames of one cloud stream, see "
+    "docs/dataset_format.md)\n";
+inline constexpr std::string_view kCloudIndexName = "index.txt";
 
 inline bool isBlank(char c) { return c == ' ' || c == '\t' || c == '\r'; }
 
@@ -270,6 +275,79 @@ inline std::vector<OdometrySample> readOdometry(const std::filesystem::path& pat
   return out;
 }
 
+/// Reads a cloud stream's index.txt; checks every frame file exists with the size its line
+/// announces, so a truncated frame is reported when the dataset is opened, not mid-replay.
+inline std::vector<CloudFrame> readCloudIndex(const std::filesystem::path& stream_dir,
+                                              std::size_t expected) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  if (!fs::is_directory(stream_dir, ec)) {
+    throw Error("dataset '" + stream_dir.string() + "': cloud stream directory missing");
+  }
+  TextFile file(stream_dir / kCloudIndexName);
+  std::vector<CloudFrame> out;
+  out.reserve(expected);
+  std::vector<std::string_view> t;
+  std::string_view line;
+  while (file.nextDataLine(line)) {
+    tokenize(line, t);
+    if (t.size() != 6) {
+      file.fail("expected 6 fields 'stamp frame_id file points normals intensities', found " +
+                std::to_string(t.size()));
+    }
+    CloudFrame f;
+    f.stamp = parseStamp(file, t[0], "stamp");
+    f.frame_id = parseFrame(t[1]);
+    const fs::path rel(t[2]);
+    if (rel.is_absolute() || rel.filename() != rel) {
+      file.fail("file '" + std::string(t[2]) +
+                "' must be a plain file name inside the stream directory");
+    }
+    f.file = (stream_dir / rel).string();
+    f.points = parseNumber<std::size_t>(file, t[3], "points");
+    for (int k = 4; k < 6; ++k) {
+      if (t[k] != "0" && t[k] != "1") {
+        file.fail(std::string("field '") + (k == 4 ? "normals" : "intensities") +
+                  "': expected 0 or 1, found '" + std::string(t[k]) + "'");
+      }
+    }
+    f.has_normals = t[4] == "1";
+    f.has_intensities = t[5] == "1";
+    if (!out.empty() && f.stamp < out.back().stamp) {
+      file.fail("cloud stamps must not decrease (frames are kept in stamp order)");
+    }
+    const auto size = fs::file_size(f.file, ec);
+    if (ec) throw Error("dataset '" + f.file + "': cannot open file (" + ec.message() + ")");
+    const auto want = cloudFileSize(f.points, f.has_normals, f.has_intensities);
+    if (size != want) {
+      throw Error("dataset '" + f.file + "': " + std::to_string(size) + " bytes, but " +
+                  file.path().string() + " line " + std::to_string(file.lineNo()) + " (" +
+                  std::to_string(f.points) + " points) needs " + std::to_string(want) +
+                  (size < want ? " (truncated)" : ""));
+    }
+    out.push_back(std::move(f));
+  }
+  if (out.size() != expected) {
+    throw Error("dataset '" + file.path().string() + "': expected " + std::to_string(expected) +
+                " cloud frames (as the manifest says), found " + std::to_string(out.size()));
+  }
+  return out;
+}
+
+/// Directory of a cloud stream: clouds/<topic as a file name>.
+inline std::string cloudStreamDir(const std::string& topic) {
+  std::string name = TransformBuffer::normalize(topic);
+  std::replace(name.begin(), name.end(), '/', '.');
+  return "clouds/" + name;
+}
+
+/// File name of frame k: zero-padded so a directory listing is in frame order.
+inline std::string cloudFrameFileName(std::size_t k) {
+  std::string digits = std::to_string(k);
+  if (digits.size() < 6) digits.insert(0, 6 - digits.size(), '0');
+  return digits + ".bin";
+}
+
 /// A path from the manifest, relative to the dataset directory.
 inline std::filesystem::path entryPath(const TextFile& manifest, const std::filesystem::path& dir,
                                        std::string_view relative) {
@@ -380,6 +458,67 @@ inline void Dataset::fillTransformBuffer(TransformBuffer& buffer) const {
   }
 }
 
+inline void Dataset::loadCloud(const std::string& topic, std::size_t index,
+                               StampedCloud& out) const {
+  const auto it = clouds.find(topic);
+  if (it == clouds.end()) throw Error("dataset: no cloud stream '" + topic + "'");
+  if (index >= it->second.size()) {
+    throw Error("dataset: cloud stream '" + topic + "' has " + std::to_string(it->second.size()) +
+                " frames, frame " + std::to_string(index) + " requested");
+  }
+  const CloudFrame& f = it->second[index];
+  const CloudFileHeader h = readCloudFile(f.file, out.cloud);
+  // The index was checked when the dataset was opened; the file may have been replaced since.
+  // Stamps are compared to 2 us: the index holds nanoseconds, a double at the current epoch
+  // resolves 0.24 us.
+  if (h.points != f.points || h.has_normals != f.has_normals ||
+      h.has_intensities != f.has_intensities || !(std::abs(h.stamp - f.stamp) <= 2e-6)) {
+    throw Error("dataset '" + f.file + "': header (stamp " + std::to_string(h.stamp) + ", " +
+                std::to_string(h.points) + " points) does not match the stream index (stamp " +
+                std::to_string(f.stamp) + ", " + std::to_string(f.points) + " points)");
+  }
+  out.stamp = f.stamp;
+  out.frame_id = f.frame_id;
+}
+
+inline StampedCloud Dataset::loadCloud(const std::string& topic, std::size_t index) const {
+  StampedCloud out;
+  loadCloud(topic, index, out);
+  return out;
+}
+
+inline const CloudFrame& Dataset::appendCloud(const std::string& directory,
+                                              const std::string& topic, double stamp,
+                                              const std::string& frame_id,
+                                              const PointCloud& cloud) {
+  namespace fs = std::filesystem;
+  namespace d = dataset_detail;
+  d::checkTopic(topic, "cloud");
+  if (!std::isfinite(stamp)) throw Error("appendCloud: non-finite stamp on '" + topic + "'");
+  (void)d::frameToken(frame_id, "cloud stream '" + topic + "'");  // rejects whitespace early
+  std::vector<CloudFrame>& frames = clouds[topic];
+  if (!frames.empty() && stamp < frames.back().stamp) {
+    throw Error("appendCloud: frame " + std::to_string(frames.size()) + " of '" + topic +
+                "' is older than the previous one (clouds must be in stamp order)");
+  }
+  const fs::path dir = fs::path(directory) / d::cloudStreamDir(topic);
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  if (!fs::is_directory(dir, ec)) {
+    throw Error("appendCloud: cannot create directory '" + dir.string() + "'");
+  }
+  CloudFrame f;
+  f.stamp = stamp;
+  f.frame_id = frame_id;
+  f.file = (dir / d::cloudFrameFileName(frames.size())).string();
+  writeCloudFile(f.file, stamp, cloud);
+  f.points = cloud.size();
+  f.has_normals = !cloud.empty() && cloud.normals.size() == cloud.size();
+  f.has_intensities = !cloud.empty() && cloud.intensities.size() == cloud.size();
+  frames.push_back(std::move(f));
+  return frames.back();
+}
+
 inline Dataset readDataset(const std::string& directory) {
   namespace fs = std::filesystem;
   namespace d = dataset_detail;
@@ -406,7 +545,7 @@ inline Dataset readDataset(const std::string& directory) {
     fs::path file;
     std::size_t count;
   };
-  std::vector<Entry> scan_entries, odometry_entries;
+  std::vector<Entry> scan_entries, odometry_entries, cloud_entries;
   bool have_transforms = false, have_ground_truth = false, have_source = false;
   std::size_t transforms_count = 0, ground_truth_count = 0;
   fs::path transforms_file, ground_truth_file;
@@ -447,6 +586,10 @@ inline Dataset readDataset(const std::string& directory) {
       expectFields(5, "scans <topic> <file> <count> <frame_id>");
       newTopic(t[1]);
       scan_entries.push_back({std::string(t[1]), d::entryPath(manifest, dir, t[2]), count(t[3])});
+    } else if (key == "clouds") {
+      expectFields(5, "clouds <topic> <directory> <count> <frame_id>");
+      newTopic(t[1]);
+      cloud_entries.push_back({std::string(t[1]), d::entryPath(manifest, dir, t[2]), count(t[3])});
     } else if (key == "odometry") {
       expectFields(4, "odometry <topic> <file> <count>");
       newTopic(t[1]);
@@ -465,11 +608,12 @@ inline Dataset readDataset(const std::string& directory) {
       ds.ground_truth_frame = d::parseFrame(t[3]);
     } else {
       manifest.fail("unknown key '" + std::string(key) +
-                    "' (expected source, scans, odometry, transforms or ground_truth)");
+                    "' (expected source, scans, clouds, odometry, transforms or ground_truth)");
     }
   }
 
   for (const auto& e : scan_entries) ds.scans[e.topic] = d::readScans(e.file, e.count);
+  for (const auto& e : cloud_entries) ds.clouds[e.topic] = d::readCloudIndex(e.file, e.count);
   for (const auto& e : odometry_entries) ds.odometry[e.topic] = d::readOdometry(e.file, e.count);
   if (have_transforms) d::readTransforms(transforms_file, transforms_count, ds.transforms);
   if (have_ground_truth) {
@@ -564,6 +708,52 @@ inline void writeDataset(const Dataset& dataset, const std::string& directory) {
         scans.empty() ? std::string(d::kEmptyFrame) : d::frameToken(scans.front().frame_id, topic);
     manifest +=
         "scans " + topic + " " + rel + " " + std::to_string(scans.size()) + " " + frame + "\n";
+  }
+
+  for (const auto& [topic, frames] : dataset.clouds) {
+    d::checkTopic(topic, "cloud");
+    const std::string rel = d::cloudStreamDir(topic);
+    uniqueFile(rel, topic);
+    const fs::path stream_dir = dir / rel;
+    fs::create_directories(stream_dir, ec);
+    if (!fs::is_directory(stream_dir, ec)) {
+      throw Error("writeDataset: cannot create directory '" + stream_dir.string() + "'");
+    }
+    out.assign(d::kCloudIndexHeader);
+    for (std::size_t k = 0; k < frames.size(); ++k) {
+      const CloudFrame& f = frames[k];
+      const std::string what = "cloud frame " + std::to_string(k) + " of '" + topic + "'";
+      if (k > 0 && f.stamp < frames[k - 1].stamp) {
+        throw Error("writeDataset: " + what +
+                    " is older than the previous one (clouds must be in stamp order)");
+      }
+      const std::string name = d::cloudFrameFileName(k);
+      const fs::path target = stream_dir / name;
+      // appendCloud wrote the file in place already; a frame read from another dataset is
+      // copied (its size checked first, so a truncated source is not propagated).
+      if (!(fs::exists(target, ec) && fs::equivalent(f.file, target, ec))) {
+        const auto size = fs::file_size(f.file, ec);
+        if (ec || size != cloudFileSize(f.points, f.has_normals, f.has_intensities)) {
+          throw Error("writeDataset: " + what + ": file '" + f.file +
+                      "' is missing or does not hold " + std::to_string(f.points) + " points");
+        }
+        fs::copy_file(f.file, target, fs::copy_options::overwrite_existing, ec);
+        if (ec) {
+          throw Error("writeDataset: cannot copy '" + f.file + "' to '" + target.string() +
+                      "': " + ec.message());
+        }
+      }
+      d::appendStamp(out, f.stamp, what);
+      out += ' ' + d::frameToken(f.frame_id, what) + ' ' + name + ' ';
+      d::appendInt(out, f.points);
+      out += f.has_normals ? " 1" : " 0";
+      out += f.has_intensities ? " 1\n" : " 0\n";
+    }
+    d::writeFile(stream_dir / d::kCloudIndexName, out);
+    const std::string frame = frames.empty() ? std::string(d::kEmptyFrame)
+                                             : d::frameToken(frames.front().frame_id, topic);
+    manifest +=
+        "clouds " + topic + " " + rel + " " + std::to_string(frames.size()) + " " + frame + "\n";
   }
 
   if (!dataset.odometry.empty()) fs::create_directories(dir / "odometry", ec);
