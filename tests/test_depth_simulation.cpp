@@ -12,6 +12,7 @@
 #include <drl/sim/synthetic_scene.hpp>
 #include <filesystem>
 #include <fstream>
+#include <numbers>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -108,7 +109,8 @@ TEST_CASE("depth camera: a floor seen from above renders on the plane, without h
     // Facing away from the floor: nothing at all.
     drl::Pose3 up = lookingDown({2.0, 2.0, 1.5});
     up.linear() =
-        drl::Pose3(Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitX())).linear() * up.linear();
+        drl::Pose3(Eigen::AngleAxisd(std::numbers::pi, Eigen::Vector3d::UnitX())).linear() *
+        up.linear();
     CHECK(camera.capture(map, up, rng, cloud) == 0u);
   }
 }

@@ -1,7 +1,17 @@
 // Feature-based global localization (paper section 2.3): PCL keypoints and descriptors,
 // descriptor matching and seeded RANSAC with pre-rejection, the map feature cache, and the
 // Jarvis single-scan protocol (every 5th navigation scan alone, no prior).
-// Links pcl_features, pcl_keypoints, pcl_filters on top of drl::pcl.
+// Links pcl_features and pcl_filters on top of drl::pcl.
+
+// Under AddressSanitizer Eigen switches to its handmade aligned allocator, while Debian's PCL
+// libraries use plain malloc. Eigen's out-of-line allocation functions are shared between the
+// executable and PCL's shared libraries, so a block allocated on one side is freed on the other
+// with the wrong function (ASan "bad-free" in SHOT's getLocalRF). glibc's and ASan's malloc both
+// return 16-byte aligned blocks on x86-64, so plain malloc is right on both sides. This must come
+// before the first Eigen include of the executable.
+#if defined(__SANITIZE_ADDRESS__) && !defined(EIGEN_MALLOC_ALREADY_ALIGNED)
+#define EIGEN_MALLOC_ALREADY_ALIGNED 1
+#endif
 #include <catch2/catch.hpp>
 #include <cstddef>
 #include <cstdlib>
@@ -107,11 +117,21 @@ std::vector<Eigen::Vector3f> crop(const SpatialMapT& m, const drl::Pose3& sensor
   return out;
 }
 
+/// Default parameters without wall-time limits: results must not depend on the machine's load
+/// (the RANSAC has none unless ransac.max_time is set).
+drl::PlanarPipelineConfig untimedConfig() {
+  drl::PlanarPipelineConfig c;
+  c.tracking.icp.max_time = 1e9;
+  c.recovery.icp.max_time = 1e9;
+  c.recovery.objective = drl::PlanarObjective::PointToLine;
+  return c;
+}
+
 /// Refines each hypothesis as the Localizer's global stage does and keeps the best validated.
 std::optional<drl::Pose3> refineAndValidate(const PlanarMapT& map,
                                             const std::vector<Eigen::Vector2f>& scan,
                                             const std::vector<drl::PoseHypothesis>& hypotheses) {
-  const drl::PlanarPipelineConfig cfg;
+  const drl::PlanarPipelineConfig cfg = untimedConfig();
   const drl::Icp2<drl::PointToLine> icp(cfg.recovery.icp);
   const drl::EuclideanValidator validator;
   std::optional<drl::Pose3> best;
@@ -189,8 +209,7 @@ TEST_CASE("feature global: the known pose of a synthetic 2D scene is found") {
 
 TEST_CASE("feature global: the Localizer relocalizes with it when it has no pose") {
   using L = drl::PlanarLocalizer<drl::PointToLine, drl::PointToLine, Estimator>;
-  drl::PlanarPipelineConfig cfg;
-  cfg.recovery.objective = drl::PlanarObjective::PointToLine;
+  const drl::PlanarPipelineConfig cfg = untimedConfig();
   L loc(roomMap(), drl::makePlanarPreprocessor(), drl::Icp2<drl::PointToLine>(cfg.tracking.icp),
         drl::Icp2<drl::PointToLine>(cfg.recovery.icp), cfg.localizer);
   CHECK(loc.global.cacheReport().status == drl::FeatureCacheStatus::MemoryOnly);  // prepared once
@@ -254,7 +273,9 @@ TEST_CASE("feature global: every keypoint detector and descriptor runs") {
   }
   fc.keypoints.method = drl::KeypointMethod::Uniform;
   fc.keypoints.uniform_voxel = 0.5f;
-  const auto keys = drl::detectKeypoints(surface, fc.keypoints);
+  auto keys = drl::detectKeypoints(surface, fc.keypoints);
+  REQUIRE(keys.size() > 40);
+  keys.resize(40);  // enough to check each descriptor; ESF and the shape contexts are slow
   auto check = [&](auto tag, const char* name, int dim) {
     using D = decltype(tag);
     const drl::FeatureSet f = drl::computeDescriptors<D>(surface, keys, fc.descriptor);
@@ -424,8 +445,7 @@ TEST_CASE("feature global: Jarvis single-scan global localization (every 5th sca
   }
   const drl::Dataset data = drl::readDataset(dir);
   const drl::OccupancyGrid grid = drl::loadOccupancyGrid(map_file);
-  drl::PlanarPipelineConfig cfg;
-  cfg.recovery.objective = drl::PlanarObjective::PointToLine;
+  const drl::PlanarPipelineConfig cfg = untimedConfig();
   using L = drl::PlanarLocalizer<drl::PointToLine, drl::PointToLine, Estimator>;
   L pristine = drl::makePlanarLocalizer<L>(grid, cfg);
   pristine.global.config.cache_path =

@@ -16,6 +16,13 @@
 #include <pcl/point_types.h>
 #include <pcl/search/kdtree.h>
 #include <pcl/surface/mls.h>
+// Under AddressSanitizer Eigen stops assuming glibc's malloc is 16-byte aligned and stores the
+// original pointer before each aligned block, while PCL's libraries (built without ASan) do
+// not: a cloud allocated inside libpcl_surface and freed here then reads outside its block.
+// Compiling MLS into this translation unit keeps allocation and release on one side.
+#if defined(__SANITIZE_ADDRESS__) && !defined(DRL_PCL_MLS_HEADER_ONLY)
+#define DRL_PCL_MLS_HEADER_ONLY
+#endif
 #ifdef DRL_PCL_MLS_HEADER_ONLY
 // GCC 12 reports a false maybe-uninitialized in PCL's centroid code (an Eigen::Vector4d filled
 // through SSE stores) once it is inlined into this translation unit: PCL's code, not ours to

@@ -90,6 +90,7 @@ struct FileCloser {
 };
 
 inline void writeFloats(std::FILE* f, const float* data, std::size_t n, const std::string& path) {
+  if (n == 0) return;  // an empty cloud has no data pointer, and fwrite must not get null
   bool ok = true;
   if constexpr (std::endian::native == std::endian::big) {
     for (std::size_t i = 0; i < n && ok; ++i) {
