@@ -1,9 +1,19 @@
 // drl_localize: replays a recorded or simulated dataset through the 3 DoF localization
 // pipeline and writes the estimated trajectory (TUM) and per-update diagnostics (CSV).
 //
-//   drl_localize --dataset DIR --map MAP.yaml --initial-pose "x y yaw" [options]
+//   drl_localize --dataset DIR --map MAP.yaml [--initial-pose "x y yaw"] [options]
+//
+// Without --initial-pose the global stage (config global.method, default branch and bound)
+// finds the first pose; it also relocalizes whenever tracking is lost.
 //
 // Exit codes: 0 success, 2 bad input (message on stderr).
+
+// Under AddressSanitizer Eigen's aligned allocator differs from the plain malloc Debian's PCL
+// libraries use, and the feature-based global stage passes Eigen-allocated blocks across that
+// boundary (see tests/test_pcl_global.cpp). Must precede the first Eigen include.
+#if defined(__SANITIZE_ADDRESS__) && !defined(EIGEN_MALLOC_ALREADY_ALIGNED)
+#define EIGEN_MALLOC_ALREADY_ALIGNED 1
+#endif
 
 #include <sys/resource.h>
 #include <unistd.h>
@@ -12,7 +22,11 @@
 #include <chrono>
 #include <cstdio>
 #include <cstring>
+#include <filesystem>
+#include <type_traits>
+#include <drl/adapters/pcl_feature_global.hpp>
 #include <drl/adapters/yaml_config.hpp>
+#include <drl/global/branch_and_bound_2d.hpp>
 #include <drl/io/dataset.hpp>
 #include <drl/io/occupancy_grid.hpp>
 #include <drl/io/tum_trajectory.hpp>
@@ -47,7 +61,8 @@ void usage(std::FILE* f) {
                "                         the first one paces the updates). Default: every topic\n"
                "  --base-frame NAME      robot base frame (default base_footprint)\n"
                "  --odom-frame NAME      odometry frame (default odom)\n"
-               "  --initial-pose \"x y yaw\"  pose of the base in the map at the first scan\n"
+               "  --initial-pose \"x y yaw\"  pose of the base in the map at the first scan;\n"
+               "                         without it the global stage finds it (global.method)\n"
                "  --config FILE.yaml     parameters (see docs/parameters.md); unknown keys are errors\n"
                "  --trajectory OUT.tum   accepted poses, stamped with the time they refer to\n"
                "  --diagnostics OUT.csv  one row per update: status, metrics, stage times\n"
@@ -106,9 +121,6 @@ Options parse(int argc, char** argv) {
   }
   if (o.dataset.empty()) fail("--dataset is required (see --help)");
   if (o.map.empty()) fail("--map is required (see --help)");
-  if (!o.have_initial_pose) {
-    fail("--initial-pose is required: global localization without a prior is not available yet");
-  }
   return o;
 }
 
@@ -128,6 +140,28 @@ double percentile(std::vector<double> v, double p) {
   return v[std::min(v.size() - 1, static_cast<std::size_t>(p * (v.size() - 1) + 0.5))];
 }
 
+/// The feature-based global stage with the paper's descriptor for 2D scans (FPFH).
+using FeatureGlobal = drl::FeatureGlobalEstimator<drl::descriptors::Fpfh>;
+
+/// The global stage the configuration asks for, ready to be moved into the localizer.
+template <class Global>
+Global makeGlobal(const Options& o, const drl::PlanarPipelineConfig& cfg) {
+  if constexpr (std::is_same_v<Global, FeatureGlobal>) {
+    FeatureGlobal g;
+    const std::string& cache = cfg.global.feature_cache;
+    if (cache == "none") {
+      g.config.cache_path.clear();
+    } else if (cache.empty()) {
+      g.config.cache_path = std::filesystem::path(o.map).replace_extension(".features").string();
+    } else {
+      g.config.cache_path = cache;
+    }
+    return g;
+  } else {
+    return drl::makePlanarGlobal<Global>(cfg);
+  }
+}
+
 template <class L>
 int run(const Options& o, const drl::PlanarPipelineConfig& cfg, const drl::OccupancyGrid& grid,
         const drl::Dataset& data) {
@@ -140,9 +174,12 @@ int run(const Options& o, const drl::PlanarPipelineConfig& cfg, const drl::Occup
   if (replay.size() == 0) fail("scan topic '" + o.scan_topics.front() + "' has no scans");
 
   const auto t_map = Clock::now();
-  L localizer = drl::makePlanarLocalizer<L>(grid, cfg);
+  L localizer =
+      drl::makePlanarLocalizer<L>(grid, cfg, makeGlobal<typename L::GlobalType>(o, cfg));
   const double map_seconds = std::chrono::duration<double>(Clock::now() - t_map).count();
-  localizer.setPose(drl::toPose3(drl::makePose2(o.x, o.y, o.yaw)), replay.scan(0).stamp);
+  if (o.have_initial_pose) {
+    localizer.setPose(drl::toPose3(drl::makePose2(o.x, o.y, o.yaw)), replay.scan(0).stamp);
+  }
 
   std::FILE* traj = nullptr;
   std::FILE* diag = nullptr;
@@ -156,13 +193,15 @@ int run(const Options& o, const drl::PlanarPipelineConfig& cfg, const drl::Occup
                  "iterations,termination,correspondences,rmse,inlier_ratio,inlier_rmse,"
                  "inlier_angular_coverage,outlier_angular_dominance,correction_translation,"
                  "correction_rotation_deg,assembly_ms,filtering_ms,normals_ms,registration_ms,"
-                 "validation_ms,total_ms,update_with_assembly_ms\n");
+                 "validation_ms,total_ms,update_with_assembly_ms,global_ms,global_hypotheses,"
+                 "global_validated,ambiguous,best_over_rival\n");
   }
 
   std::map<drl::Status, int> counts;
   std::optional<drl::Pose3> odom_origin;  // map <- odom for --odometry-only
-  std::vector<double> total_ms, assembly_ms, filter_ms, reg_ms, val_ms, full_ms;
-  int skipped = 0;
+  std::vector<double> total_ms, assembly_ms, filter_ms, reg_ms, val_ms, full_ms, global_ms;
+  int skipped = 0, ambiguous = 0;
+  std::optional<std::size_t> first_pose;  // scan index of the first accepted pose
   const bool progress = !o.quiet && isatty(fileno(stderr));
   for (std::size_t k = 0; k < replay.size(); ++k) {
     const auto t0 = Clock::now();
@@ -188,6 +227,9 @@ int run(const Options& o, const drl::PlanarPipelineConfig& cfg, const drl::Occup
     const drl::UpdateReport r = localizer.update(cloud, odom, stamp);
     const double full = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
     ++counts[r.status];
+    if (r.ambiguous()) ++ambiguous;
+    if (r.accepted() && !first_pose) first_pose = k;
+    if (r.global.ran) global_ms.push_back(r.timings.total * 1e3);
     total_ms.push_back(r.timings.total * 1e3);
     assembly_ms.push_back(assembly);
     full_ms.push_back(full);
@@ -200,7 +242,7 @@ int run(const Options& o, const drl::PlanarPipelineConfig& cfg, const drl::Occup
       const auto& g = r.registration;
       std::fprintf(diag,
                    "%.9f,%s,%s,%u,%s,%.6f,%.6f,%.6f,%u,%u,%d,%s,%u,%.6f,%.4f,%.6f,%.4f,%.4f,%.6f,%.4f,"
-                   "%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f\n",
+                   "%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%u,%u,%d,%.4f\n",
                    stamp, drl::toString(r.status), drl::toString(r.stage), r.input_flags,
                    drl::rejectReasonsToString(v.reasons).c_str(), r.pose.translation().x(),
                    r.pose.translation().y(), drl::yawOf(r.pose), r.points_in, r.points_filtered,
@@ -208,7 +250,9 @@ int run(const Options& o, const drl::PlanarPipelineConfig& cfg, const drl::Occup
                    v.inlier_rmse, v.inlier_angular_coverage, v.outlier_angular_dominance,
                    v.correction_translation, drl::degrees(v.correction_rotation), assembly,
                    r.timings.filtering * 1e3, r.timings.normals * 1e3, r.timings.registration * 1e3,
-                   r.timings.validation * 1e3, r.timings.total * 1e3, full);
+                   r.timings.validation * 1e3, r.timings.total * 1e3, full, r.timings.global * 1e3,
+                   r.global.distinct, r.global.validated, r.ambiguous() ? 1 : 0,
+                   std::isfinite(r.global.best_over_rival) ? r.global.best_over_rival : -1.0);
     }
     if (progress && (k % 10 == 0 || k + 1 == replay.size())) {
       std::fprintf(stderr, "\r[%zu/%zu] %-10s", k + 1, replay.size(), drl::toString(r.status));
@@ -224,9 +268,23 @@ int run(const Options& o, const drl::PlanarPipelineConfig& cfg, const drl::Occup
   getrusage(RUSAGE_SELF, &ru);
   std::printf("drl_localize: %d updates from %zu scans (%d skipped), map built in %.1f ms\n", updates,
               replay.size(), skipped, map_seconds * 1e3);
-  std::printf("  status: tracking %d, recovered %d, rejected %d, lost %d; pose for %.1f%% of scans\n",
-              counts[drl::Status::Tracking], counts[drl::Status::Recovered], counts[drl::Status::Rejected],
-              counts[drl::Status::Lost], 100.0 * accepted / static_cast<double>(replay.size()));
+  std::printf(
+      "  status: tracking %d, recovered %d, relocalized %d, rejected %d, lost %d, "
+      "not initialized %d; pose for %.1f%% of scans\n",
+      counts[drl::Status::Tracking], counts[drl::Status::Recovered],
+      counts[drl::Status::Relocalized], counts[drl::Status::Rejected], counts[drl::Status::Lost],
+      counts[drl::Status::NotInitialized], 100.0 * accepted / static_cast<double>(replay.size()));
+  if (!o.have_initial_pose) {
+    if (first_pose) {
+      std::printf("  global start: first pose at scan %zu\n", *first_pose);
+    } else {
+      std::printf("  global start: no pose found\n");
+    }
+  }
+  if (!global_ms.empty() || ambiguous > 0) {
+    std::printf("  global stage: ran in %zu updates (median %.3f ms per update), ambiguous %d\n",
+                global_ms.size(), median(global_ms), ambiguous);
+  }
   std::printf("  time per update (ms)       median   mean    p95\n");
   auto row = [](const char* name, const std::vector<double>& v) {
     std::printf("    %-22s %7.3f %7.3f %7.3f\n", name, median(v), mean(v), percentile(v, 0.95));
@@ -239,6 +297,20 @@ int run(const Options& o, const drl::PlanarPipelineConfig& cfg, const drl::Occup
   row("scan -> validated pose", full_ms);
   std::printf("  peak RSS: %.1f MiB\n", ru.ru_maxrss / 1024.0);
   return 0;
+}
+
+/// The objectives are compile-time policies: one pipeline type per combination.
+template <class Global>
+int dispatchObjectives(const Options& o, const drl::PlanarPipelineConfig& cfg,
+                       const drl::OccupancyGrid& grid, const drl::Dataset& data) {
+  using drl::PointToLine;
+  using drl::PointToPoint;
+  const bool tl = cfg.tracking.objective == drl::PlanarObjective::PointToLine;
+  const bool rl = cfg.recovery.objective == drl::PlanarObjective::PointToLine;
+  if (tl && rl) return run<drl::PlanarLocalizer<PointToLine, PointToLine, Global>>(o, cfg, grid, data);
+  if (tl) return run<drl::PlanarLocalizer<PointToLine, PointToPoint, Global>>(o, cfg, grid, data);
+  if (rl) return run<drl::PlanarLocalizer<PointToPoint, PointToLine, Global>>(o, cfg, grid, data);
+  return run<drl::PlanarLocalizer<PointToPoint, PointToPoint, Global>>(o, cfg, grid, data);
 }
 
 }  // namespace
@@ -254,14 +326,18 @@ int main(int argc, char** argv) {
       for (const auto& [topic, scans] : data.scans) o.scan_topics.push_back(topic);
     }
     if (o.scan_topics.empty()) fail("dataset '" + o.dataset + "' has no laser scans");
-    using drl::PointToLine;
-    using drl::PointToPoint;
-    const bool tl = cfg.tracking.objective == drl::PlanarObjective::PointToLine;
-    const bool rl = cfg.recovery.objective == drl::PlanarObjective::PointToLine;
-    if (tl && rl) return run<drl::PlanarLocalizer<PointToLine, PointToLine>>(o, cfg, grid, data);
-    if (tl) return run<drl::PlanarLocalizer<PointToLine, PointToPoint>>(o, cfg, grid, data);
-    if (rl) return run<drl::PlanarLocalizer<PointToPoint, PointToLine>>(o, cfg, grid, data);
-    return run<drl::PlanarLocalizer<PointToPoint, PointToPoint>>(o, cfg, grid, data);
+    if (o.odometry_only && !o.have_initial_pose) fail("--odometry-only needs --initial-pose");
+    if (!o.have_initial_pose && cfg.global.method == drl::PlanarGlobalMethod::None) {
+      fail("--initial-pose is required when global.method is none");
+    }
+    switch (cfg.global.method) {
+      case drl::PlanarGlobalMethod::None: return dispatchObjectives<drl::NoStage>(o, cfg, grid, data);
+      case drl::PlanarGlobalMethod::BranchAndBound:
+        return dispatchObjectives<drl::BranchAndBound2D>(o, cfg, grid, data);
+      case drl::PlanarGlobalMethod::Features:
+        return dispatchObjectives<FeatureGlobal>(o, cfg, grid, data);
+    }
+    fail("unknown global.method");
   } catch (const drl::Error& e) {
     fail(e.what());
   } catch (const std::exception& e) {

@@ -37,6 +37,38 @@ TEST_CASE("the documented default parameter file matches the built-in defaults")
   CHECK(std::isinf(loaded.assembly.max_range));
 }
 
+TEST_CASE("the global stage's parameters load, and bad ones are errors") {
+  drl::PlanarPipelineConfig c;
+  c.global.method = drl::PlanarGlobalMethod::None;
+  c.global.branch_and_bound.max_hypotheses = 1;
+  c.localizer.global_ranking.min_ratio_over_rival = 3.0;
+  drl::loadPlanarConfig(DRL_SOURCE_DIR "/examples/config/planar_default.yaml", c);
+  const drl::PlanarPipelineConfig d;
+  CHECK(c.global.method == d.global.method);
+  CHECK(c.global.branch_and_bound.max_hypotheses == d.global.branch_and_bound.max_hypotheses);
+  CHECK(c.global.branch_and_bound.nms_rotation == Approx(d.global.branch_and_bound.nms_rotation));
+  CHECK(c.localizer.global_ranking.min_ratio_over_rival == d.localizer.global_ranking.min_ratio_over_rival);
+  CHECK(c.localizer.global_refinement == d.localizer.global_refinement);
+  CHECK(c.localizer.global_validation.min_inlier_ratio == d.localizer.global_validation.min_inlier_ratio);
+
+  drl::loadPlanarConfig(writeYaml("global.yaml", "global:\n  method: features\n  refinement: recovery\n"
+                                                 "  branch_and_bound:\n    levels: 5\n"), c);
+  CHECK(c.global.method == drl::PlanarGlobalMethod::Features);
+  CHECK(c.localizer.global_refinement == drl::Stage::Recovery);
+  CHECK(c.global.branch_and_bound.levels == 5);
+  CHECK_THROWS_WITH(drl::loadPlanarConfig(writeYaml("gm.yaml", "global:\n  method: magic\n"), c),
+                    Contains("global.method") && Contains("branch_and_bound"));
+  CHECK_THROWS_WITH(drl::loadPlanarConfig(writeYaml("gk.yaml", "global:\n  branch_and_bound:\n    level: 3\n"), c),
+                    Contains("global.branch_and_bound.") && Contains("level"));
+  CHECK_THROWS_WITH(drl::loadPlanarConfig(writeYaml("gl.yaml", "global:\n  branch_and_bound:\n    levels: 40\n"), c),
+                    Contains("levels"));
+  CHECK_THROWS_WITH(drl::loadPlanarConfig(writeYaml("gr.yaml", "global:\n  min_ratio_over_rival: 0.5\n"), c),
+                    Contains("min_ratio_over_rival"));
+  // A rejected file leaves the configuration as it was.
+  CHECK(c.global.branch_and_bound.levels == 5);
+  CHECK(c.localizer.global_ranking.min_ratio_over_rival == d.localizer.global_ranking.min_ratio_over_rival);
+}
+
 TEST_CASE("parameter files override only the keys present") {
   drl::PlanarPipelineConfig c;
   drl::loadPlanarConfig(writeYaml("partial.yaml", "tracking:\n  max_iterations: 7\n  kernel: tukey\n"), c);

@@ -460,19 +460,7 @@ TEST_CASE("the localizer's global stage: BranchAndBound2D relocalizes without an
 
 namespace {
 
-// Converts the bag once per test run into the scratch folder; "" when it cannot.
-std::string jarvisDataset(const std::string& bag) {
-  static std::string dir;
-  if (!dir.empty()) return dir;
-  if (std::system("/usr/bin/python3 -c 'import rosbag' 2>/dev/null") != 0) return "";
-  const auto out = drl::test::scratchDir("global_2d") / "jarvis";
-  const std::string cmd = "/usr/bin/python3 " DRL_SOURCE_DIR "/tools/rosbag_to_dataset '" + bag +
-                          "' '" + out.string() +
-                          "' --ground-truth-topic /pose_ground_truth > /dev/null";
-  if (std::system(cmd.c_str()) != 0) return "";
-  dir = out.string();
-  return dir;
-}
+std::string jarvisDataset(const std::string& bag) { return drl::test::convertBag(bag, "global_2d"); }
 
 }  // namespace
 
@@ -489,9 +477,6 @@ TEST_CASE("Jarvis: single-scan global localization from every 5th navigation sca
   const drl::PlanarPipelineConfig cfg;
   const Map map = drl::makePlanarMap<drl::LookupGrid2>(grid, cfg);
   drl::ScanReplay replay(data, {"/driver_laser_navigation/laser_scan"}, cfg.assembly);
-  auto pre = drl::makePlanarPreprocessor(cfg.preprocessing.min_range, cfg.preprocessing.max_range,
-                                         cfg.preprocessing.voxel_size, cfg.preprocessing.max_points,
-                                         cfg.preprocessing.seed);
   drl::BranchAndBound2D bnb;
   const auto t_prepare = std::chrono::steady_clock::now();
   bnb.prepare(map);
@@ -511,7 +496,13 @@ TEST_CASE("Jarvis: single-scan global localization from every 5th navigation sca
   std::vector<double> wall, cpu;
   double worst_margin = std::numeric_limits<double>::infinity();
   std::vector<Eigen::Vector2f> source;
+  // Several seeds of the preprocessing's random sample: each run picks other scan points.
+  const std::uint64_t seeds[] = {42, 7, 2026};
+  for (const std::uint64_t seed : seeds)
   for (std::size_t k = 0; k < replay.size(); k += 5) {
+    auto pre = drl::makePlanarPreprocessor(cfg.preprocessing.min_range, cfg.preprocessing.max_range,
+                                           cfg.preprocessing.voxel_size,
+                                           cfg.preprocessing.max_points, seed + k);
     drl::ReplayInput in;
     try {
       in = replay.input(k);
@@ -542,7 +533,7 @@ TEST_CASE("Jarvis: single-scan global localization from every 5th navigation sca
         ++success;
       } else {
         ++wrong_accepted;
-        UNSCOPED_INFO("scan " << k << ": WRONG pose accepted, error " << et << " m "
+        UNSCOPED_INFO("seed " << seed << " scan " << k << ": WRONG pose accepted, error " << et << " m "
                               << drl::degrees(er) << " deg");
       }
     } else if (ranking.ambiguous) {
@@ -563,14 +554,50 @@ TEST_CASE("Jarvis: single-scan global localization from every 5th navigation sca
   };
   const double rate =
       evaluated ? static_cast<double>(success) / static_cast<double>(evaluated) : 0.0;
-  WARN("global localization on Jarvis: "
+  WARN("global localization on Jarvis (3 seeds): "
        << success << "/" << evaluated << " scans (" << 100.0 * rate << " %) within 10 cm / 3 deg, "
        << wrong_accepted << " wrong accepted, " << ambiguous << " ambiguous, " << rejected
        << " rejected, " << skipped << " skipped; search + refinement + validation: median "
        << 1e3 * median(wall) << " ms wall (" << 1e3 * median(cpu) << " ms thread CPU), max "
        << 1e3 * maximum(wall) << " ms; prepare " << prepare_ms << " ms; smallest best/rival ratio "
        << worst_margin);
-  CHECK(evaluated >= 40);
+  CHECK(evaluated >= 3 * 40);
   CHECK(rate >= 0.99);
   CHECK(wrong_accepted == 0);
+}
+
+TEST_CASE("the localizer reports the symmetric room as ambiguous and accepts no pose") {
+  using L = drl::PlanarLocalizer<drl::PointToLine, drl::PointToLine, drl::BranchAndBound2D>;
+  drl::PlanarPipelineConfig cfg;
+  cfg.tracking.icp.max_time = 1e9;  // results must not depend on the machine's load
+  L loc = drl::makePlanarLocalizer<L>(symmetricRoom(), cfg);
+  const drl::Pose2 truth = drl::makePose2(2.6, 1.9, 0.4);
+  const drl::Pose2 twin = drl::makePose2(8.0 - 2.6, 5.0 - 1.9, 0.4 + std::numbers::pi);
+  std::vector<Eigen::Vector3f> cloud;
+  for (const auto& p : simulate(symmetricRoom(), truth, 720, 0.01)) cloud.emplace_back(p.x(), p.y(), 0.0f);
+  for (int k = 0; k < 3; ++k) {  // the same view again: still ambiguous, never a guess
+    const drl::UpdateReport r = loc.update(cloud, drl::Pose3::Identity(), 1.0 + 0.1 * k);
+    INFO("update " << k << ": " << drl::toString(r.status) << ", " << r.global.distinct
+                   << " distinct hypotheses, best / rival " << r.global.best_over_rival);
+    CHECK(r.status == drl::Status::NotInitialized);
+    CHECK_FALSE(r.accepted());
+    CHECK(r.ambiguous());
+    CHECK(r.global.distinct >= 2);
+    CHECK(r.global.validated >= 2);
+    CHECK(r.global.best_over_rival < cfg.localizer.global_ranking.min_ratio_over_rival);
+    CHECK_FALSE(loc.hasPose());
+    REQUIRE(r.global.reported >= 2);
+    auto reported = [&](const drl::Pose2& p) {
+      for (std::uint32_t i = 0; i < r.global.reported; ++i) {
+        const auto& h = r.global.hypotheses[i];
+        if (h.validated && translationError(h.pose, p) < 0.05 &&
+            rotationError(h.pose, p) < drl::radians(1.0))
+          return true;
+      }
+      return false;
+    };
+    CHECK(reported(truth));
+    CHECK(reported(twin));
+    CHECK(loc.lastGlobalRanking().hypotheses.size() == r.global.distinct);
+  }
 }

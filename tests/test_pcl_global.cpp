@@ -148,19 +148,7 @@ std::optional<drl::Pose3> refineAndValidate(const PlanarMapT& map,
   return best;
 }
 
-// Converts the bag once per test run into the scratch folder; "" when it cannot.
-std::string jarvisDataset(const std::string& bag) {
-  static std::string dir;
-  if (!dir.empty()) return dir;
-  if (std::system("/usr/bin/python3 -c 'import rosbag' 2>/dev/null") != 0) return "";
-  const auto out = drl::test::scratchDir("pcl_global_jarvis") / "dataset";
-  const std::string cmd = "/usr/bin/python3 " DRL_SOURCE_DIR "/tools/rosbag_to_dataset '" + bag +
-                          "' '" + out.string() +
-                          "' --ground-truth-topic /pose_ground_truth > /dev/null";
-  if (std::system(cmd.c_str()) != 0) return "";
-  dir = out.string();
-  return dir;
-}
+std::string jarvisDataset(const std::string& bag) { return drl::test::convertBag(bag, "pcl_global_jarvis"); }
 
 }  // namespace
 

@@ -4,6 +4,7 @@
 #include <catch2/catch.hpp>
 #include <cstdlib>
 #include <filesystem>
+#include <map>
 #include <string>
 
 namespace drl::test {
@@ -26,6 +27,22 @@ inline std::filesystem::path scratchDir(const std::string& name) {
   std::filesystem::remove_all(dir);
   std::filesystem::create_directories(dir);
   return dir;
+}
+
+/// Converts a ROS 1 bag with tools/rosbag_to_dataset into test_scratch/<name>/dataset, once
+/// per test process; "" when python3-rosbag is missing or the conversion fails (the caller
+/// skips with a message).
+inline std::string convertBag(const std::string& bag, const std::string& name,
+                              const std::string& options = "--ground-truth-topic /pose_ground_truth") {
+  static std::map<std::string, std::string> converted;
+  const std::string key = bag + "|" + name + "|" + options;
+  if (auto it = converted.find(key); it != converted.end()) return it->second;
+  if (std::system("/usr/bin/python3 -c 'import rosbag' 2>/dev/null") != 0) return "";
+  const auto out = scratchDir(name) / "dataset";
+  const std::string cmd = "/usr/bin/python3 " DRL_SOURCE_DIR "/tools/rosbag_to_dataset '" + bag +
+                          "' '" + out.string() + "' " + options + " > /dev/null";
+  if (std::system(cmd.c_str()) != 0) return "";
+  return converted[key] = out.string();
 }
 
 }  // namespace drl::test

@@ -61,7 +61,33 @@ recovery_validation:
 escalation:
   recovery_min_failures: 1             # recovery right after the first rejection
   recovery_min_time_without_pose: 0.0  # s
-  lost_after_failures: 25
-  lost_after_time: 5.0                 # s
+  lost_after_failures: 10
+  lost_after_time: 2.0                 # s
   max_odometry_translation: 1.0        # m per update; more is an odometry jump
   max_odometry_rotation_deg: 90.0
+
+global_validation:              # the global stage's refined hypotheses (no prior to compare with)
+  min_inlier_ratio: 0.6
+  max_correction_translation: 1.0e9
+  max_correction_rotation_deg: 1.0e9
+
+global:                         # paper section 2.3: start without a pose, relocalize when lost
+  method: branch_and_bound      # branch_and_bound | features | none
+  refinement: tracking          # registration that refines each hypothesis: tracking | recovery
+  min_ratio_over_rival: 1.2     # accept only if best / best distinct rival inlier ratio >= this
+  same_pose_translation: 0.1    # m, refined hypotheses closer than this and ...
+  same_pose_rotation_deg: 3.0   # ... this are one hypothesis
+  feature_cache: ""             # features: "" = MAP.features next to the map, none = memory only
+  branch_and_bound:             # drl/global/branch_and_bound_2d.hpp (Olson 2009, Hess 2016)
+    resolution: 0.05            # m, search lattice and likelihood grid cell
+    sigma: 0.0                  # m, likelihood Gaussian; 0 = resolution
+    levels: 7                   # precomputation grids; roots cover 2^(levels-1) cells
+    angular_step_deg: 0.0       # 0 = from the farthest scan point, one cell per step
+    max_points: 100             # scan points the search scores
+    max_range: 1.0e9            # m
+    min_points: 10
+    min_score: 0.3
+    relative_score: 0.75        # keep distinct hypotheses scoring >= this x the best
+    max_hypotheses: 8
+    nms_translation: 0.5        # m, distinct hypotheses are at least this far apart ...
+    nms_rotation_deg: 10.0      # ... or this much rotated

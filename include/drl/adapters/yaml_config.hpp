@@ -144,9 +144,10 @@ inline void readValidation(YamlSection s, ValidationConfig& v) {
 
 }  // namespace detail
 
-/// Overrides `config` with the keys present in `file`; throws drl::Error on a missing or
-/// malformed file and on any unknown key.
-inline void loadPlanarConfig(const std::string& file, PlanarPipelineConfig& config) {
+/// Overrides `out` with the keys present in `file`; throws drl::Error on a missing or
+/// malformed file, on any unknown key and on invalid values, and then leaves `out` unchanged.
+inline void loadPlanarConfig(const std::string& file, PlanarPipelineConfig& out) {
+  PlanarPipelineConfig config = out;  // all or nothing: `out` changes only on success
   YAML::Node root;
   try {
     root = YAML::LoadFile(file);
@@ -155,7 +156,7 @@ inline void loadPlanarConfig(const std::string& file, PlanarPipelineConfig& conf
   } catch (const YAML::Exception& e) {
     throw Error("parameter file '" + file + "' is not valid YAML: " + e.what());
   }
-  if (root.IsNull()) return;  // empty file: all defaults
+  if (root.IsNull()) return;  // empty file: nothing overridden
   detail::YamlSection top(root, "", file);
 
   auto a = top.section("assembly");
@@ -193,10 +194,50 @@ inline void loadPlanarConfig(const std::string& file, PlanarPipelineConfig& conf
       .field("max_odometry_translation", ec.max_odometry_translation)
       .degreesField("max_odometry_rotation_deg", ec.max_odometry_rotation);
   e.checkNoUnknownKeys();
+
+  detail::readValidation(top.section("global_validation"), config.localizer.global_validation);
+  auto g = top.section("global");
+  PlanarGlobalConfig& gc = config.global;
+  g.enumField("method", gc.method,
+              std::map<std::string, PlanarGlobalMethod>{
+                  {"none", PlanarGlobalMethod::None},
+                  {"branch_and_bound", PlanarGlobalMethod::BranchAndBound},
+                  {"features", PlanarGlobalMethod::Features}})
+      .field("feature_cache", gc.feature_cache)
+      .enumField("refinement", config.localizer.global_refinement,
+                 std::map<std::string, Stage>{{"tracking", Stage::Tracking},
+                                              {"recovery", Stage::Recovery}})
+      .field("min_ratio_over_rival", config.localizer.global_ranking.min_ratio_over_rival)
+      .field("same_pose_translation", config.localizer.global_ranking.same_translation)
+      .degreesField("same_pose_rotation_deg", config.localizer.global_ranking.same_rotation);
+  {
+    auto b = g.section("branch_and_bound");
+    BranchAndBoundConfig& bc = gc.branch_and_bound;
+    b.field("resolution", bc.grid.resolution)
+        .field("sigma", bc.grid.sigma)
+        .field("levels", bc.levels)
+        .degreesField("angular_step_deg", bc.angular_step)
+        .field("max_points", bc.max_points)
+        .field("max_range", bc.max_range)
+        .field("min_points", bc.min_points)
+        .field("min_score", bc.min_score)
+        .field("relative_score", bc.relative_score)
+        .field("max_hypotheses", bc.max_hypotheses)
+        .field("nms_translation", bc.nms_translation)
+        .degreesField("nms_rotation_deg", bc.nms_rotation);
+    b.checkNoUnknownKeys();
+  }
+  g.checkNoUnknownKeys();
   top.checkNoUnknownKeys();
 
   if (!(config.preprocessing.voxel_size > 0.0f)) throw Error("parameter file '" + file + "': preprocessing.voxel_size must be positive");
   if (!(config.map.lookup_resolution > 0.0f)) throw Error("parameter file '" + file + "': map.lookup_resolution must be positive");
+  const BranchAndBoundConfig& bc = config.global.branch_and_bound;
+  if (!(bc.grid.resolution > 0.0f)) throw Error("parameter file '" + file + "': global.branch_and_bound.resolution must be positive");
+  if (bc.levels < 1 || bc.levels > 16) throw Error("parameter file '" + file + "': global.branch_and_bound.levels must be within [1, 16]");
+  if (!(bc.relative_score >= 0.0 && bc.relative_score <= 1.0)) throw Error("parameter file '" + file + "': global.branch_and_bound.relative_score must be within [0, 1]");
+  if (!(config.localizer.global_ranking.min_ratio_over_rival >= 1.0)) throw Error("parameter file '" + file + "': global.min_ratio_over_rival must be >= 1");
+  out = std::move(config);
 }
 
 }  // namespace drl

@@ -6,6 +6,7 @@
 #include <cstdint>
 #include <string>
 
+#include "drl/global/branch_and_bound_2d.hpp"
 #include "drl/pipeline/localizer.hpp"
 #include "drl/registration/icp_2d.hpp"
 #include "drl/sensors/scan_assembler.hpp"
@@ -32,6 +33,21 @@ struct PlanarStageConfig {
   Icp2Config icp;
 };
 
+/// The global stage (paper section 2.3): what finds the pose with no prior, and after loss.
+enum class PlanarGlobalMethod {
+  None,            // no global stage: an initial pose is required, a lost robot stays lost
+  BranchAndBound,  // correlative search over the grid (drl/global/branch_and_bound_2d.hpp)
+  Features,        // keypoints + descriptors + RANSAC (drl/adapters/pcl_feature_global.hpp)
+};
+
+struct PlanarGlobalConfig {
+  PlanarGlobalMethod method = PlanarGlobalMethod::BranchAndBound;
+  BranchAndBoundConfig branch_and_bound;
+  /// Features: the map's keypoints and descriptors are cached in this file; "" = next to the
+  /// map (MAP.yaml -> MAP.features). Set "none" to keep them in memory only.
+  std::string feature_cache;
+};
+
 struct PlanarPipelineConfig {
   ScanAssemblyConfig assembly;
   PlanarPreprocessConfig preprocessing;
@@ -43,6 +59,7 @@ struct PlanarPipelineConfig {
                              Icp2Config{.max_correspondence_distance = 1.5f, .max_iterations = 150,
                                         .max_time = 0.2}};
   LocalizerConfig localizer;
+  PlanarGlobalConfig global;
 };
 
 }  // namespace drl

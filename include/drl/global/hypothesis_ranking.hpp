@@ -89,8 +89,10 @@ inline HypothesisRanking rankHypotheses(std::vector<RefinedHypothesis> refined,
                    });
   auto same = [&](const RefinedHypothesis& a, const RefinedHypothesis& b) {
     const Pose3 d = a.registration.pose.inverse(Eigen::Isometry) * b.registration.pose;
-    return d.translation().head<2>().norm() <= c.same_translation &&
-           std::abs(normalizeAngle(yawOf(d))) <= c.same_rotation;
+    // Full 3D distance and rotation angle: for planar poses these are the (x, y) distance and
+    // the yaw difference, and the same rule then serves the 6 DoF global stages.
+    return d.translation().norm() <= c.same_translation &&
+           rotationAngle(d.linear()) <= c.same_rotation;
   };
   for (RefinedHypothesis& h : refined) {
     // A duplicate keeps the better (earlier) copy, but a validated duplicate of a rejected

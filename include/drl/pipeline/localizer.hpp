@@ -8,6 +8,7 @@
 // Nothing allocates per update once the buffers have grown to the scan size.
 
 #include <Eigen/LU>
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <optional>
@@ -17,6 +18,7 @@
 #include "drl/core/cloud_traits.hpp"
 #include "drl/core/error.hpp"
 #include "drl/core/pose.hpp"
+#include "drl/global/hypothesis_ranking.hpp"
 #include "drl/pipeline/pose_hypothesis.hpp"
 #include "drl/pipeline/stages.hpp"
 #include "drl/pipeline/update_report.hpp"
@@ -30,9 +32,12 @@ struct EscalationConfig {
   /// failed (1 = right away) and at least this long passed since the last valid pose.
   std::uint32_t recovery_min_failures = 1;
   double recovery_min_time_without_pose = 0.0;  // s
-  /// Lost after this many consecutive failures, or this long without a valid pose.
-  std::uint32_t lost_after_failures = 25;
-  double lost_after_time = 5.0;  // s
+  /// Lost after this many consecutive failures, or this long without a valid pose (checked
+  /// on failures only). Lost hands over to the global stage (tracking is still tried first,
+  /// recovery is not), so it may come early: a kidnapped robot must be found within seconds,
+  /// and 10 failures are 1.25 s of an 8 Hz laser, 0.33 s of a 30 Hz camera.
+  std::uint32_t lost_after_failures = 10;
+  double lost_after_time = 2.0;  // s
   /// An odometry delta beyond these (per update) is treated as a jump and not trusted: the
   /// stages then start from the last pose instead.
   double max_odometry_translation = 1.0;  // m
@@ -51,6 +56,13 @@ struct LocalizerConfig {
                                        .max_correction_rotation = radians(90.0)};
   ValidationConfig global_validation{.min_inlier_ratio = 0.6, .max_correction_translation = 1e9,
                                      .max_correction_rotation = 1e9};
+  /// Which registration refines the global stage's hypotheses. The tracking registration is
+  /// the precise one and the searches put their hypotheses within its reach (a lattice cell
+  /// and angle step for branch and bound, a RANSAC inlier distance for features); the
+  /// recovery registration's wider reach lets distinct hypotheses slide onto the same pose.
+  Stage global_refinement = Stage::Tracking;
+  /// Accept a global result only with a clear margin over its best distinct rival.
+  HypothesisRankingConfig global_ranking;
 };
 
 
@@ -63,6 +75,7 @@ class Localizer {
   using MapType = Map;
   using TrackingType = Tracking;
   using RecoveryType = Recovery;
+  using GlobalType = Global;
   static constexpr bool kHasRecovery = !is_no_stage_v<Recovery>;
   static constexpr bool kHasGlobal = !is_no_stage_v<Global>;
   static constexpr bool kHasMapUpdate = !std::is_same_v<MapUpdater, NoMapUpdate>;
@@ -83,6 +96,14 @@ class Localizer {
     prepareStages();
   }
 
+  /// With a global stage (paper section 2.3): it runs when there is no pose and when tracking
+  /// is lost, then tracking resumes from its result.
+  Localizer(Map map, Preprocess p, Tracking t, Recovery r, Global g, LocalizerConfig c = {})
+      : config(c), preprocess(std::move(p)), tracking(std::move(t)), recovery(std::move(r)),
+        global(std::move(g)), map_(std::move(map)) {
+    prepareStages();
+  }
+
   void setMap(Map map) {
     map_ = std::move(map);
     prepareStages();
@@ -94,8 +115,18 @@ class Localizer {
     if (!isFinite(pose) || !std::isfinite(stamp)) throw Error("localizer: initial pose must be finite");
     pose_ = pose;
     last_odometry_.reset();
+    prev_odometry_.reset();
     last_stamp_ = stamp;
     last_valid_stamp_ = stamp;
+    failures_ = 0;
+    lost_ = false;
+  }
+  /// Forgets the pose: the next update starts from the global stage (or reports
+  /// NotInitialized without one), as when the robot is known to have been moved.
+  void clearPose() {
+    pose_.reset();
+    last_odometry_.reset();
+    prev_odometry_.reset();
     failures_ = 0;
     lost_ = false;
   }
@@ -110,6 +141,10 @@ class Localizer {
 
   /// Points of the last update after preprocessing (robot frame).
   const std::vector<Vec>& filteredCloud() const { return source_; }
+
+  /// Every refined hypothesis of the last global-stage run, ranked (the report keeps the
+  /// first GlobalReport::kMaxHypotheses of them).
+  const HypothesisRanking& lastGlobalRanking() const { return ranking_; }
 
  private:
   using Clock = std::chrono::steady_clock;
@@ -156,11 +191,13 @@ class Localizer {
   Map map_;
   std::optional<Pose3> pose_;            // last accepted pose
   std::optional<Pose3> last_odometry_;   // odometry at the last accepted pose
+  std::optional<Pose3> prev_odometry_;   // odometry at the previous update
   double last_stamp_ = -INFINITY;
   double last_valid_stamp_ = -INFINITY;
   std::uint32_t failures_ = 0;
   bool lost_ = false;
   std::vector<Vec> source_;
+  HypothesisRanking ranking_;
 };
 
 // ---------------------------------------------------------------------------------------------
@@ -186,31 +223,60 @@ template <class Map, class P, class T, class R, class G, class M, class O, class
 bool Localizer<Map, P, T, R, G, M, O, V>::runGlobal(UpdateReport& report) {
   if constexpr (kHasGlobal) {
     const auto t0 = Clock::now();
-    const auto hypotheses = global.estimate(map_, source_);
-    report.timings.global += seconds(t0, Clock::now());
-    // Refine every hypothesis with the recovery (or tracking) registration and keep the
-    // best validated one.
-    bool found = false;
-    UpdateReport best = report;
+    const std::vector<PoseHypothesis> hypotheses = global.estimate(map_, source_);
+    const auto t1 = Clock::now();
+    report.timings.global += seconds(t0, t1);
+    // Every hypothesis is refined and validated against its own starting pose (a global
+    // result has no prior to stay close to), then ranked against its best distinct rival.
+    std::vector<RefinedHypothesis> refined;
+    refined.reserve(hypotheses.size());
     for (const PoseHypothesis& h : hypotheses) {
-      UpdateReport trial = report;
-      bool ok;
-      if constexpr (kHasRecovery) {
-        ok = runStage(Stage::Global, recovery, config.global_validation, h.pose, trial);
+      RefinedHypothesis r;
+      r.initial = h.pose;
+      r.search_score = h.score;
+      const auto a = Clock::now();
+      if (kHasRecovery && config.global_refinement == Stage::Recovery) {
+        if constexpr (kHasRecovery) r.registration = recovery.align(map_, source_, h.pose);
       } else {
-        ok = runStage(Stage::Global, tracking, config.global_validation, h.pose, trial);
+        r.registration = tracking.align(map_, source_, h.pose);
       }
-      report.timings = trial.timings;
-      if (ok && (!found || trial.validation.inlier_ratio > best.validation.inlier_ratio)) {
-        best = trial;
-        found = true;
-      }
+      const auto b = Clock::now();
+      r.validation = validator.validate(config.global_validation, r.registration, map_, source_,
+                                        h.pose, std::nullopt);
+      report.timings.registration += seconds(a, b);
+      report.timings.validation += seconds(b, Clock::now());
+      ++report.stages_run;
+      refined.push_back(std::move(r));
     }
-    if (found) {
-      best.timings = report.timings;
-      report = best;
+    ranking_ = rankHypotheses(std::move(refined), config.global_ranking);
+
+    GlobalReport& g = report.global;
+    g.ran = true;
+    g.searched = static_cast<std::uint32_t>(hypotheses.size());
+    g.distinct = static_cast<std::uint32_t>(ranking_.hypotheses.size());
+    g.validated = static_cast<std::uint32_t>(
+        std::count_if(ranking_.hypotheses.begin(), ranking_.hypotheses.end(),
+                      [](const RefinedHypothesis& h) { return h.validation.accepted; }));
+    g.ambiguous = ranking_.ambiguous;
+    g.best_over_rival = ranking_.best_over_rival;
+    g.reported = static_cast<std::uint32_t>(
+        std::min<std::size_t>(ranking_.hypotheses.size(), GlobalReport::kMaxHypotheses));
+    for (std::uint32_t k = 0; k < g.reported; ++k) {
+      const RefinedHypothesis& h = ranking_.hypotheses[k];
+      g.hypotheses[k] = {h.registration.pose, h.search_score, h.score, h.over_rival,
+                         h.validation.accepted};
     }
-    return found;
+    report.stage = Stage::Global;
+    // The report shows the best validated hypothesis even when it is not accepted (ambiguous),
+    // so a user sees what was found; the status says whether it was accepted.
+    if (ranking_.best) {
+      report.registration = ranking_.hypotheses[*ranking_.best].registration;
+      report.validation = ranking_.hypotheses[*ranking_.best].validation;
+    } else if (!ranking_.hypotheses.empty()) {
+      report.registration = ranking_.hypotheses.front().registration;
+      report.validation = ranking_.hypotheses.front().validation;
+    }
+    return ranking_.accepted;
   } else {
     (void)report;
     return false;
@@ -266,18 +332,23 @@ UpdateReport Localizer<Map, P, T, R, G, M, O, V>::update(const Cloud& cloud, con
   report.points_filtered = static_cast<std::uint32_t>(source_.size());
   report.timings.filtering = seconds(t_filter, Clock::now());
 
-  // Guess: last accepted pose moved by the odometry since then (dead reckoning).
+  // Guess: last accepted pose moved by the odometry since then (dead reckoning). A jump is
+  // judged on the step since the previous update, not on the whole motion since the last
+  // accepted pose: after a run of rejected updates the latter is long without being a jump.
+  if (prev_odometry_) {
+    const Pose3 step = prev_odometry_->inverse(Eigen::Isometry) * odometry;
+    if (step.translation().norm() > config.escalation.max_odometry_translation ||
+        rotationAngle(step.linear()) > config.escalation.max_odometry_rotation) {
+      report.input_flags |= kInputOdometryJump;
+      // The jump is not believed: the anchor moves with it, so the guess keeps the motion
+      // before the jump and drops the jump (anchor' = odom * prev^-1 * anchor).
+      if (last_odometry_) last_odometry_ = odometry * prev_odometry_->inverse(Eigen::Isometry) * *last_odometry_;
+    }
+  }
+  prev_odometry_ = odometry;
   Pose3 guess = pose_.value_or(Pose3::Identity());
   if (pose_ && last_odometry_) {
-    const Pose3 delta = last_odometry_->inverse(Eigen::Isometry) * odometry;
-    if (delta.translation().norm() > config.escalation.max_odometry_translation ||
-        rotationAngle(delta.linear()) > config.escalation.max_odometry_rotation) {
-      report.input_flags |= kInputOdometryJump;
-      // The jump is not believed: continue from the last pose and re-anchor odometry.
-      last_odometry_ = odometry;
-    } else {
-      guess = *pose_ * delta;
-    }
+    guess = *pose_ * (last_odometry_->inverse(Eigen::Isometry) * odometry);
   } else if (pose_) {
     last_odometry_ = odometry;
   }
@@ -288,8 +359,10 @@ UpdateReport Localizer<Map, P, T, R, G, M, O, V>::update(const Cloud& cloud, con
   if (source_.empty()) report.input_flags |= kInputEmptyCloud;
 
   bool accepted = false;
-  // Once lost, a pipeline with a global stage relocalizes; one without keeps trying to track.
-  if (pose_ && (!lost_ || !kHasGlobal)) {
+  // Once lost, tracking is still tried (it accepts only small corrections of a pose that was
+  // right), but a pipeline with a global stage skips recovery: its wide search from a stale
+  // pose is how a kidnapped robot would lock onto a wrong place nearby.
+  if (pose_) {
     accepted = runStage(Stage::Tracking, tracking, config.tracking_validation, guess, report);
     report.tracking_validation = report.validation;
     if (accepted) {
@@ -298,7 +371,7 @@ UpdateReport Localizer<Map, P, T, R, G, M, O, V>::update(const Cloud& cloud, con
     }
     if constexpr (kHasRecovery) {
       const auto& e = config.escalation;
-      if (!accepted && failures_ + 1 >= e.recovery_min_failures &&
+      if (!accepted && !(lost_ && kHasGlobal) && failures_ + 1 >= e.recovery_min_failures &&
           stamp - last_valid_stamp_ >= e.recovery_min_time_without_pose) {
         UpdateReport trial = report;
         if (runStage(Stage::Recovery, recovery, config.recovery_validation, guess, trial)) {

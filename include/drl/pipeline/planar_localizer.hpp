@@ -3,9 +3,12 @@
 // ICP tracking and ICP recovery (objectives chosen at compile time), a lookup-grid map.
 
 #include <algorithm>
+#include <type_traits>
+#include <utility>
 
 #include "drl/config/planar_config.hpp"
 #include "drl/filters/grid_map_normals.hpp"
+#include "drl/global/branch_and_bound_2d.hpp"
 #include "drl/pipeline/localizer.hpp"
 #include "drl/pipeline/planar_preprocessor.hpp"
 #include "drl/search/lookup_grid.hpp"
@@ -31,13 +34,32 @@ PlanarMap<Search> makePlanarMap(const OccupancyGrid& grid, const PlanarPipelineC
   return PlanarMap<Search>::fromCloud(planarMapFromGrid(grid, c.map.normal_radius), reach, std::move(search));
 }
 
+/// The global stage a PlanarPipelineConfig describes, for the stage types drl's core knows;
+/// others (e.g. the PCL feature estimator) are default-constructed here and can be passed to
+/// makePlanarLocalizer ready-made instead.
+template <class Global>
+Global makePlanarGlobal(const PlanarPipelineConfig& c) {
+  if constexpr (std::is_same_v<Global, BranchAndBound2D>) {
+    return BranchAndBound2D(c.global.branch_and_bound);
+  } else {
+    return Global{};
+  }
+}
+
+template <class L>
+L makePlanarLocalizer(const OccupancyGrid& grid, const PlanarPipelineConfig& c,
+                      typename L::GlobalType global) {
+  return L(makePlanarMap<typename L::MapType::SearchType>(grid, c),
+           makePlanarPreprocessor(c.preprocessing.min_range, c.preprocessing.max_range,
+                                  c.preprocessing.voxel_size, c.preprocessing.max_points,
+                                  c.preprocessing.seed),
+           typename L::TrackingType(c.tracking.icp), typename L::RecoveryType(c.recovery.icp),
+           std::move(global), c.localizer);
+}
+
 template <class L>
 L makePlanarLocalizer(const OccupancyGrid& grid, const PlanarPipelineConfig& c) {
-  L loc(makePlanarMap<typename L::MapType::SearchType>(grid, c),
-        makePlanarPreprocessor(c.preprocessing.min_range, c.preprocessing.max_range, c.preprocessing.voxel_size,
-                               c.preprocessing.max_points, c.preprocessing.seed),
-        typename L::TrackingType(c.tracking.icp), typename L::RecoveryType(c.recovery.icp), c.localizer);
-  return loc;
+  return makePlanarLocalizer<L>(grid, c, makePlanarGlobal<typename L::GlobalType>(c));
 }
 
 }  // namespace drl

@@ -3,7 +3,9 @@
 // producing one per scan never allocates.
 
 #include <Eigen/Core>
+#include <array>
 #include <cstdint>
+#include <limits>
 
 #include "drl/core/pose.hpp"
 #include "drl/registration/registration_result.hpp"
@@ -63,6 +65,31 @@ struct StageTimings {  // seconds
   double total = 0.0;
 };
 
+/// One refined global hypothesis as the report keeps it (fixed size: no allocation).
+struct ReportedHypothesis {
+  Pose3 pose = Pose3::Identity();  // refined pose
+  double search_score = 0.0;       // the global search's score of its starting pose
+  double score = 0.0;              // ranking score (inlier ratio of the refined pose)
+  double over_rival = std::numeric_limits<double>::infinity();  // score / best distinct rival
+  bool validated = false;
+};
+
+/// What the global stage found in this update (paper section 2.3, plus the rival check of
+/// drl/global/hypothesis_ranking.hpp). `ran` is false when it did not run.
+struct GlobalReport {
+  static constexpr std::size_t kMaxHypotheses = 8;
+  bool ran = false;
+  std::uint32_t searched = 0;  // hypotheses returned by the search
+  std::uint32_t distinct = 0;  // distinct refined hypotheses (duplicates merged)
+  std::uint32_t validated = 0;
+  /// A validated best exists but a distinct rival scores alike: no pose was accepted.
+  bool ambiguous = false;
+  double best_over_rival = std::numeric_limits<double>::infinity();
+  /// The best distinct refined hypotheses, best first (up to kMaxHypotheses of `distinct`).
+  std::array<ReportedHypothesis, kMaxHypotheses> hypotheses{};
+  std::uint32_t reported = 0;
+};
+
 struct UpdateReport {
   double stamp = 0.0;
   Pose3 pose = Pose3::Identity();   // robot base in the map (accepted, or the prediction)
@@ -79,10 +106,13 @@ struct UpdateReport {
   std::uint32_t consecutive_failures = 0;
   Eigen::Matrix<double, 6, 6> covariance = Eigen::Matrix<double, 6, 6>::Zero();  // x y z r p y
   StageTimings timings;
+  GlobalReport global;  // filled when the global stage ran
 
   bool accepted() const {
     return status == Status::Tracking || status == Status::Recovered || status == Status::Relocalized;
   }
+  /// The global stage ran and found distinct poses that explain the scan alike.
+  bool ambiguous() const { return global.ran && global.ambiguous; }
 };
 
 }  // namespace drl
