@@ -12,6 +12,7 @@
 #if defined(__SANITIZE_ADDRESS__) && !defined(EIGEN_MALLOC_ALREADY_ALIGNED)
 #define EIGEN_MALLOC_ALREADY_ALIGNED 1
 #endif
+#include <algorithm>
 #include <catch2/catch.hpp>
 #include <cstddef>
 #include <cstdlib>
@@ -445,6 +446,7 @@ TEST_CASE("feature global: Jarvis single-scan global localization (every 5th sca
       drl::toPose3(drl::makePose2(-14.51151285146342, -3.732753388857713, 0.02680906954013));
   const drl::Trajectory truth = drl::eval::sortedByStamp(data.ground_truth);
   int total = 0, ok = 0, wrong = 0;
+  std::vector<double> update_ms;  // search + refinement + validation + ranking, whole update
   for (std::uint64_t seed : {1u, 2u, 3u}) {
     int seed_ok = 0, seed_total = 0;
     drl::ScanReplay r(data, {"/driver_laser_navigation/laser_scan"}, cfg.assembly);
@@ -461,6 +463,7 @@ TEST_CASE("feature global: Jarvis single-scan global localization (every 5th sca
       loc.global.config.ransac.seed = seed;
       const drl::UpdateReport rep = loc.update(*in.cloud, in.odometry, in.stamp);
       ++seed_total;
+      update_ms.push_back(rep.timings.total * 1e3);
       if (rep.status != drl::Status::Relocalized) continue;
       const drl::Pose3 expected = correction.inverse(Eigen::Isometry) * *gt;
       if (near(rep.pose, expected, 0.10, 3.0)) {
@@ -478,6 +481,11 @@ TEST_CASE("feature global: Jarvis single-scan global localization (every 5th sca
     ok += seed_ok;
     total += seed_total;
   }
+  std::sort(update_ms.begin(), update_ms.end());
+  WARN("feature global on Jarvis (3 RANSAC seeds): " << ok << "/" << total << " within 10 cm / 3 deg, "
+                                                     << wrong << " wrong accepted; update median "
+                                                     << update_ms[update_ms.size() / 2] << " ms, max "
+                                                     << update_ms.back() << " ms");
   CHECK(total >= 120);
   CHECK(ok >= 0.97 * total);
   CHECK(wrong == 0);  // validation never accepts a wrong pose
