@@ -22,8 +22,6 @@
 #include <chrono>
 #include <cstdio>
 #include <cstring>
-#include <filesystem>
-#include <type_traits>
 #include <drl/adapters/pcl_feature_global.hpp>
 #include <drl/adapters/yaml_config.hpp>
 #include <drl/global/branch_and_bound_2d.hpp>
@@ -32,10 +30,12 @@
 #include <drl/io/tum_trajectory.hpp>
 #include <drl/pipeline/planar_localizer.hpp>
 #include <drl/pipeline/scan_replay.hpp>
+#include <filesystem>
 #include <map>
 #include <optional>
 #include <sstream>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 namespace {
@@ -49,25 +49,26 @@ struct Options {
   double x = 0, y = 0, yaw = 0;
   bool quiet = false;
   bool odometry_only = false;  // baseline: dead reckoning from the initial pose, no registration
-  double merge_window = 0.2;  // s: other lasers' scans older than this are not merged
+  double merge_window = 0.2;   // s: other lasers' scans older than this are not merged
 };
 
 void usage(std::FILE* f) {
-  std::fprintf(f,
-               "usage: drl_localize --dataset DIR --map MAP.yaml [options]\n"
-               "  --dataset DIR          dataset written by rosbag_to_dataset or drl_simulate\n"
-               "  --map FILE.yaml        ROS map_server occupancy grid\n"
-               "  --scan-topic NAME      laser topic (repeatable: several lasers are merged;\n"
-               "                         the first one paces the updates). Default: every topic\n"
-               "  --base-frame NAME      robot base frame (default base_footprint)\n"
-               "  --odom-frame NAME      odometry frame (default odom)\n"
-               "  --initial-pose \"x y yaw\"  pose of the base in the map at the first scan;\n"
-               "                         without it the global stage finds it (global.method)\n"
-               "  --config FILE.yaml     parameters (see docs/parameters.md); unknown keys are errors\n"
-               "  --trajectory OUT.tum   accepted poses, stamped with the time they refer to\n"
-               "  --diagnostics OUT.csv  one row per update: status, metrics, stage times\n"
-               "  --odometry-only        baseline: odometry from the initial pose, no registration\n"
-               "  --quiet                no progress line\n");
+  std::fprintf(
+      f,
+      "usage: drl_localize --dataset DIR --map MAP.yaml [options]\n"
+      "  --dataset DIR          dataset written by rosbag_to_dataset or drl_simulate\n"
+      "  --map FILE.yaml        ROS map_server occupancy grid\n"
+      "  --scan-topic NAME      laser topic (repeatable: several lasers are merged;\n"
+      "                         the first one paces the updates). Default: every topic\n"
+      "  --base-frame NAME      robot base frame (default base_footprint)\n"
+      "  --odom-frame NAME      odometry frame (default odom)\n"
+      "  --initial-pose \"x y yaw\"  pose of the base in the map at the first scan;\n"
+      "                         without it the global stage finds it (global.method)\n"
+      "  --config FILE.yaml     parameters (see docs/parameters.md); unknown keys are errors\n"
+      "  --trajectory OUT.tum   accepted poses, stamped with the time they refer to\n"
+      "  --diagnostics OUT.csv  one row per update: status, metrics, stage times\n"
+      "  --odometry-only        baseline: odometry from the initial pose, no registration\n"
+      "  --quiet                no progress line\n");
 }
 
 [[noreturn]] void fail(const std::string& msg) {
@@ -109,8 +110,8 @@ Options parse(int argc, char** argv) {
     } else if (a == "--initial-pose") {
       std::istringstream ss(value(i));
       std::string extra;
-      if (!(ss >> o.x >> o.y >> o.yaw) || (ss >> extra) || !std::isfinite(o.x) || !std::isfinite(o.y) ||
-          !std::isfinite(o.yaw)) {
+      if (!(ss >> o.x >> o.y >> o.yaw) || (ss >> extra) || !std::isfinite(o.x) ||
+          !std::isfinite(o.y) || !std::isfinite(o.yaw)) {
         fail("--initial-pose needs three finite numbers \"x y yaw\"");
       }
       o.have_initial_pose = true;
@@ -174,8 +175,7 @@ int run(const Options& o, const drl::PlanarPipelineConfig& cfg, const drl::Occup
   if (replay.size() == 0) fail("scan topic '" + o.scan_topics.front() + "' has no scans");
 
   const auto t_map = Clock::now();
-  L localizer =
-      drl::makePlanarLocalizer<L>(grid, cfg, makeGlobal<typename L::GlobalType>(o, cfg));
+  L localizer = drl::makePlanarLocalizer<L>(grid, cfg, makeGlobal<typename L::GlobalType>(o, cfg));
   const double map_seconds = std::chrono::duration<double>(Clock::now() - t_map).count();
   if (o.have_initial_pose) {
     localizer.setPose(drl::toPose3(drl::makePose2(o.x, o.y, o.yaw)), replay.scan(0).stamp);
@@ -187,7 +187,8 @@ int run(const Options& o, const drl::PlanarPipelineConfig& cfg, const drl::Occup
     fail("cannot write '" + o.trajectory + "'");
   }
   if (!o.diagnostics.empty()) {
-    if (!(diag = std::fopen(o.diagnostics.c_str(), "w"))) fail("cannot write '" + o.diagnostics + "'");
+    if (!(diag = std::fopen(o.diagnostics.c_str(), "w")))
+      fail("cannot write '" + o.diagnostics + "'");
     std::fprintf(diag,
                  "stamp,status,stage,input_flags,reject_reasons,x,y,yaw,points_in,points_filtered,"
                  "iterations,termination,correspondences,rmse,inlier_ratio,inlier_rmse,"
@@ -219,7 +220,8 @@ int run(const Options& o, const drl::PlanarPipelineConfig& cfg, const drl::Occup
     const drl::PointCloud& cloud = *in.cloud;
     const double assembly = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
     if (o.odometry_only) {
-      if (!odom_origin) odom_origin = drl::toPose3(drl::makePose2(o.x, o.y, o.yaw)) * odom.inverse(Eigen::Isometry);
+      if (!odom_origin)
+        odom_origin = drl::toPose3(drl::makePose2(o.x, o.y, o.yaw)) * odom.inverse(Eigen::Isometry);
       if (traj) drl::writeTumLine(traj, {stamp, *odom_origin * odom});
       ++counts[drl::Status::Tracking];
       continue;
@@ -240,19 +242,20 @@ int run(const Options& o, const drl::PlanarPipelineConfig& cfg, const drl::Occup
     if (diag) {
       const auto& v = r.validation;
       const auto& g = r.registration;
-      std::fprintf(diag,
-                   "%.9f,%s,%s,%u,%s,%.6f,%.6f,%.6f,%u,%u,%d,%s,%u,%.6f,%.4f,%.6f,%.4f,%.4f,%.6f,%.4f,"
-                   "%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%u,%u,%d,%.4f\n",
-                   stamp, drl::toString(r.status), drl::toString(r.stage), r.input_flags,
-                   drl::rejectReasonsToString(v.reasons).c_str(), r.pose.translation().x(),
-                   r.pose.translation().y(), drl::yawOf(r.pose), r.points_in, r.points_filtered,
-                   g.iterations, drl::toString(g.termination), g.correspondences, g.rmse, v.inlier_ratio,
-                   v.inlier_rmse, v.inlier_angular_coverage, v.outlier_angular_dominance,
-                   v.correction_translation, drl::degrees(v.correction_rotation), assembly,
-                   r.timings.filtering * 1e3, r.timings.normals * 1e3, r.timings.registration * 1e3,
-                   r.timings.validation * 1e3, r.timings.total * 1e3, full, r.timings.global * 1e3,
-                   r.global.distinct, r.global.validated, r.ambiguous() ? 1 : 0,
-                   std::isfinite(r.global.best_over_rival) ? r.global.best_over_rival : -1.0);
+      std::fprintf(
+          diag,
+          "%.9f,%s,%s,%u,%s,%.6f,%.6f,%.6f,%u,%u,%d,%s,%u,%.6f,%.4f,%.6f,%.4f,%.4f,%.6f,%.4f,"
+          "%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%u,%u,%d,%.4f\n",
+          stamp, drl::toString(r.status), drl::toString(r.stage), r.input_flags,
+          drl::rejectReasonsToString(v.reasons).c_str(), r.pose.translation().x(),
+          r.pose.translation().y(), drl::yawOf(r.pose), r.points_in, r.points_filtered,
+          g.iterations, drl::toString(g.termination), g.correspondences, g.rmse, v.inlier_ratio,
+          v.inlier_rmse, v.inlier_angular_coverage, v.outlier_angular_dominance,
+          v.correction_translation, drl::degrees(v.correction_rotation), assembly,
+          r.timings.filtering * 1e3, r.timings.normals * 1e3, r.timings.registration * 1e3,
+          r.timings.validation * 1e3, r.timings.total * 1e3, full, r.timings.global * 1e3,
+          r.global.distinct, r.global.validated, r.ambiguous() ? 1 : 0,
+          std::isfinite(r.global.best_over_rival) ? r.global.best_over_rival : -1.0);
     }
     if (progress && (k % 10 == 0 || k + 1 == replay.size())) {
       std::fprintf(stderr, "\r[%zu/%zu] %-10s", k + 1, replay.size(), drl::toString(r.status));
@@ -263,11 +266,12 @@ int run(const Options& o, const drl::PlanarPipelineConfig& cfg, const drl::Occup
   if (diag) std::fclose(diag);
 
   const int updates = static_cast<int>(total_ms.size());
-  const int accepted = counts[drl::Status::Tracking] + counts[drl::Status::Recovered] + counts[drl::Status::Relocalized];
+  const int accepted = counts[drl::Status::Tracking] + counts[drl::Status::Recovered] +
+                       counts[drl::Status::Relocalized];
   struct rusage ru;
   getrusage(RUSAGE_SELF, &ru);
-  std::printf("drl_localize: %d updates from %zu scans (%d skipped), map built in %.1f ms\n", updates,
-              replay.size(), skipped, map_seconds * 1e3);
+  std::printf("drl_localize: %d updates from %zu scans (%d skipped), map built in %.1f ms\n",
+              updates, replay.size(), skipped, map_seconds * 1e3);
   std::printf(
       "  status: tracking %d, recovered %d, relocalized %d, rejected %d, lost %d, "
       "not initialized %d; pose for %.1f%% of scans\n",
@@ -307,7 +311,8 @@ int dispatchObjectives(const Options& o, const drl::PlanarPipelineConfig& cfg,
   using drl::PointToPoint;
   const bool tl = cfg.tracking.objective == drl::PlanarObjective::PointToLine;
   const bool rl = cfg.recovery.objective == drl::PlanarObjective::PointToLine;
-  if (tl && rl) return run<drl::PlanarLocalizer<PointToLine, PointToLine, Global>>(o, cfg, grid, data);
+  if (tl && rl)
+    return run<drl::PlanarLocalizer<PointToLine, PointToLine, Global>>(o, cfg, grid, data);
   if (tl) return run<drl::PlanarLocalizer<PointToLine, PointToPoint, Global>>(o, cfg, grid, data);
   if (rl) return run<drl::PlanarLocalizer<PointToPoint, PointToLine, Global>>(o, cfg, grid, data);
   return run<drl::PlanarLocalizer<PointToPoint, PointToPoint, Global>>(o, cfg, grid, data);
@@ -331,7 +336,8 @@ int main(int argc, char** argv) {
       fail("--initial-pose is required when global.method is none");
     }
     switch (cfg.global.method) {
-      case drl::PlanarGlobalMethod::None: return dispatchObjectives<drl::NoStage>(o, cfg, grid, data);
+      case drl::PlanarGlobalMethod::None:
+        return dispatchObjectives<drl::NoStage>(o, cfg, grid, data);
       case drl::PlanarGlobalMethod::BranchAndBound:
         return dispatchObjectives<drl::BranchAndBound2D>(o, cfg, grid, data);
       case drl::PlanarGlobalMethod::Features:

@@ -460,7 +460,9 @@ TEST_CASE("the localizer's global stage: BranchAndBound2D relocalizes without an
 
 namespace {
 
-std::string jarvisDataset(const std::string& bag) { return drl::test::convertBag(bag, "global_2d"); }
+std::string jarvisDataset(const std::string& bag) {
+  return drl::test::convertBag(bag, "global_2d");
+}
 
 }  // namespace
 
@@ -499,52 +501,52 @@ TEST_CASE("Jarvis: single-scan global localization from every 5th navigation sca
   // Several seeds of the preprocessing's random sample: each run picks other scan points.
   const std::uint64_t seeds[] = {42, 7, 2026};
   for (const std::uint64_t seed : seeds)
-  for (std::size_t k = 0; k < replay.size(); k += 5) {
-    auto pre = drl::makePlanarPreprocessor(cfg.preprocessing.min_range, cfg.preprocessing.max_range,
-                                           cfg.preprocessing.voxel_size,
-                                           cfg.preprocessing.max_points, seed + k);
-    drl::ReplayInput in;
-    try {
-      in = replay.input(k);
-    } catch (const drl::TransformError&) {
-      ++skipped;  // the last scan ends after the last transform
-      continue;
-    }
-    const auto gt_pose = drl::eval::interpolateAt(gt, in.stamp - 0.135, 0.5);
-    if (!gt_pose) {
-      ++skipped;  // scan 0: no ground truth yet at t - 0.135 s, nothing to score against
-      continue;
-    }
-    const drl::Pose2 truth = drl::toPose2(correction_inv * *gt_pose);
-    pre.apply(*in.cloud, source);
-
-    const auto w0 = std::chrono::steady_clock::now();
-    const double c0 = threadSeconds();
-    const auto hypotheses = bnb.estimate(map, source);
-    const auto ranking = drl::refineAndRank(hypotheses, icp, map, source, validation);
-    cpu.push_back(threadSeconds() - c0);
-    wall.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - w0).count());
-
-    ++evaluated;
-    if (ranking.best) worst_margin = std::min(worst_margin, ranking.best_over_rival);
-    if (const auto* a = ranking.acceptedHypothesis()) {
-      const double et = translationError(a->pose(), truth), er = rotationError(a->pose(), truth);
-      if (et <= 0.10 && er <= drl::radians(3.0)) {
-        ++success;
-      } else {
-        ++wrong_accepted;
-        UNSCOPED_INFO("seed " << seed << " scan " << k << ": WRONG pose accepted, error " << et << " m "
-                              << drl::degrees(er) << " deg");
+    for (std::size_t k = 0; k < replay.size(); k += 5) {
+      auto pre = drl::makePlanarPreprocessor(
+          cfg.preprocessing.min_range, cfg.preprocessing.max_range, cfg.preprocessing.voxel_size,
+          cfg.preprocessing.max_points, seed + k);
+      drl::ReplayInput in;
+      try {
+        in = replay.input(k);
+      } catch (const drl::TransformError&) {
+        ++skipped;  // the last scan ends after the last transform
+        continue;
       }
-    } else if (ranking.ambiguous) {
-      ++ambiguous;
-      UNSCOPED_INFO("scan " << k << ": ambiguous, best / rival " << ranking.best_over_rival);
-    } else {
-      ++rejected;
-      UNSCOPED_INFO("scan " << k << ": no validated hypothesis (" << hypotheses.size()
-                            << " searched)");
+      const auto gt_pose = drl::eval::interpolateAt(gt, in.stamp - 0.135, 0.5);
+      if (!gt_pose) {
+        ++skipped;  // scan 0: no ground truth yet at t - 0.135 s, nothing to score against
+        continue;
+      }
+      const drl::Pose2 truth = drl::toPose2(correction_inv * *gt_pose);
+      pre.apply(*in.cloud, source);
+
+      const auto w0 = std::chrono::steady_clock::now();
+      const double c0 = threadSeconds();
+      const auto hypotheses = bnb.estimate(map, source);
+      const auto ranking = drl::refineAndRank(hypotheses, icp, map, source, validation);
+      cpu.push_back(threadSeconds() - c0);
+      wall.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - w0).count());
+
+      ++evaluated;
+      if (ranking.best) worst_margin = std::min(worst_margin, ranking.best_over_rival);
+      if (const auto* a = ranking.acceptedHypothesis()) {
+        const double et = translationError(a->pose(), truth), er = rotationError(a->pose(), truth);
+        if (et <= 0.10 && er <= drl::radians(3.0)) {
+          ++success;
+        } else {
+          ++wrong_accepted;
+          UNSCOPED_INFO("seed " << seed << " scan " << k << ": WRONG pose accepted, error " << et
+                                << " m " << drl::degrees(er) << " deg");
+        }
+      } else if (ranking.ambiguous) {
+        ++ambiguous;
+        UNSCOPED_INFO("scan " << k << ": ambiguous, best / rival " << ranking.best_over_rival);
+      } else {
+        ++rejected;
+        UNSCOPED_INFO("scan " << k << ": no validated hypothesis (" << hypotheses.size()
+                              << " searched)");
+      }
     }
-  }
   auto median = [](std::vector<double> v) {
     std::sort(v.begin(), v.end());
     return v.empty() ? 0.0 : v[v.size() / 2];
@@ -574,7 +576,8 @@ TEST_CASE("the localizer reports the symmetric room as ambiguous and accepts no 
   const drl::Pose2 truth = drl::makePose2(2.6, 1.9, 0.4);
   const drl::Pose2 twin = drl::makePose2(8.0 - 2.6, 5.0 - 1.9, 0.4 + std::numbers::pi);
   std::vector<Eigen::Vector3f> cloud;
-  for (const auto& p : simulate(symmetricRoom(), truth, 720, 0.01)) cloud.emplace_back(p.x(), p.y(), 0.0f);
+  for (const auto& p : simulate(symmetricRoom(), truth, 720, 0.01))
+    cloud.emplace_back(p.x(), p.y(), 0.0f);
   for (int k = 0; k < 3; ++k) {  // the same view again: still ambiguous, never a guess
     const drl::UpdateReport r = loc.update(cloud, drl::Pose3::Identity(), 1.0 + 0.1 * k);
     INFO("update " << k << ": " << drl::toString(r.status) << ", " << r.global.distinct

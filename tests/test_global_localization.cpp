@@ -91,13 +91,11 @@ TEST_CASE("Jarvis without an initial pose: the global stage starts it, tracking 
   REQUIRE(first.has_value());
   const drl::Pose3 truth = *truthAt(first->stamp);
   const double et = translationError(first->pose, truth), er = rotationError(first->pose, truth);
-  WARN("Jarvis without a prior: first pose (" << drl::toString(first->status) << ", "
-                                               << first->global.distinct
-                                               << " distinct hypotheses, best / rival "
-                                               << first->global.best_over_rival << ") off by "
-                                               << et * 1e3 << " mm, " << drl::degrees(er)
-                                               << " deg; " << estimate.size() << "/" << updates
-                                               << " updates accepted");
+  WARN("Jarvis without a prior: first pose ("
+       << drl::toString(first->status) << ", " << first->global.distinct
+       << " distinct hypotheses, best / rival " << first->global.best_over_rival << ") off by "
+       << et * 1e3 << " mm, " << drl::degrees(er) << " deg; " << estimate.size() << "/" << updates
+       << " updates accepted");
   CHECK(first->status == drl::Status::Relocalized);
   CHECK(first->global.ran);
   CHECK_FALSE(first->ambiguous());
@@ -106,8 +104,8 @@ TEST_CASE("Jarvis without an initial pose: the global stage starts it, tracking 
 
   // Then tracking as in the 3 DoF tests (tests/test_jarvis_tracking.cpp), from this start.
   drl::eval::EvaluationOptions eo;
-  eo.gt_correction = drl::toPose3(
-      drl::makePose2(-14.51151285146342, -3.732753388857713, 0.02680906954013));
+  eo.gt_correction =
+      drl::toPose3(drl::makePose2(-14.51151285146342, -3.732753388857713, 0.02680906954013));
   eo.gt_time_offset = -0.135;
   const auto e = drl::eval::evaluate(estimate, data.ground_truth, eo);
   INFO("translation mean " << e.translation.mean * 1e3 << " mm, rotation mean "
@@ -129,9 +127,9 @@ struct SimulatedRun {
 
 SimulatedRun simulateCircle(const drl::OccupancyGrid& grid, const Eigen::Vector2d& center,
                             std::uint64_t seed, double duration) {
-  const drl::sim::TrajectoryGenerator motion(
-      drl::sim::circleCurve(1.0), drl::makePose2(center.x(), center.y(), 0.0),
-      drl::sim::SpeedLimits{}, duration);
+  const drl::sim::TrajectoryGenerator motion(drl::sim::circleCurve(1.0),
+                                             drl::makePose2(center.x(), center.y(), 0.0),
+                                             drl::sim::SpeedLimits{}, duration);
   drl::sim::SimulationConfig sim;
   sim.seed = seed;
   return {drl::sim::simulateDataset(grid, drl::sim::motionOf(motion), sim), motion.startPose()};
@@ -207,7 +205,8 @@ TEST_CASE("kidnapped robot: carried 5 m between two updates, loss detected and r
     if (right && r.status == drl::Status::Relocalized && !relocalized_stamp) {
       relocalized_stamp = in.stamp;
     }
-    if (relocalized_stamp) max_error_after_relocalization = std::max(max_error_after_relocalization, et);
+    if (relocalized_stamp)
+      max_error_after_relocalization = std::max(max_error_after_relocalization, et);
   }
   INFO("kidnapped at " << kidnap_stamp << " s; lost at "
                        << (lost_stamp ? *lost_stamp - kidnap_stamp : -1.0)
@@ -225,11 +224,10 @@ TEST_CASE("kidnapped robot: carried 5 m between two updates, loss detected and r
   // After the relocalization nearly every update is a valid, correct pose again.
   const double resumed_scans = (replay_b.scan(n - 1).stamp - *relocalized_stamp) / 0.125;
   CHECK(static_cast<double>(accepted_after) >= 0.95 * resumed_scans);
-  WARN("kidnapped robot: loss detected " << (lost_stamp ? *lost_stamp - kidnap_stamp : -1.0)
-                                         << " s and relocalized "
-                                         << *relocalized_stamp - kidnap_stamp
-                                         << " s after the kidnap; " << wrong_valid
-                                         << " wrong poses accepted");
+  WARN("kidnapped robot: loss detected "
+       << (lost_stamp ? *lost_stamp - kidnap_stamp : -1.0) << " s and relocalized "
+       << *relocalized_stamp - kidnap_stamp << " s after the kidnap; " << wrong_valid
+       << " wrong poses accepted");
 }
 
 TEST_CASE("clearPose: the next update relocalizes from nothing") {
@@ -240,14 +238,16 @@ TEST_CASE("clearPose: the next update relocalizes from nothing") {
   GlobalLocalizer loc = drl::makePlanarLocalizer<GlobalLocalizer>(grid, cfg);
   // A wrong initial pose 2 m off: tracking rejects it; clearPose() hands over to the global stage.
   loc.setPose(drl::toPose3(drl::makePose2(5.2, 2.0, 1.0)), replay.scan(0).stamp);
-  drl::UpdateReport r = loc.update(*replay.input(1).cloud, replay.input(1).odometry, replay.scan(1).stamp);
+  drl::UpdateReport r =
+      loc.update(*replay.input(1).cloud, replay.input(1).odometry, replay.scan(1).stamp);
   CHECK_FALSE(r.accepted());
   loc.clearPose();
   CHECK_FALSE(loc.hasPose());
   const drl::ReplayInput in = replay.input(2);
   r = loc.update(*in.cloud, in.odometry, in.stamp);
   REQUIRE(r.status == drl::Status::Relocalized);
-  const auto truth = drl::eval::interpolateAt(drl::eval::sortedByStamp(a.data.ground_truth), in.stamp, 0.5);
+  const auto truth =
+      drl::eval::interpolateAt(drl::eval::sortedByStamp(a.data.ground_truth), in.stamp, 0.5);
   REQUIRE(truth.has_value());
   CHECK(translationError(r.pose, *truth) <= 0.02);
   CHECK(rotationError(r.pose, *truth) <= drl::radians(0.5));

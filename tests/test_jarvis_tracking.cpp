@@ -13,7 +13,9 @@
 
 namespace {
 
-std::string jarvisDataset(const std::string& bag) { return drl::test::convertBag(bag, "jarvis_tracking"); }
+std::string jarvisDataset(const std::string& bag) {
+  return drl::test::convertBag(bag, "jarvis_tracking");
+}
 
 struct RunResult {
   drl::Trajectory estimate;
@@ -22,7 +24,8 @@ struct RunResult {
 };
 
 template <class L>
-RunResult run(const drl::Dataset& data, const drl::OccupancyGrid& grid, const drl::PlanarPipelineConfig& cfg) {
+RunResult run(const drl::Dataset& data, const drl::OccupancyGrid& grid,
+              const drl::PlanarPipelineConfig& cfg) {
   drl::ScanReplay replay(data, {"/driver_laser_navigation/laser_scan"}, cfg.assembly);
   L loc = drl::makePlanarLocalizer<L>(grid, cfg);
   loc.setPose(drl::toPose3(drl::makePose2(14.937, 6.079, 3.110)), replay.scan(0).stamp);
@@ -45,7 +48,8 @@ RunResult run(const drl::Dataset& data, const drl::OccupancyGrid& grid, const dr
 
 drl::eval::EvaluationResult score(const RunResult& run, const drl::Dataset& data) {
   drl::eval::EvaluationOptions opt;
-  opt.gt_correction = drl::toPose3(drl::makePose2(-14.51151285146342, -3.732753388857713, 0.02680906954013));
+  opt.gt_correction =
+      drl::toPose3(drl::makePose2(-14.51151285146342, -3.732753388857713, 0.02680906954013));
   opt.gt_time_offset = -0.135;
   opt.mode = drl::eval::ErrorMode::Planar3Dof;
   return drl::eval::evaluate(run.estimate, data.ground_truth, opt);
@@ -67,10 +71,12 @@ TEST_CASE("Jarvis circular path fast: accuracy against ground truth (paper tests
   cfg.tracking.icp.max_time = 1e9;  // no wall-time limit: results must not depend on load
   cfg.recovery.icp.max_time = 1e9;
 
-  const RunResult r = run<drl::PlanarLocalizer<drl::PointToLine, drl::PointToPoint>>(data, grid, cfg);
+  const RunResult r =
+      run<drl::PlanarLocalizer<drl::PointToLine, drl::PointToPoint>>(data, grid, cfg);
   const auto e = score(r, data);
   INFO("translation mean " << e.translation.mean * 1e3 << " mm, rotation mean "
-                           << drl::degrees(e.rotation.mean) << " deg, poses " << r.estimate.size() << "/" << r.scans);
+                           << drl::degrees(e.rotation.mean) << " deg, poses " << r.estimate.size()
+                           << "/" << r.scans);
   CHECK(e.translation.mean <= 0.011);
   CHECK(drl::degrees(e.rotation.mean) <= 0.50);
   CHECK(static_cast<double>(r.estimate.size()) >= 0.99 * static_cast<double>(r.scans));
@@ -80,14 +86,16 @@ TEST_CASE("Jarvis circular path fast: accuracy against ground truth (paper tests
   SECTION("without de-skew the error is several times larger") {
     drl::PlanarPipelineConfig naive = cfg;
     naive.assembly.deskew = false;
-    const auto en = score(run<drl::PlanarLocalizer<drl::PointToLine, drl::PointToPoint>>(data, grid, naive), data);
+    const auto en = score(
+        run<drl::PlanarLocalizer<drl::PointToLine, drl::PointToPoint>>(data, grid, naive), data);
     CHECK(en.translation.mean > 2.0 * e.translation.mean);
   }
   SECTION("point-to-point tracking through the kd-tree also tracks the whole run") {
     drl::PlanarPipelineConfig p2p = cfg;
     p2p.tracking.objective = drl::PlanarObjective::PointToPoint;
-    const RunResult rp = run<drl::PlanarLocalizer<drl::PointToPoint, drl::PointToPoint, drl::NoStage, drl::KdTree2>>(
-        data, grid, p2p);
+    const RunResult rp =
+        run<drl::PlanarLocalizer<drl::PointToPoint, drl::PointToPoint, drl::NoStage, drl::KdTree2>>(
+            data, grid, p2p);
     const auto ep = score(rp, data);
     INFO("p2p kd-tree translation mean " << ep.translation.mean * 1e3 << " mm");
     CHECK(ep.translation.mean <= 0.015);

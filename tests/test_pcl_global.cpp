@@ -149,7 +149,9 @@ std::optional<drl::Pose3> refineAndValidate(const PlanarMapT& map,
   return best;
 }
 
-std::string jarvisDataset(const std::string& bag) { return drl::test::convertBag(bag, "pcl_global_jarvis"); }
+std::string jarvisDataset(const std::string& bag) {
+  return drl::test::convertBag(bag, "pcl_global_jarvis");
+}
 
 }  // namespace
 
@@ -482,10 +484,10 @@ TEST_CASE("feature global: Jarvis single-scan global localization (every 5th sca
     total += seed_total;
   }
   std::sort(update_ms.begin(), update_ms.end());
-  WARN("feature global on Jarvis (3 RANSAC seeds): " << ok << "/" << total << " within 10 cm / 3 deg, "
-                                                     << wrong << " wrong accepted; update median "
-                                                     << update_ms[update_ms.size() / 2] << " ms, max "
-                                                     << update_ms.back() << " ms");
+  WARN("feature global on Jarvis (3 RANSAC seeds): "
+       << ok << "/" << total << " within 10 cm / 3 deg, " << wrong
+       << " wrong accepted; update median " << update_ms[update_ms.size() / 2] << " ms, max "
+       << update_ms.back() << " ms");
   CHECK(total >= 120);
   CHECK(ok >= 0.97 * total);
   CHECK(wrong == 0);  // validation never accepts a wrong pose

@@ -32,8 +32,9 @@ inline std::filesystem::path scratchDir(const std::string& name) {
 /// Converts a ROS 1 bag with tools/rosbag_to_dataset into test_scratch/<name>/dataset, once
 /// per test process; "" when python3-rosbag is missing or the conversion fails (the caller
 /// skips with a message).
-inline std::string convertBag(const std::string& bag, const std::string& name,
-                              const std::string& options = "--ground-truth-topic /pose_ground_truth") {
+inline std::string convertBag(
+    const std::string& bag, const std::string& name,
+    const std::string& options = "--ground-truth-topic /pose_ground_truth") {
   static std::map<std::string, std::string> converted;
   const std::string key = bag + "|" + name + "|" + options;
   if (auto it = converted.find(key); it != converted.end()) return it->second;
@@ -48,10 +49,10 @@ inline std::string convertBag(const std::string& bag, const std::string& name,
 }  // namespace drl::test
 
 /// Skips the rest of a test (with a message) when a shared dataset file is missing.
-#define DRL_REQUIRE_SHARED(var, relative)                                                   \
-  const std::string var = ::drl::test::sharedPath(relative);                                \
-  if (var.empty()) {                                                                        \
-    WARN("SKIPPED: " << (relative) << " not found under " << DRL_SHARED_DIR                 \
-                     << " (the shared datasets are absent)");                               \
-    return;                                                                                 \
+#define DRL_REQUIRE_SHARED(var, relative)                                   \
+  const std::string var = ::drl::test::sharedPath(relative);                \
+  if (var.empty()) {                                                        \
+    WARN("SKIPPED: " << (relative) << " not found under " << DRL_SHARED_DIR \
+                     << " (the shared datasets are absent)");               \
+    return;                                                                 \
   }

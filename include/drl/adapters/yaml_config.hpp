@@ -23,7 +23,10 @@ namespace detail {
 class YamlSection {
  public:
   YamlSection(const YAML::Node& node, std::string path, std::string file)
-      : node_(node), present_(node.IsDefined() && !node.IsNull()), path_(std::move(path)), file_(std::move(file)) {
+      : node_(node),
+        present_(node.IsDefined() && !node.IsNull()),
+        path_(std::move(path)),
+        file_(std::move(file)) {
     if (present_ && !node_.IsMap()) fail("must be a mapping of key: value");
   }
 
@@ -48,7 +51,8 @@ class YamlSection {
         value = v.as<T>();
       }
     } catch (const YAML::Exception&) {
-      fail(key + ": cannot read value '" + (v.IsScalar() ? v.Scalar() : std::string("<non-scalar>")) + "'");
+      fail(key + ": cannot read value '" +
+           (v.IsScalar() ? v.Scalar() : std::string("<non-scalar>")) + "'");
     }
     return *this;
   }
@@ -79,7 +83,8 @@ class YamlSection {
 
   YamlSection section(const std::string& key) {
     known_.push_back(key);
-    const YAML::Node child = present_ ? std::as_const(node_)[key] : YAML::Node(YAML::NodeType::Undefined);
+    const YAML::Node child =
+        present_ ? std::as_const(node_)[key] : YAML::Node(YAML::NodeType::Undefined);
     return YamlSection(child, path_.empty() ? key : path_ + "." + key, file_);
   }
 
@@ -107,9 +112,10 @@ class YamlSection {
 };
 
 inline void readIcp(YamlSection s, PlanarStageConfig& c) {
-  s.enumField("objective", c.objective,
-              std::map<std::string, PlanarObjective>{{"point_to_line", PlanarObjective::PointToLine},
-                                                     {"point_to_point", PlanarObjective::PointToPoint}});
+  s.enumField(
+      "objective", c.objective,
+      std::map<std::string, PlanarObjective>{{"point_to_line", PlanarObjective::PointToLine},
+                                             {"point_to_point", PlanarObjective::PointToPoint}});
   Icp2Config& i = c.icp;
   s.field("max_correspondence_distance", i.max_correspondence_distance)
       .field("max_iterations", i.max_iterations)
@@ -177,7 +183,8 @@ inline void loadPlanarConfig(const std::string& file, PlanarPipelineConfig& out)
   p.checkNoUnknownKeys();
 
   auto m = top.section("map");
-  m.field("normal_radius", config.map.normal_radius).field("lookup_resolution", config.map.lookup_resolution);
+  m.field("normal_radius", config.map.normal_radius)
+      .field("lookup_resolution", config.map.lookup_resolution);
   m.checkNoUnknownKeys();
 
   detail::readIcp(top.section("tracking"), config.tracking);
@@ -230,13 +237,22 @@ inline void loadPlanarConfig(const std::string& file, PlanarPipelineConfig& out)
   g.checkNoUnknownKeys();
   top.checkNoUnknownKeys();
 
-  if (!(config.preprocessing.voxel_size > 0.0f)) throw Error("parameter file '" + file + "': preprocessing.voxel_size must be positive");
-  if (!(config.map.lookup_resolution > 0.0f)) throw Error("parameter file '" + file + "': map.lookup_resolution must be positive");
+  if (!(config.preprocessing.voxel_size > 0.0f))
+    throw Error("parameter file '" + file + "': preprocessing.voxel_size must be positive");
+  if (!(config.map.lookup_resolution > 0.0f))
+    throw Error("parameter file '" + file + "': map.lookup_resolution must be positive");
   const BranchAndBoundConfig& bc = config.global.branch_and_bound;
-  if (!(bc.grid.resolution > 0.0f)) throw Error("parameter file '" + file + "': global.branch_and_bound.resolution must be positive");
-  if (bc.levels < 1 || bc.levels > 16) throw Error("parameter file '" + file + "': global.branch_and_bound.levels must be within [1, 16]");
-  if (!(bc.relative_score >= 0.0 && bc.relative_score <= 1.0)) throw Error("parameter file '" + file + "': global.branch_and_bound.relative_score must be within [0, 1]");
-  if (!(config.localizer.global_ranking.min_ratio_over_rival >= 1.0)) throw Error("parameter file '" + file + "': global.min_ratio_over_rival must be >= 1");
+  if (!(bc.grid.resolution > 0.0f))
+    throw Error("parameter file '" + file +
+                "': global.branch_and_bound.resolution must be positive");
+  if (bc.levels < 1 || bc.levels > 16)
+    throw Error("parameter file '" + file +
+                "': global.branch_and_bound.levels must be within [1, 16]");
+  if (!(bc.relative_score >= 0.0 && bc.relative_score <= 1.0))
+    throw Error("parameter file '" + file +
+                "': global.branch_and_bound.relative_score must be within [0, 1]");
+  if (!(config.localizer.global_ranking.min_ratio_over_rival >= 1.0))
+    throw Error("parameter file '" + file + "': global.min_ratio_over_rival must be >= 1");
   out = std::move(config);
 }
 

@@ -24,7 +24,7 @@ struct PlanarPreprocessConfig {
 };
 
 struct PlanarMapConfig {
-  double normal_radius = 0.05;   // m, PCA neighbourhood for the grid map's line normals
+  double normal_radius = 0.05;      // m, PCA neighbourhood for the grid map's line normals
   float lookup_resolution = 0.01f;  // m, cell of the precomputed nearest-neighbour grid
 };
 
@@ -55,9 +55,9 @@ struct PlanarPipelineConfig {
   PlanarStageConfig tracking{PlanarObjective::PointToLine,
                              Icp2Config{.max_correspondence_distance = 0.3f, .max_iterations = 30}};
   // The paper's recovery: a wider search, more iterations, a longer time limit (section 4.1).
-  PlanarStageConfig recovery{PlanarObjective::PointToPoint,
-                             Icp2Config{.max_correspondence_distance = 1.5f, .max_iterations = 150,
-                                        .max_time = 0.2}};
+  PlanarStageConfig recovery{
+      PlanarObjective::PointToPoint,
+      Icp2Config{.max_correspondence_distance = 1.5f, .max_iterations = 150, .max_time = 0.2}};
   LocalizerConfig localizer;
   PlanarGlobalConfig global;
 };

@@ -51,11 +51,12 @@ struct LocalizerConfig {
   // well are slides along walls), which recovery, with its stricter fit checks, must confirm.
   ValidationConfig tracking_validation{.max_correction_translation = 0.2,
                                        .max_correction_rotation = radians(10.0)};
-  ValidationConfig recovery_validation{.min_inlier_ratio = 0.6, .max_inlier_rmse = 0.03,
+  ValidationConfig recovery_validation{.min_inlier_ratio = 0.6,
+                                       .max_inlier_rmse = 0.03,
                                        .max_correction_translation = 3.0,
                                        .max_correction_rotation = radians(90.0)};
-  ValidationConfig global_validation{.min_inlier_ratio = 0.6, .max_correction_translation = 1e9,
-                                     .max_correction_rotation = 1e9};
+  ValidationConfig global_validation{
+      .min_inlier_ratio = 0.6, .max_correction_translation = 1e9, .max_correction_rotation = 1e9};
   /// Which registration refines the global stage's hypotheses. The tracking registration is
   /// the precise one and the searches put their hypotheses within its reach (a lattice cell
   /// and angle step for branch and bound, a RANSAC inlier distance for features); the
@@ -64,7 +65,6 @@ struct LocalizerConfig {
   /// Accept a global result only with a clear margin over its best distinct rival.
   HypothesisRankingConfig global_ranking;
 };
-
 
 template <class Map, class Preprocess, class Tracking, class Recovery = NoStage,
           class Global = NoStage, class MapUpdater = NoMapUpdate, class Observer = NoObserver,
@@ -91,7 +91,10 @@ class Localizer {
 
   Localizer() = default;
   Localizer(Map map, Preprocess p, Tracking t, Recovery r = {}, LocalizerConfig c = {})
-      : config(c), preprocess(std::move(p)), tracking(std::move(t)), recovery(std::move(r)),
+      : config(c),
+        preprocess(std::move(p)),
+        tracking(std::move(t)),
+        recovery(std::move(r)),
         map_(std::move(map)) {
     prepareStages();
   }
@@ -99,8 +102,12 @@ class Localizer {
   /// With a global stage (paper section 2.3): it runs when there is no pose and when tracking
   /// is lost, then tracking resumes from its result.
   Localizer(Map map, Preprocess p, Tracking t, Recovery r, Global g, LocalizerConfig c = {})
-      : config(c), preprocess(std::move(p)), tracking(std::move(t)), recovery(std::move(r)),
-        global(std::move(g)), map_(std::move(map)) {
+      : config(c),
+        preprocess(std::move(p)),
+        tracking(std::move(t)),
+        recovery(std::move(r)),
+        global(std::move(g)),
+        map_(std::move(map)) {
     prepareStages();
   }
 
@@ -112,7 +119,8 @@ class Localizer {
 
   /// Sets (or resets) the pose of the robot base in the map at `stamp`.
   void setPose(const Pose3& pose, double stamp) {
-    if (!isFinite(pose) || !std::isfinite(stamp)) throw Error("localizer: initial pose must be finite");
+    if (!isFinite(pose) || !std::isfinite(stamp))
+      throw Error("localizer: initial pose must be finite");
     pose_ = pose;
     last_odometry_.reset();
     prev_odometry_.reset();
@@ -181,7 +189,8 @@ class Localizer {
     }
     const Eigen::Matrix3d info = report.registration.information.template topLeftCorner<3, 3>();
     const Eigen::FullPivLU<Eigen::Matrix3d> lu(info);
-    const Eigen::Matrix3d cov = lu.isInvertible() ? Eigen::Matrix3d(s2 * lu.inverse()) : Eigen::Matrix3d::Zero();
+    const Eigen::Matrix3d cov =
+        lu.isInvertible() ? Eigen::Matrix3d(s2 * lu.inverse()) : Eigen::Matrix3d::Zero();
     const int idx[3] = {0, 1, 5};
     report.covariance.setZero();
     for (int a = 0; a < 3; ++a)
@@ -189,9 +198,9 @@ class Localizer {
   }
 
   Map map_;
-  std::optional<Pose3> pose_;            // last accepted pose
-  std::optional<Pose3> last_odometry_;   // odometry at the last accepted pose
-  std::optional<Pose3> prev_odometry_;   // odometry at the previous update
+  std::optional<Pose3> pose_;           // last accepted pose
+  std::optional<Pose3> last_odometry_;  // odometry at the last accepted pose
+  std::optional<Pose3> prev_odometry_;  // odometry at the previous update
   double last_stamp_ = -INFINITY;
   double last_valid_stamp_ = -INFINITY;
   std::uint32_t failures_ = 0;
@@ -342,7 +351,8 @@ UpdateReport Localizer<Map, P, T, R, G, M, O, V>::update(const Cloud& cloud, con
       report.input_flags |= kInputOdometryJump;
       // The jump is not believed: the anchor moves with it, so the guess keeps the motion
       // before the jump and drops the jump (anchor' = odom * prev^-1 * anchor).
-      if (last_odometry_) last_odometry_ = odometry * prev_odometry_->inverse(Eigen::Isometry) * *last_odometry_;
+      if (last_odometry_)
+        last_odometry_ = odometry * prev_odometry_->inverse(Eigen::Isometry) * *last_odometry_;
     }
   }
   prev_odometry_ = odometry;
@@ -395,7 +405,8 @@ UpdateReport Localizer<Map, P, T, R, G, M, O, V>::update(const Cloud& cloud, con
   if (pose_) {
     ++failures_;
     const auto& e = config.escalation;
-    if (failures_ >= e.lost_after_failures || stamp - last_valid_stamp_ > e.lost_after_time) lost_ = true;
+    if (failures_ >= e.lost_after_failures || stamp - last_valid_stamp_ > e.lost_after_time)
+      lost_ = true;
   }
   if constexpr (kHasGlobal) {
     if (!pose_ || lost_) {

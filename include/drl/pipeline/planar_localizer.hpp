@@ -25,13 +25,14 @@ using PlanarLocalizer = Localizer<PlanarMap<Search>, PlanarPreprocessor<>, Icp2<
 template <class Search = LookupGrid2>
 PlanarMap<Search> makePlanarMap(const OccupancyGrid& grid, const PlanarPipelineConfig& c) {
   const LocalizerConfig& l = c.localizer;
-  const float reach = std::max({c.tracking.icp.max_correspondence_distance,
-                                c.recovery.icp.max_correspondence_distance,
-                                l.tracking_validation.inlier_distance, l.recovery_validation.inlier_distance,
-                                l.global_validation.inlier_distance});
+  const float reach =
+      std::max({c.tracking.icp.max_correspondence_distance,
+                c.recovery.icp.max_correspondence_distance, l.tracking_validation.inlier_distance,
+                l.recovery_validation.inlier_distance, l.global_validation.inlier_distance});
   Search search;
   if constexpr (std::is_same_v<Search, LookupGrid2>) search.resolution = c.map.lookup_resolution;
-  return PlanarMap<Search>::fromCloud(planarMapFromGrid(grid, c.map.normal_radius), reach, std::move(search));
+  return PlanarMap<Search>::fromCloud(planarMapFromGrid(grid, c.map.normal_radius), reach,
+                                      std::move(search));
 }
 
 /// The global stage a PlanarPipelineConfig describes, for the stage types drl's core knows;

@@ -24,12 +24,18 @@ enum class Status : std::uint8_t {
 
 inline const char* toString(Status s) {
   switch (s) {
-    case Status::Tracking: return "tracking";
-    case Status::Recovered: return "recovered";
-    case Status::Relocalized: return "relocalized";
-    case Status::Rejected: return "rejected";
-    case Status::Lost: return "lost";
-    case Status::NotInitialized: return "not_initialized";
+    case Status::Tracking:
+      return "tracking";
+    case Status::Recovered:
+      return "recovered";
+    case Status::Relocalized:
+      return "relocalized";
+    case Status::Rejected:
+      return "rejected";
+    case Status::Lost:
+      return "lost";
+    case Status::NotInitialized:
+      return "not_initialized";
   }
   return "unknown";
 }
@@ -38,10 +44,14 @@ enum class Stage : std::uint8_t { None, Tracking, Recovery, Global };
 
 inline const char* toString(Stage s) {
   switch (s) {
-    case Stage::None: return "none";
-    case Stage::Tracking: return "tracking";
-    case Stage::Recovery: return "recovery";
-    case Stage::Global: return "global";
+    case Stage::None:
+      return "none";
+    case Stage::Tracking:
+      return "tracking";
+    case Stage::Recovery:
+      return "recovery";
+    case Stage::Global:
+      return "global";
   }
   return "unknown";
 }
@@ -109,7 +119,8 @@ struct UpdateReport {
   GlobalReport global;  // filled when the global stage ran
 
   bool accepted() const {
-    return status == Status::Tracking || status == Status::Recovered || status == Status::Relocalized;
+    return status == Status::Tracking || status == Status::Recovered ||
+           status == Status::Relocalized;
   }
   /// The global stage ran and found distinct poses that explain the scan alike.
   bool ambiguous() const { return global.ran && global.ambiguous; }
