@@ -10,6 +10,15 @@
 #include <drl/sensors/sweep_assembler.hpp>
 #include <new>
 
+// Counting allocations replaces the global operator new / delete, which AddressSanitizer
+// also replaces: the count (the steady-state test) is compiled only without ASan.
+#if defined(__SANITIZE_ADDRESS__)
+#define DRL_COUNT_ALLOCATIONS 0
+#else
+#define DRL_COUNT_ALLOCATIONS 1
+#endif
+
+#if DRL_COUNT_ALLOCATIONS
 namespace {
 
 // Counts heap allocations while enabled, to check the steady state does not allocate.
@@ -31,6 +40,7 @@ void* operator new(std::size_t n) {
 }
 void operator delete(void* p) noexcept { std::free(p); }
 void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+#endif
 
 namespace {
 
@@ -264,6 +274,7 @@ TEST_CASE("a stalled tilt mount still yields clouds when a window bounds the swe
   CHECK(a.scans() == 10);
 }
 
+#if DRL_COUNT_ALLOCATIONS
 TEST_CASE("the steady state does not allocate") {
   const drl::TransformBuffer tf = makeTf();
   const auto scans = makeScans(0.013, kEnd);
@@ -280,6 +291,8 @@ TEST_CASE("the steady state does not allocate") {
   CHECK(sweeps >= 6);
   CHECK(g_allocations.load() == 0);
 }
+
+#endif
 
 TEST_CASE("bad input: missing transforms, time going backwards, bad configurations") {
   const drl::TransformBuffer tf = makeTf();
