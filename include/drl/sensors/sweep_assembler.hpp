@@ -17,6 +17,7 @@
 // adding scans does not allocate.
 
 #include <Eigen/Geometry>
+#include <algorithm>
 #include <cmath>
 #include <cstddef>
 #include <string>
