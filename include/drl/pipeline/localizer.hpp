@@ -186,7 +186,15 @@ template <class Map, class P, class T, class R, class G, class M, class O, class
 bool Localizer<Map, P, T, R, G, M, O, V>::runGlobal(UpdateReport& report) {
   if constexpr (kHasGlobal) {
     const auto t0 = Clock::now();
-    const auto hypotheses = global.estimate(map_, source_);
+    // A stage that searches around the last accepted pose (re-acquisition after a tracking
+    // loss) takes it as a third argument; a truly global one ignores it.
+    const auto hypotheses = [&] {
+      if constexpr (requires { global.estimate(map_, source_, pose_); }) {
+        return global.estimate(map_, source_, pose_);
+      } else {
+        return global.estimate(map_, source_);
+      }
+    }();
     report.timings.global += seconds(t0, Clock::now());
     // Refine every hypothesis with the recovery (or tracking) registration and keep the
     // best validated one.

@@ -1,0 +1,104 @@
+# Every parameter of the 6 DoF pipeline with its default value (drl/config/spatial_config.hpp).
+# drl_localize_3d --config FILE reads a file like this one; keys left out keep their defaults
+# and an unknown or misspelt key is an error. docs/localization_6dof.md explains the choices.
+
+preprocessing:                  # sensor cloud (paper section 2.2), one fused pass
+  min_range: 0.0                # m from the sensor origin (sensor frame)
+  max_range: 1.0e9
+  stride: 3                     # keep every 3rd point of the frame before voxelising
+  crop: false                   # crop box in the base frame
+  crop_negative: false          # true: drop what is inside the box
+  crop_min: [-1.0e9, -1.0e9, -1.0e9]
+  crop_max: [1.0e9, 1.0e9, 1.0e9]
+  voxel_size: 0.04              # m, voxel centroids
+  max_points: 2000              # seeded random sample of the centroids
+  seed: 42
+
+map:
+  voxel_size: 0.0               # m, map downsampling; 0 keeps the file's points and normals
+  normal_neighbours: 16         # PCA normals when the map file has none
+  search_resolution: 0.02       # m, voxel of the precomputed nearest-point hash
+
+tracking:                       # stage 1 (paper section 2.4)
+  objective: point_to_plane     # point_to_plane | point_to_point
+  max_correspondence_distance: 0.15
+  max_iterations: 30
+  translation_epsilon: 1.0e-5   # m
+  rotation_epsilon_deg: 0.000573
+  relative_error_epsilon: 1.0e-6
+  max_time: 0.05                # s
+  min_correspondences: 20
+  kernel: huber                 # none | huber | cauchy | tukey
+  kernel_scale: 0.02            # m
+  min_information_ratio: 0.003  # below: Degenerate (e.g. only the floor in view)
+
+recovery:                       # stage 2: wider search, more iterations
+  objective: point_to_plane
+  max_correspondence_distance: 0.4
+  max_iterations: 80
+  translation_epsilon: 1.0e-5
+  rotation_epsilon_deg: 0.000573
+  relative_error_epsilon: 1.0e-6
+  max_time: 0.1
+  min_correspondences: 20
+  kernel: huber
+  kernel_scale: 0.03
+  min_information_ratio: 0.01
+
+tracking_validation:            # paper section 2.5
+  inlier_distance: 0.04         # m
+  min_points: 100
+  min_inlier_ratio: 0.6
+  max_inlier_rmse: 0.025        # m
+  angular_sectors: 16           # azimuth sectors (a camera's wedge: coverage checks are off)
+  min_inlier_angular_coverage: 0.0
+  max_outlier_angular_dominance: 1.0
+  max_correction_translation: 0.1   # m versus the guess
+  max_correction_rotation_deg: 5.0
+  max_translation_from_last: 1.0e9
+  max_rotation_from_last_deg: 1.0e9
+
+recovery_validation:
+  inlier_distance: 0.04
+  min_points: 100
+  min_inlier_ratio: 0.7
+  max_inlier_rmse: 0.02
+  angular_sectors: 16
+  min_inlier_angular_coverage: 0.0
+  max_outlier_angular_dominance: 1.0
+  max_correction_translation: 0.5
+  max_correction_rotation_deg: 30.0
+  max_translation_from_last: 1.0e9
+  max_rotation_from_last_deg: 1.0e9
+
+reacquisition:                  # stage 3 while lost: orientations around the last pose
+  max_yaw_deg: 60.0             # offsets in [-60, 60] deg about the camera's up axis
+  yaw_steps: 17
+  max_pitch_deg: 30.0
+  pitch_steps: 9
+  sample_points: 200            # subsample scored per orientation
+  score_distance: 0.15          # m
+  min_score: 0.3                # fraction of sampled points near the map
+  max_hypotheses: 4             # refined with the recovery ICP, best validated one kept
+  min_separation_deg: 10.0
+
+reacquisition_validation:       # for re-acquired poses (the Localizer's global_validation)
+  inlier_distance: 0.04
+  min_points: 100
+  min_inlier_ratio: 0.7
+  max_inlier_rmse: 0.02
+  angular_sectors: 16
+  min_inlier_angular_coverage: 0.0
+  max_outlier_angular_dominance: 1.0
+  max_correction_translation: 1.0e9
+  max_correction_rotation_deg: 1.0e9
+  max_translation_from_last: 1.0e9
+  max_rotation_from_last_deg: 1.0e9
+
+escalation:
+  recovery_min_failures: 1
+  recovery_min_time_without_pose: 0.0
+  lost_after_failures: 25
+  lost_after_time: 5.0
+  max_odometry_translation: 1.0
+  max_odometry_rotation_deg: 90.0

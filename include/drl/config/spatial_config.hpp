@@ -1,0 +1,71 @@
+#pragma once
+// Every runtime parameter of the 6 DoF pipeline in one aggregate (defaults are what
+// drl_localize_3d uses on simulated Kinect frames of the ASL arena, docs/localization_6dof.md).
+// Parameter files map onto it one-to-one (drl/adapters/yaml_spatial_config.hpp); designated
+// initialisers work in code.
+
+#include <cstdint>
+
+#include "drl/global/orientation_search.hpp"
+#include "drl/pipeline/localizer.hpp"
+#include "drl/pipeline/spatial_preprocessor.hpp"
+#include "drl/registration/icp_3d.hpp"
+
+namespace drl {
+
+enum class SpatialObjective { PointToPlane, PointToPoint };
+
+struct SpatialMapConfig {
+  float voxel_size = 0.0f;               // m, map downsampling before anything else; 0 = keep all
+  std::uint32_t normal_neighbours = 16;  // PCA normals when the map file has none
+  float search_resolution = 0.02f;       // m, voxel of the precomputed nearest-point hash
+};
+
+struct SpatialStageConfig {
+  SpatialObjective objective = SpatialObjective::PointToPlane;
+  Icp3Config icp;
+};
+
+struct SpatialPipelineConfig {
+  SpatialPreprocessConfig preprocessing;
+  SpatialMapConfig map;
+  // A hand-held or flying camera at 30 Hz moves ~1 cm and ~1 deg between frames: 15 cm of
+  // correspondence reach covers that at 4 m range with margin.
+  SpatialStageConfig tracking{SpatialObjective::PointToPlane,
+                              Icp3Config{.max_correspondence_distance = 0.15f,
+                                         .max_iterations = 30,
+                                         .max_time = 0.05,
+                                         .kernel = {RobustKernelType::Huber, 0.02},
+                                         .min_information_ratio = 3e-3}};
+  // Recovery after a rejection (paper section 4.1): wider reach, more iterations.
+  SpatialStageConfig recovery{SpatialObjective::PointToPlane,
+                              Icp3Config{.max_correspondence_distance = 0.4f,
+                                         .max_iterations = 80,
+                                         .max_time = 0.1,
+                                         .kernel = {RobustKernelType::Huber, 0.03}}};
+  // Stage 3 while lost: orientations around the last pose (drl/global/orientation_search.hpp).
+  OrientationSearchConfig reacquisition;
+  LocalizerConfig localizer{
+      .escalation = {},
+      // The camera sees a ~57 deg wedge: angular coverage around the base says nothing here.
+      .tracking_validation = {.inlier_distance = 0.04f,
+                              .min_points = 100,
+                              .min_inlier_ratio = 0.6,
+                              .max_inlier_rmse = 0.025,
+                              .max_correction_translation = 0.1,
+                              .max_correction_rotation = radians(5.0)},
+      .recovery_validation = {.inlier_distance = 0.04f,
+                              .min_points = 100,
+                              .min_inlier_ratio = 0.7,
+                              .max_inlier_rmse = 0.02,
+                              .max_correction_translation = 0.5,
+                              .max_correction_rotation = radians(30.0)},
+      .global_validation = {.inlier_distance = 0.04f,
+                            .min_points = 100,
+                            .min_inlier_ratio = 0.7,
+                            .max_inlier_rmse = 0.02,
+                            .max_correction_translation = 1e9,
+                            .max_correction_rotation = 1e9}};
+};
+
+}  // namespace drl

@@ -1,0 +1,187 @@
+#pragma once
+// Sensor-cloud preprocessing for 6 DoF (paper section 2.2), fused into one pass so that a full
+// 640 x 480 depth frame (~200 000 valid points) costs well under a millisecond:
+//   stride sample -> range (sensor frame) -> sensor -> base transform -> crop box (base frame)
+//   -> voxel grid (centroids) -> seeded random sample to max_points.
+// Why this order: a depth frame holds 50 - 150 points per 5 cm voxel at 2 - 4 m, far more than a
+// centroid needs, so a stride on the raw (row-major pixel order) cloud first divides the work
+// by `stride` while still leaving tens of points per voxel (the centroid still averages the
+// z^2 depth noise); only the kept points are read, tested and transformed. The voxel grid is a
+// fixed-capacity open-addressing table reused across frames (generation stamps instead of
+// clearing) sized for the voxels, not the points: a few thousand occupied voxels per frame fit
+// a table that stays in cache, instead of a 200 000-point hash map rebuilt each frame.
+// Once warm nothing allocates.
+//
+// No sensor normals are computed: the tracking objectives of the ready-made localizer (point-
+// to-plane / point-to-point ICP) use the map's normals, and Gicp computes its own source
+// covariances from the points.
+
+#include <Eigen/Core>
+#include <cmath>
+#include <cstdint>
+#include <limits>
+#include <vector>
+
+#include "drl/core/cloud_traits.hpp"
+#include "drl/core/error.hpp"
+#include "drl/core/pose.hpp"
+#include "drl/filters/crop_box.hpp"
+#include "drl/filters/random_sample.hpp"
+
+namespace drl {
+
+struct SpatialPreprocessConfig {
+  float min_range = 0.0f;  // m, distance from the sensor origin (sensor frame)
+  float max_range = 1e9f;
+  /// Keep every stride-th input point before anything else (1 = all). Pick it coprime with
+  /// the image width (e.g. 3, 7) so successive rows do not keep the same columns.
+  std::uint32_t stride = 3;
+  bool crop = false;           // crop box in the base frame (after the sensor transform)
+  bool crop_negative = false;  // true: drop the points inside the box (e.g. the robot body)
+  Eigen::Vector3f crop_min = Eigen::Vector3f::Constant(-1e9f);
+  Eigen::Vector3f crop_max = Eigen::Vector3f::Constant(1e9f);
+  float voxel_size = 0.04f;         // m
+  std::uint32_t max_points = 2000;  // random sample of the voxel centroids
+  std::uint64_t seed = 42;
+
+  void validate() const {
+    if (!(voxel_size > 0.0f) || !std::isfinite(voxel_size))
+      throw Error("spatial preprocessing: voxel_size must be positive");
+    if (stride == 0) throw Error("spatial preprocessing: stride must be >= 1");
+    if (max_points == 0) throw Error("spatial preprocessing: max_points must be >= 1");
+    if (!(min_range >= 0.0f) || !(max_range >= min_range))
+      throw Error("spatial preprocessing: need 0 <= min_range <= max_range");
+    if (crop && !(crop_min.array() <= crop_max.array()).all())
+      throw Error("spatial preprocessing: crop_min must be <= crop_max on every axis");
+  }
+};
+
+class SpatialPreprocessor {
+ public:
+  using Vec = Eigen::Vector3f;
+
+  SpatialPreprocessor() : SpatialPreprocessor(SpatialPreprocessConfig{}) {}
+  explicit SpatialPreprocessor(const SpatialPreprocessConfig& c)
+      : config_(c), sample_(c.max_points, c.seed) {
+    c.validate();
+    if (c.crop) crop_ = CropBox(c.crop_min, c.crop_max, c.crop_negative);
+    inv_leaf_ = 1.0f / c.voxel_size;
+    resize(kInitialSlots);
+  }
+
+  const SpatialPreprocessConfig& config() const { return config_; }
+
+  /// Pose of the sensor (the cloud's frame) in the robot base frame; identity when the cloud
+  /// is already in the base frame. Set it before each update when it changes.
+  void setSensorPose(const Pose3& sensor_in_base) {
+    if (!isFinite(sensor_in_base)) throw Error("spatial preprocessing: sensor pose must be finite");
+    R_ = sensor_in_base.linear().cast<float>();
+    t_ = sensor_in_base.translation().cast<float>();
+  }
+
+  /// Points that survived the stride, range and crop tests in the last call (before voxels).
+  std::size_t keptBeforeVoxels() const { return kept_; }
+  /// Occupied voxels in the last call (before the random sample).
+  std::size_t voxels() const { return centroids_.size(); }
+
+  /// out = preprocessed points of `in`, in the base frame.
+  template <Cloud C>
+  void apply(const C& in, std::vector<Vec>& out);
+
+ private:
+  static constexpr std::size_t kInitialSlots = 1u << 14;
+
+  struct Slot {
+    std::uint32_t generation = 0;
+    std::uint32_t index = 0;
+    std::int32_t key[3] = {0, 0, 0};
+  };
+
+  void resize(std::size_t slots) {
+    slots_.assign(slots, Slot{});
+    mask_ = slots - 1;
+    generation_ = 0;
+  }
+
+  /// Voxel accumulation of the kept points; returns false when the table got too full (more
+  /// than half the slots), so apply() grows it once and starts over (warm-up only).
+  template <Cloud C>
+  bool accumulate(const C& in);
+
+  SpatialPreprocessConfig config_;
+  CropBox crop_;
+  RandomSample sample_;
+  Eigen::Matrix3f R_ = Eigen::Matrix3f::Identity();
+  Eigen::Vector3f t_ = Eigen::Vector3f::Zero();
+  float inv_leaf_ = 25.0f;
+  std::vector<Slot> slots_;
+  std::size_t mask_ = 0;
+  std::uint32_t generation_ = 0;
+  std::vector<Eigen::Vector4f> sums_;  // x, y, z, count per voxel
+  std::vector<Vec> centroids_;
+  std::size_t kept_ = 0;
+};
+
+// ---------------------------------------------------------------------------------------------
+
+template <Cloud C>
+bool SpatialPreprocessor::accumulate(const C& in) {
+  if (++generation_ == 0) {  // wrapped: clear the stamps once every 2^32 frames
+    for (auto& s : slots_) s.generation = 0;
+    generation_ = 1;
+  }
+  sums_.clear();
+  kept_ = 0;
+  const std::size_t n = cloudSize(in);
+  const std::size_t limit = slots_.size() / 2;
+  const float lo2 = config_.min_range * config_.min_range;
+  const float hi2 = config_.max_range * config_.max_range;
+  // Voxel keys beyond +-2^30 cannot be represented; such points are dropped.
+  constexpr float kKeyLimit = 1073741824.0f;
+  for (std::size_t i = 0; i < n; i += config_.stride) {
+    const Vec s = cloudPoint(in, i);
+    const float d2 = s.squaredNorm();
+    if (!(d2 >= lo2 && d2 <= hi2)) continue;  // also drops NaN / inf
+    const Vec p = R_ * s + t_;
+    if (config_.crop && !crop_.keeps(p)) continue;
+    const Vec f = (p * inv_leaf_).array().floor();
+    if (!(f.cwiseAbs().maxCoeff() < kKeyLimit)) continue;
+    const std::int32_t k[3] = {static_cast<std::int32_t>(f.x()), static_cast<std::int32_t>(f.y()),
+                               static_cast<std::int32_t>(f.z())};
+    // Multiplicative hash of the three keys (Teschner et al. 2003 primes).
+    std::size_t h = (static_cast<std::uint32_t>(k[0]) * 73856093u) ^
+                    (static_cast<std::uint32_t>(k[1]) * 19349669u) ^
+                    (static_cast<std::uint32_t>(k[2]) * 83492791u);
+    h = (h ^ (h >> 13)) & mask_;
+    ++kept_;
+    while (true) {
+      Slot& slot = slots_[h];
+      if (slot.generation != generation_) {
+        if (sums_.size() >= limit) return false;
+        slot.generation = generation_;
+        slot.key[0] = k[0];
+        slot.key[1] = k[1];
+        slot.key[2] = k[2];
+        slot.index = static_cast<std::uint32_t>(sums_.size());
+        sums_.emplace_back(p.x(), p.y(), p.z(), 1.0f);
+        break;
+      }
+      if (slot.key[0] == k[0] && slot.key[1] == k[1] && slot.key[2] == k[2]) {
+        sums_[slot.index] += Eigen::Vector4f(p.x(), p.y(), p.z(), 1.0f);
+        break;
+      }
+      h = (h + 1) & mask_;
+    }
+  }
+  return true;
+}
+
+template <Cloud C>
+void SpatialPreprocessor::apply(const C& in, std::vector<Vec>& out) {
+  while (!accumulate(in)) resize(2 * slots_.size());
+  centroids_.clear();
+  for (const Eigen::Vector4f& s : sums_) centroids_.push_back(s.head<3>() / s.w());
+  sample_.filter(centroids_, out);
+}
+
+}  // namespace drl
