@@ -5,7 +5,7 @@
 preprocessing:                  # sensor cloud (paper section 2.2), one fused pass
   min_range: 0.0                # m from the sensor origin (sensor frame)
   max_range: 1.0e9
-  stride: 3                     # keep every 3rd point of the frame before voxelising
+  stride: 5                     # keep every 5th point of the frame before voxelising
   crop: false                   # crop box in the base frame
   crop_negative: false          # true: drop what is inside the box
   crop_min: [-1.0e9, -1.0e9, -1.0e9]
@@ -23,8 +23,8 @@ tracking:                       # stage 1 (paper section 2.4)
   objective: point_to_plane     # point_to_plane | point_to_point
   max_correspondence_distance: 0.15
   max_iterations: 30
-  translation_epsilon: 1.0e-5   # m
-  rotation_epsilon_deg: 0.000573
+  translation_epsilon: 1.0e-4   # m
+  rotation_epsilon_deg: 0.00573
   relative_error_epsilon: 1.0e-6
   max_time: 0.05                # s
   min_correspondences: 20
@@ -34,10 +34,10 @@ tracking:                       # stage 1 (paper section 2.4)
 
 recovery:                       # stage 2: wider search, more iterations
   objective: point_to_plane
-  max_correspondence_distance: 0.4
+  max_correspondence_distance: 0.25
   max_iterations: 80
-  translation_epsilon: 1.0e-5
-  rotation_epsilon_deg: 0.000573
+  translation_epsilon: 1.0e-4
+  rotation_epsilon_deg: 0.00573
   relative_error_epsilon: 1.0e-6
   max_time: 0.1
   min_correspondences: 20

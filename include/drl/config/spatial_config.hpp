@@ -34,13 +34,18 @@ struct SpatialPipelineConfig {
   SpatialStageConfig tracking{SpatialObjective::PointToPlane,
                               Icp3Config{.max_correspondence_distance = 0.15f,
                                          .max_iterations = 30,
+                                         // 0.1 mm / 0.006 deg steps: far below the depth noise
+                                         .translation_epsilon = 1e-4,
+                                         .rotation_epsilon = 1e-4,
                                          .max_time = 0.05,
                                          .kernel = {RobustKernelType::Huber, 0.02},
                                          .min_information_ratio = 3e-3}};
   // Recovery after a rejection (paper section 4.1): wider reach, more iterations.
   SpatialStageConfig recovery{SpatialObjective::PointToPlane,
-                              Icp3Config{.max_correspondence_distance = 0.4f,
+                              Icp3Config{.max_correspondence_distance = 0.25f,
                                          .max_iterations = 80,
+                                         .translation_epsilon = 1e-4,
+                                         .rotation_epsilon = 1e-4,
                                          .max_time = 0.1,
                                          .kernel = {RobustKernelType::Huber, 0.03}}};
   // Stage 3 while lost: orientations around the last pose (drl/global/orientation_search.hpp).

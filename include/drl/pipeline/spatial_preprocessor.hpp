@@ -35,7 +35,7 @@ struct SpatialPreprocessConfig {
   float max_range = 1e9f;
   /// Keep every stride-th input point before anything else (1 = all). Pick it coprime with
   /// the image width (e.g. 3, 7) so successive rows do not keep the same columns.
-  std::uint32_t stride = 3;
+  std::uint32_t stride = 5;
   bool crop = false;           // crop box in the base frame (after the sensor transform)
   bool crop_negative = false;  // true: drop the points inside the box (e.g. the robot body)
   Eigen::Vector3f crop_min = Eigen::Vector3f::Constant(-1e9f);
