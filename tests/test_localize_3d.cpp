@@ -1,0 +1,95 @@
+// drl_localize_3d's run function (examples/localize_3d_run.hpp, callable from drl_localize) on
+// a short simulated depth dataset of the built-in synthetic scene: a trajectory and diagnostics
+// come out, bad input exits with 2.
+#include <catch2/catch.hpp>
+#include <drl/sim/camera_trajectory.hpp>
+#include <drl/sim/depth_dataset_simulator.hpp>
+#include <drl/sim/synthetic_scene.hpp>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "test_support.hpp"
+#ifdef DRL_HAVE_PCL
+#include <drl/adapters/pcl_io.hpp>
+
+#include "../examples/localize_3d_run.hpp"
+#endif
+
+namespace {
+#ifdef DRL_HAVE_PCL
+int run(std::vector<std::string> args) {
+  args.insert(args.begin(), "drl_localize_3d");
+  std::vector<char*> argv;
+  for (auto& a : args) argv.push_back(a.data());
+  return drl::examples::runSpatial(static_cast<int>(argv.size()), argv.data());
+}
+
+void writePly(const std::string& path, const drl::PointCloud& c) {
+  std::ofstream out(path);
+  out << "ply\nformat ascii 1.0\nelement vertex " << c.size()
+      << "\nproperty float x\nproperty float y\nproperty float z\nproperty float normal_x\n"
+         "property float normal_y\nproperty float normal_z\nend_header\n";
+  for (std::size_t i = 0; i < c.size(); ++i) {
+    const Eigen::Vector3f n = c.hasNormals() ? c.normals[i] : Eigen::Vector3f::UnitZ();
+    out << c.points[i].transpose() << " " << n.transpose() << "\n";
+  }
+}
+
+std::size_t lines(const std::string& path) {
+  std::ifstream in(path);
+  std::size_t n = 0;
+  for (std::string l; std::getline(in, l);) n += !l.empty() && l[0] != '#';
+  return n;
+}
+#endif
+}  // namespace
+
+TEST_CASE("drl_localize_3d replays a simulated depth dataset") {
+#ifndef DRL_HAVE_PCL
+  WARN("SKIPPED: built without PCL (maps are read through drl::pcl)");
+#else
+  const auto dir = drl::test::scratchDir("localize_3d");
+  const drl::PointCloud scene = drl::sim::makeSyntheticScene(0.02f);
+  const std::string map = (dir / "scene.ply").string();
+  writePly(map, scene);
+  const drl::sim::SurfelMap surfels = drl::sim::SurfelMap::fromCloud(scene);
+  drl::sim::CameraTrajectoryOptions o;
+  const drl::sim::CameraTrajectory path(o, surfels.min.cast<double>(), surfels.max.cast<double>());
+  drl::sim::DepthSimulationConfig c;
+  c.frames = 10;
+  c.camera.width = 160;  // small frames: this tests the program, not the accuracy
+  c.camera.height = 120;
+  const std::string data = (dir / "data").string();
+  drl::sim::simulateDepthDataset(
+      surfels, [&](double t) { return path.pose(t); }, c, data);
+  const drl::Pose3 p0 = path.pose(0.0);
+  const Eigen::Vector3d rpy = p0.linear().eulerAngles(2, 1, 0);
+  std::ostringstream pose;
+  pose.precision(12);
+  pose << p0.translation().x() << " " << p0.translation().y() << " " << p0.translation().z() << " "
+       << rpy[2] << " " << rpy[1] << " " << rpy[0];
+  const std::string traj = (dir / "est.tum").string(), diag = (dir / "diag.csv").string();
+  CHECK(run({"--dataset", data, "--map", map, "--initial-pose", pose.str(), "--trajectory", traj,
+             "--diagnostics", diag, "--quiet", "--config",
+             DRL_SOURCE_DIR "/examples/config/spatial_default.yaml"}) == 0);
+  CHECK(lines(traj) == 10u);
+  CHECK(lines(diag) == 11u);  // header + one row per cloud
+
+  SECTION("bad input exits with 2") {
+    CHECK(run({"--dataset", data, "--map", map}) == 2);                             // no pose
+    CHECK(run({"--dataset", data, "--map", map, "--initial-pose", "1 2 3"}) == 2);  // 3 numbers
+    CHECK(run({"--dataset", data, "--map", "map.yaml", "--initial-pose", pose.str()}) ==
+          2);  // not a cloud
+    CHECK(run({"--dataset", data, "--map", map, "--initial-pose", pose.str(), "--cloud-topic",
+               "/x"}) == 2);
+    CHECK(run({"--dataset", data, "--map", map, "--initial-pose", pose.str(), "--base-frame",
+               "nope"}) == 2);
+    CHECK(run({"--dataset", (dir / "missing").string(), "--map", map, "--initial-pose",
+               pose.str()}) == 2);
+    CHECK(run({"--dataset", data, "--map", map, "--initial-pose", pose.str(), "--frobnicate"}) ==
+          2);
+  }
+#endif
+}
