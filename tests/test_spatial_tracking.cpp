@@ -1,0 +1,174 @@
+// 6 DoF tracking accuracy of the ready-made SpatialLocalizer on simulated Kinect sequences of
+// the ASL flying arena (640 x 480, 57 x 43 deg, 0.8 - 4 m, z^2 depth noise, 30 Hz): free-fly,
+// translation and rotation paths of 300 frames each (drl/sim/camera_trajectory.hpp). Frames are
+// rendered in memory, frame k with the same seed stream the drl_simulate_depth tool uses.
+// Targets: mean error <= 5 mm and <= 0.15 deg on the free-fly and translation paths, never
+// lost; on the rotation path (which turns away from the map) no accepted pose is wrong and
+// tracking resumes when the map is back in view.
+#include <catch2/catch.hpp>
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <drl/eval/trajectory_evaluation.hpp>
+#include <drl/pipeline/spatial_localizer.hpp>
+#include <drl/sim/camera_trajectory.hpp>
+#include <drl/sim/depth_camera.hpp>
+#include <drl/sim/random.hpp>
+#include <drl/sim/surfel_map.hpp>
+#include <string>
+#include <vector>
+
+#include "test_support.hpp"
+#ifdef DRL_HAVE_PCL
+#include <drl/adapters/pcl_io.hpp>
+#endif
+
+namespace {
+
+using Localizer = drl::SpatialLocalizer<>;
+
+struct PathRun {
+  drl::eval::EvaluationResult eval;
+  int frames = 0, accepted = 0, lost = 0, rejected = 0, recovered = 0;
+  double max_accepted_translation = 0.0, max_accepted_rotation = 0.0;  // m, rad
+  // Rotation path: frames with the map well in view, and how many of those were accepted.
+  int in_view = 0, in_view_accepted = 0, out_of_view = 0, out_of_view_accepted = 0;
+  int resumed = 0;  // out-of-view episodes after which a pose was accepted again
+  double seconds = 0.0;
+};
+
+drl::sim::DepthCameraModel cameraModel() {
+  drl::sim::DepthCameraModel m = drl::sim::DepthCameraModel::kinect();
+#ifdef __SANITIZE_ADDRESS__
+  // Under AddressSanitizer only: 160 x 120 frames (same field of view, 1/16 of the pixels) so
+  // the three 300-frame sequences stay well under a minute. Release builds use 640 x 480.
+  m.width = 160;
+  m.height = 120;
+#endif
+  return m;
+}
+
+PathRun runPath(const drl::SpatialMap<drl::VoxelHash3>& map, const drl::sim::SurfelMap& surfels,
+                const drl::SpatialPipelineConfig& cfg, drl::sim::CameraMotion motion) {
+  drl::sim::CameraTrajectoryOptions o;
+  o.motion = motion;
+  o.duration = 10.0;
+  const drl::sim::CameraTrajectory path(o, surfels.min.cast<double>(), surfels.max.cast<double>());
+  drl::sim::DepthCamera camera(cameraModel());
+  Localizer loc = drl::makeSpatialLocalizer<Localizer>(map, cfg);
+  loc.preprocess.setSensorPose(
+      drl::sim::opticalFromLink());  // cloud: optical frame; base: camera_link
+  const double t0 = 100.0, rate = 30.0;
+  // Initial pose 2 cm and 1 deg off the truth, as a user-given pose would be.
+  loc.setPose(path.pose(0.0) * drl::makePose3(0.02, -0.01, 0.01, 0.0, 0.01, 0.01), t0);
+  PathRun r;
+  drl::Trajectory estimate, truth;
+  drl::PointCloud cloud;
+  // A frame counts as "map in view" when it has at least a quarter of the pixels valid.
+  const std::size_t in_view_points =
+      static_cast<std::size_t>(cameraModel().width) * cameraModel().height / 4;
+  const std::size_t out_view_points = in_view_points / 20;
+  bool was_out = false;
+  std::vector<double> update_ms;  // reported, not asserted (benchmarks measure speed)
+  const auto start = std::chrono::steady_clock::now();
+  for (int k = 0; k < 300; ++k) {
+    const double t = k / rate;
+    const drl::Pose3 gt = path.pose(t);
+    auto rng = drl::sim::makeRng(1, static_cast<std::uint64_t>(k) + 1);
+    const std::size_t n = camera.capture(surfels, gt * drl::sim::opticalFromLink(), rng, cloud);
+    const drl::UpdateReport rep = loc.update(cloud, drl::Pose3::Identity(), t0 + t);
+    update_ms.push_back(rep.timings.total * 1e3);
+    ++r.frames;
+    truth.push_back({t0 + t, gt});
+    r.lost += rep.status == drl::Status::Lost;
+    r.rejected += rep.status == drl::Status::Rejected;
+    r.recovered += rep.status == drl::Status::Recovered;
+    const bool in_view = n >= in_view_points, out_view = n < out_view_points;
+    r.in_view += in_view;
+    r.out_of_view += out_view;
+    if (out_view) was_out = true;
+    if (std::getenv("DRL_DEBUG_TRACK")) {  // per-frame trace for diagnosis
+      const drl::Pose3 last = loc.pose().value_or(drl::Pose3::Identity());
+      std::fprintf(stderr,
+                   "%3d n=%6zu f=%5u %-9s %-9s %-24s reg=%s corr=%u gt-last: %.3f m %.2f deg "
+                   "inl=%.2f rmse=%.4f\n",
+                   k, n, rep.points_filtered, drl::toString(rep.status), drl::toString(rep.stage),
+                   drl::rejectReasonsToString(rep.validation.reasons).c_str(),
+                   drl::toString(rep.registration.termination), rep.registration.correspondences,
+                   (last.inverse() * gt).translation().norm(),
+                   drl::degrees(drl::rotationAngle((last.inverse() * gt).linear())),
+                   rep.validation.inlier_ratio, rep.validation.inlier_rmse);
+    }
+    if (!rep.accepted()) continue;
+    ++r.accepted;
+    r.in_view_accepted += in_view;
+    r.out_of_view_accepted += out_view;
+    if (was_out && !out_view) {
+      ++r.resumed;
+      was_out = false;
+    }
+    estimate.push_back({t0 + t, rep.pose});
+    const drl::eval::PoseError e =
+        drl::eval::poseError(t0 + t, rep.pose, gt, drl::eval::ErrorMode::Full6Dof);
+    r.max_accepted_translation = std::max(r.max_accepted_translation, e.translation);
+    r.max_accepted_rotation = std::max(r.max_accepted_rotation, e.rotation);
+  }
+  r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  drl::eval::EvaluationOptions eo;
+  eo.mode = drl::eval::ErrorMode::Full6Dof;
+  eo.sensor_updates = static_cast<std::size_t>(r.frames);
+  if (!estimate.empty()) r.eval = drl::eval::evaluate(estimate, truth, eo);
+  WARN(drl::sim::cameraMotionName(motion)
+       << ": " << r.accepted << "/" << r.frames << " accepted (" << r.recovered << " recovered, "
+       << r.rejected << " rejected, " << r.lost << " lost); error " << r.eval.translation.mean * 1e3
+       << " +- " << r.eval.translation.std_dev * 1e3 << " mm (max "
+       << r.max_accepted_translation * 1e3 << "), " << drl::degrees(r.eval.rotation.mean) << " +- "
+       << drl::degrees(r.eval.rotation.std_dev) << " deg (max "
+       << drl::degrees(r.max_accepted_rotation) << "); in view " << r.in_view_accepted << "/"
+       << r.in_view << ", out of view " << r.out_of_view_accepted << "/" << r.out_of_view
+       << ", resumed " << r.resumed << "; update median " << drl::eval::statistics(update_ms).median
+       << " ms; " << r.seconds << " s incl. rendering");
+  return r;
+}
+
+}  // namespace
+
+TEST_CASE("6 DoF tracking on simulated Kinect sequences of the ASL arena") {
+#ifndef DRL_HAVE_PCL
+  WARN("SKIPPED: built without PCL (the PLY map needs drl::pcl)");
+#else
+  DRL_REQUIRE_SHARED(ply, "datasets/asl_arena/flying_arena_map.ply");
+  const drl::PointCloud cloud = drl::loadPointCloudFile(ply);
+  REQUIRE(cloud.hasNormals());
+  const drl::sim::SurfelMap surfels = drl::sim::SurfelMap::fromCloud(cloud);
+  const drl::SpatialPipelineConfig cfg;
+  const auto map = drl::makeSpatialMap<drl::VoxelHash3>(cloud, cfg);  // built once, copied per path
+
+  SECTION("free-fly path") {
+    const PathRun r = runPath(map, surfels, cfg, drl::sim::CameraMotion::FreeFly);
+    CHECK(r.lost == 0);
+    CHECK(r.accepted == r.frames);
+    CHECK(r.eval.translation.mean <= 0.005);
+    CHECK(r.eval.rotation.mean <= drl::radians(0.15));
+  }
+  SECTION("translation path") {
+    const PathRun r = runPath(map, surfels, cfg, drl::sim::CameraMotion::Translation);
+    CHECK(r.lost == 0);
+    CHECK(r.accepted == r.frames);
+    CHECK(r.eval.translation.mean <= 0.005);
+    CHECK(r.eval.rotation.mean <= drl::radians(0.15));
+  }
+  SECTION("rotation path: away from the map and back") {
+    const PathRun r = runPath(map, surfels, cfg, drl::sim::CameraMotion::Rotation);
+    // The path does leave the map (otherwise this section tests nothing) ...
+    REQUIRE(r.out_of_view > 0);
+    CHECK(r.out_of_view_accepted == 0);
+    // ... no wrong pose is accepted meanwhile ...
+    CHECK(r.max_accepted_translation <= 0.05);
+    CHECK(r.max_accepted_rotation <= drl::radians(2.0));
+    // ... and tracking resumes once the map is back in view.
+    CHECK(r.resumed > 0);
+    CHECK(r.in_view_accepted >= 0.9 * r.in_view);
+  }
+#endif
+}
