@@ -1,0 +1,238 @@
+// drl_compare_3d: drl's 6 DoF tracking against PCL's registration on the same simulated depth
+// frames. Renders the simulated Kinect sequences of tests/test_spatial_tracking.cpp (ASL arena,
+// free-fly / translation / rotation paths, 300 frames at 30 Hz, same seeds) once, in memory,
+// and feeds every frame to several localizers that differ only in their registration policy:
+//   drl           Icp3<PointToPlane> (the ready-made SpatialLocalizer)
+//   pcl_icp_p2pl  pcl::IterativeClosestPointWithNormals (drl::PclIcpPointToPlane)
+//   pcl_gicp      pcl::GeneralizedIterativeClosestPoint (drl::PclGicp)
+//   pcl_ndt       pcl::NormalDistributionsTransform (drl::PclNdt)
+// Same preprocessing (SpatialPreprocessor), same validation thresholds, same recovery /
+// re-acquisition logic (the policy with the recovery reach; OrientationSearch while lost), same
+// initial pose. Prints, per path and method, the accepted updates, the error of the accepted
+// poses against the ground truth (mean +- std, max) and the median registration and update
+// times. This is a measurement for the documentation, not a test.
+//
+//   drl_compare_3d [--map FILE.ply] [--motion free-fly|translation|rotation|all]
+//                  [--methods drl,pcl_icp_p2pl,pcl_gicp,pcl_ndt] [--frames N]
+//
+// PCL's kd-tree (FLANN) opens an OpenMP region per query; preload ../shared/tools'
+// gomp_inline_shim.so to see PCL without that overhead (results are identical).
+
+// clang-format off
+// GCC 12 reports false -Warray-bounds / -Wuse-after-free / -Wmaybe-uninitialized inside Eigen
+// and PCL once PCL's registration templates are instantiated here (raised after inlining, at the
+// end of the translation unit, so the header's own pragmas cannot cover them): silenced for
+// this file only, as in bench_planar.cpp.
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic ignored "-Warray-bounds"
+#pragma GCC diagnostic ignored "-Wuse-after-free"
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#endif
+#include "drl/adapters/pcl_registration.hpp"  // first: see its note on GCC warnings
+// clang-format on
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <functional>
+#include <memory>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "drl/adapters/pcl_io.hpp"
+#include "drl/eval/statistics.hpp"
+#include "drl/eval/trajectory_evaluation.hpp"
+#include "drl/pipeline/spatial_localizer.hpp"
+#include "drl/sim/camera_trajectory.hpp"
+#include "drl/sim/depth_camera.hpp"
+#include "drl/sim/random.hpp"
+#include "drl/sim/surfel_map.hpp"
+
+namespace {
+
+using Map = drl::SpatialMap<drl::VoxelHash3>;
+
+/// One method: a localizer behind a type-erased update.
+struct Method {
+  std::string name;
+  std::function<void(const drl::Pose3&, double)> set_pose;
+  std::function<drl::UpdateReport(const drl::PointCloud&, double)> update;
+  // results of the current path
+  std::vector<double> trans, rot, reg_ms, total_ms;
+  int accepted = 0, lost = 0;
+  double max_t = 0, max_r = 0;
+};
+
+template <class L>
+Method makeMethod(const std::string& name, std::shared_ptr<L> loc) {
+  Method m;
+  m.name = name;
+  loc->preprocess.setSensorPose(drl::sim::opticalFromLink());
+  m.set_pose = [loc](const drl::Pose3& p, double t) { loc->setPose(p, t); };
+  m.update = [loc](const drl::PointCloud& c, double t) {
+    return loc->update(c, drl::Pose3::Identity(), t);
+  };
+  return m;
+}
+
+template <class Policy>
+std::shared_ptr<
+    drl::Localizer<Map, drl::SpatialPreprocessor, Policy, Policy, drl::OrientationSearch>>
+makePcl(const Map& map, const drl::SpatialPipelineConfig& cfg, Policy tracking, Policy recovery) {
+  using L = drl::Localizer<Map, drl::SpatialPreprocessor, Policy, Policy, drl::OrientationSearch>;
+  auto loc = std::make_shared<L>(map, drl::SpatialPreprocessor(cfg.preprocessing),
+                                 std::move(tracking), std::move(recovery), cfg.localizer);
+  loc->global.config = cfg.reacquisition;
+  return loc;
+}
+
+template <class C>
+C pclConfig(const drl::Icp3Config& icp) {
+  C c;
+  c.max_correspondence_distance = icp.max_correspondence_distance;
+  c.max_iterations = icp.max_iterations;
+  c.translation_epsilon = icp.translation_epsilon;
+  c.rotation_epsilon = icp.rotation_epsilon;
+  c.min_correspondences = icp.min_correspondences;
+  c.min_information_ratio = icp.min_information_ratio;
+  return c;
+}
+
+[[noreturn]] void fail(const std::string& m) {
+  std::fprintf(stderr, "drl_compare_3d: %s\n", m.c_str());
+  std::exit(2);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::string map_path =
+      "../shared/datasets/asl_arena/flying_arena_map.ply";  // from the project root
+  std::string motions = "all", methods = "drl,pcl_icp_p2pl,pcl_gicp,pcl_ndt";
+  int frames = 300;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    auto value = [&]() -> std::string {
+      if (i + 1 >= argc) fail("option " + a + " needs a value");
+      return argv[++i];
+    };
+    if (a == "--map") {
+      map_path = value();
+    } else if (a == "--motion") {
+      motions = value();
+    } else if (a == "--methods") {
+      methods = value();
+    } else if (a == "--frames") {
+      frames = std::atoi(value().c_str());
+      if (frames <= 0) fail("--frames must be positive");
+    } else if (a == "--help" || a == "-h") {
+      std::printf(
+          "usage: drl_compare_3d [--map FILE] [--motion free-fly|translation|rotation|all]\n"
+          "                      [--methods drl,pcl_icp_p2pl,pcl_gicp,pcl_ndt] [--frames N]\n");
+      return 0;
+    } else {
+      fail("unknown option '" + a + "'");
+    }
+  }
+  try {
+    const drl::PointCloud cloud = drl::loadPointCloudFile(map_path);
+    const drl::sim::SurfelMap surfels = drl::sim::SurfelMap::fromCloud(cloud);
+    const drl::SpatialPipelineConfig cfg;
+    const Map map = drl::makeSpatialMap<drl::VoxelHash3>(cloud, cfg);
+    std::vector<drl::sim::CameraMotion> paths;
+    if (motions == "all") {
+      paths = {drl::sim::CameraMotion::FreeFly, drl::sim::CameraMotion::Translation,
+               drl::sim::CameraMotion::Rotation};
+    } else {
+      paths = {drl::sim::parseCameraMotion(motions)};
+    }
+    std::printf("map %s: %zu points; %d frames per path, 640 x 480 Kinect model\n",
+                map_path.c_str(), map.points.size(), frames);
+    std::printf("%-12s %-13s %9s %22s %9s %22s %9s %9s %9s\n", "path", "method", "accepted",
+                "translation mm", "max mm", "rotation deg", "max deg", "reg ms", "update ms");
+    for (const auto motion : paths) {
+      std::vector<Method> ms;
+      auto want = [&](const char* n) {
+        return ("," + methods + ",").find(std::string(",") + n + ",") != std::string::npos;
+      };
+      if (want("drl"))
+        ms.push_back(
+            makeMethod("drl", std::make_shared<drl::SpatialLocalizer<>>(
+                                  drl::makeSpatialLocalizer<drl::SpatialLocalizer<>>(map, cfg))));
+      if (want("pcl_icp_p2pl")) {
+        ms.push_back(makeMethod(
+            "pcl_icp_p2pl",
+            makePcl(map, cfg,
+                    drl::PclIcpPointToPlane(pclConfig<drl::PclIcpConfig>(cfg.tracking.icp)),
+                    drl::PclIcpPointToPlane(pclConfig<drl::PclIcpConfig>(cfg.recovery.icp)))));
+      }
+      if (want("pcl_gicp")) {
+        ms.push_back(makeMethod(
+            "pcl_gicp",
+            makePcl(map, cfg, drl::PclGicp(pclConfig<drl::PclGicpConfig>(cfg.tracking.icp)),
+                    drl::PclGicp(pclConfig<drl::PclGicpConfig>(cfg.recovery.icp)))));
+      }
+      if (want("pcl_ndt")) {
+        auto ndt = [&](const drl::Icp3Config& icp) {
+          drl::PclNdtConfig c;
+          c.resolution = 0.2f;
+          c.max_iterations = icp.max_iterations;
+          c.translation_epsilon = icp.translation_epsilon;
+          c.rotation_epsilon = icp.rotation_epsilon;
+          c.max_correspondence_distance = icp.max_correspondence_distance;
+          c.min_correspondences = icp.min_correspondences;
+          c.min_information_ratio = icp.min_information_ratio;
+          return drl::PclNdt(c);
+        };
+        ms.push_back(
+            makeMethod("pcl_ndt", makePcl(map, cfg, ndt(cfg.tracking.icp), ndt(cfg.recovery.icp))));
+      }
+      if (ms.empty()) fail("no known method in --methods '" + methods + "'");
+
+      drl::sim::CameraTrajectoryOptions o;
+      o.motion = motion;
+      const drl::sim::CameraTrajectory path(o, surfels.min.cast<double>(),
+                                            surfels.max.cast<double>());
+      drl::sim::DepthCamera camera(drl::sim::DepthCameraModel::kinect());
+      const double t0 = 100.0;
+      // As in the test: the initial pose 2 cm and 1 deg off the truth.
+      for (auto& m : ms)
+        m.set_pose(path.pose(0.0) * drl::makePose3(0.02, -0.01, 0.01, 0.0, 0.01, 0.01), t0);
+      drl::PointCloud frame;
+      for (int k = 0; k < frames; ++k) {
+        const double t = k / 30.0;
+        const drl::Pose3 gt = path.pose(t);
+        auto rng = drl::sim::makeRng(1, static_cast<std::uint64_t>(k) + 1);
+        camera.capture(surfels, gt * drl::sim::opticalFromLink(), rng, frame);
+        for (auto& m : ms) {
+          const drl::UpdateReport r = m.update(frame, t0 + t);
+          m.reg_ms.push_back(r.timings.registration * 1e3);
+          m.total_ms.push_back(r.timings.total * 1e3);
+          m.lost += r.status == drl::Status::Lost;
+          if (!r.accepted()) continue;
+          ++m.accepted;
+          const auto e = drl::eval::poseError(t0 + t, r.pose, gt, drl::eval::ErrorMode::Full6Dof);
+          m.trans.push_back(e.translation * 1e3);
+          m.rot.push_back(drl::degrees(e.rotation));
+          m.max_t = std::max(m.max_t, e.translation * 1e3);
+          m.max_r = std::max(m.max_r, drl::degrees(e.rotation));
+        }
+      }
+      for (auto& m : ms) {
+        const auto st = drl::eval::statistics(m.trans), sr = drl::eval::statistics(m.rot);
+        char tr[64], ro[64];
+        std::snprintf(tr, sizeof tr, "%.2f +- %.2f", st.mean, st.std_dev);
+        std::snprintf(ro, sizeof ro, "%.3f +- %.3f", sr.mean, sr.std_dev);
+        std::printf("%-12s %-13s %5d/%-3d %22s %9.2f %22s %9.3f %9.3f %9.3f\n",
+                    drl::sim::cameraMotionName(motion), m.name.c_str(), m.accepted, frames, tr,
+                    m.max_t, ro, m.max_r, drl::eval::statistics(m.reg_ms).median,
+                    drl::eval::statistics(m.total_ms).median);
+        std::fflush(stdout);
+      }
+    }
+  } catch (const std::exception& e) {
+    fail(e.what());
+  }
+  return 0;
+}
