@@ -15,6 +15,7 @@
 #include <drl/sim/depth_camera.hpp>
 #include <drl/sim/random.hpp>
 #include <drl/sim/surfel_map.hpp>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -133,42 +134,70 @@ PathRun runPath(const drl::SpatialMap<drl::VoxelHash3>& map, const drl::sim::Sur
 
 }  // namespace
 
-TEST_CASE("6 DoF tracking on simulated Kinect sequences of the ASL arena") {
-#ifndef DRL_HAVE_PCL
-  WARN("SKIPPED: built without PCL (the PLY map needs drl::pcl)");
-#else
-  DRL_REQUIRE_SHARED(ply, "datasets/asl_arena/flying_arena_map.ply");
-  const drl::PointCloud cloud = drl::loadPointCloudFile(ply);
-  REQUIRE(cloud.hasNormals());
-  const drl::sim::SurfelMap surfels = drl::sim::SurfelMap::fromCloud(cloud);
-  const drl::SpatialPipelineConfig cfg;
-  const auto map = drl::makeSpatialMap<drl::VoxelHash3>(cloud, cfg);  // built once, copied per path
-
-  SECTION("free-fly path") {
-    const PathRun r = runPath(map, surfels, cfg, drl::sim::CameraMotion::FreeFly);
-    CHECK(r.lost == 0);
-    CHECK(r.accepted == r.frames);
-    CHECK(r.eval.translation.mean <= 0.005);
-    CHECK(r.eval.rotation.mean <= drl::radians(0.15));
-  }
-  SECTION("translation path") {
-    const PathRun r = runPath(map, surfels, cfg, drl::sim::CameraMotion::Translation);
-    CHECK(r.lost == 0);
-    CHECK(r.accepted == r.frames);
-    CHECK(r.eval.translation.mean <= 0.005);
-    CHECK(r.eval.rotation.mean <= drl::radians(0.15));
-  }
-  SECTION("rotation path: away from the map and back") {
-    const PathRun r = runPath(map, surfels, cfg, drl::sim::CameraMotion::Rotation);
-    // The path does leave the map (otherwise this section tests nothing) ...
-    REQUIRE(r.out_of_view > 0);
-    CHECK(r.out_of_view_accepted == 0);
-    // ... no wrong pose is accepted meanwhile ...
-    CHECK(r.max_accepted_translation <= 0.05);
-    CHECK(r.max_accepted_rotation <= drl::radians(2.0));
-    // ... and tracking resumes once the map is back in view.
-    CHECK(r.resumed > 0);
-    CHECK(r.in_view_accepted >= 0.9 * r.in_view);
-  }
-#endif
+// One test case per path, so that ctest runs them in parallel (each is its own process).
+#ifdef DRL_HAVE_PCL
+namespace {
+struct Arena {
+  drl::PointCloud cloud;
+  drl::sim::SurfelMap surfels;
+  drl::SpatialPipelineConfig cfg;
+  drl::SpatialMap<drl::VoxelHash3> map;
+};
+/// The arena map, surfels and search structure, built once per process; nullptr (after a
+/// skip message) without the shared datasets.
+const Arena* arena() {
+  static std::unique_ptr<Arena> a = []() -> std::unique_ptr<Arena> {
+    const std::string ply = drl::test::sharedPath("datasets/asl_arena/flying_arena_map.ply");
+    if (ply.empty()) return nullptr;
+    auto out = std::make_unique<Arena>();
+    out->cloud = drl::loadPointCloudFile(ply);
+    out->surfels = drl::sim::SurfelMap::fromCloud(out->cloud);
+    out->map = drl::makeSpatialMap<drl::VoxelHash3>(out->cloud, out->cfg);
+    return out;
+  }();
+  if (!a)
+    WARN("SKIPPED: datasets/asl_arena/flying_arena_map.ply not found under " << DRL_SHARED_DIR);
+  return a.get();
 }
+}  // namespace
+
+TEST_CASE("6 DoF tracking, simulated Kinect in the ASL arena: free-fly path") {
+  const Arena* a = arena();
+  if (!a) return;
+  REQUIRE(a->cloud.hasNormals());
+  const PathRun r = runPath(a->map, a->surfels, a->cfg, drl::sim::CameraMotion::FreeFly);
+  CHECK(r.lost == 0);
+  CHECK(r.accepted == r.frames);
+  CHECK(r.eval.translation.mean <= 0.005);
+  CHECK(r.eval.rotation.mean <= drl::radians(0.15));
+}
+
+TEST_CASE("6 DoF tracking, simulated Kinect in the ASL arena: translation path") {
+  const Arena* a = arena();
+  if (!a) return;
+  const PathRun r = runPath(a->map, a->surfels, a->cfg, drl::sim::CameraMotion::Translation);
+  CHECK(r.lost == 0);
+  CHECK(r.accepted == r.frames);
+  CHECK(r.eval.translation.mean <= 0.005);
+  CHECK(r.eval.rotation.mean <= drl::radians(0.15));
+}
+
+TEST_CASE("6 DoF tracking, simulated Kinect in the ASL arena: rotation path, away and back") {
+  const Arena* a = arena();
+  if (!a) return;
+  const PathRun r = runPath(a->map, a->surfels, a->cfg, drl::sim::CameraMotion::Rotation);
+  // The path does leave the map (otherwise this tests nothing) ...
+  REQUIRE(r.out_of_view > 0);
+  CHECK(r.out_of_view_accepted == 0);
+  // ... no wrong pose is accepted meanwhile ...
+  CHECK(r.max_accepted_translation <= 0.05);
+  CHECK(r.max_accepted_rotation <= drl::radians(2.0));
+  // ... and tracking resumes once the map is back in view.
+  CHECK(r.resumed > 0);
+  CHECK(r.in_view_accepted >= 0.9 * r.in_view);
+}
+#else
+TEST_CASE("6 DoF tracking, simulated Kinect in the ASL arena") {
+  WARN("SKIPPED: built without PCL (the PLY map needs drl::pcl)");
+}
+#endif

@@ -70,7 +70,11 @@ struct SpatialPipelineConfig {
                             .min_inlier_ratio = 0.7,
                             .max_inlier_rmse = 0.02,
                             .max_correction_translation = 1e9,
-                            .max_correction_rotation = 1e9}};
+                            .max_correction_rotation = 1e9},
+      // Re-acquired orientations are a search step apart (several degrees): the recovery
+      // registration's wider reach brings them in.
+      .global_refinement = Stage::Recovery,
+      .global_ranking = {}};
 };
 
 }  // namespace drl
