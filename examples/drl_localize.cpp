@@ -6,6 +6,10 @@
 // Without --initial-pose the global stage (config global.method, default branch and bound)
 // finds the first pose; it also relocalizes whenever tracking is lost.
 //
+// With a point-cloud map (--map MAP.pcd or MAP.ply) it is the 6 DoF program instead, for depth
+// or 3D laser cloud streams: the options of drl_localize_3d (examples/localize_3d_run.hpp),
+// --initial-pose "x y z roll pitch yaw".
+//
 // Exit codes: 0 success, 2 bad input (message on stderr).
 
 // Under AddressSanitizer Eigen's aligned allocator differs from the plain malloc Debian's PCL
@@ -19,6 +23,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cctype>
 #include <chrono>
 #include <cstdio>
 #include <cstring>
@@ -37,6 +42,8 @@
 #include <string>
 #include <type_traits>
 #include <vector>
+
+#include "localize_3d_run.hpp"
 
 namespace {
 
@@ -57,7 +64,8 @@ void usage(std::FILE* f) {
       f,
       "usage: drl_localize --dataset DIR --map MAP.yaml [options]\n"
       "  --dataset DIR          dataset written by rosbag_to_dataset or drl_simulate\n"
-      "  --map FILE.yaml        ROS map_server occupancy grid\n"
+      "  --map FILE.yaml        ROS map_server occupancy grid (a .pcd / .ply point map runs\n"
+      "                         the 6 DoF pipeline: see drl_localize_3d --help)\n"
       "  --scan-topic NAME      laser topic (repeatable: several lasers are merged;\n"
       "                         the first one paces the updates). Default: every topic\n"
       "  --base-frame NAME      robot base frame (default base_footprint)\n"
@@ -320,7 +328,20 @@ int dispatchObjectives(const Options& o, const drl::PlanarPipelineConfig& cfg,
 
 }  // namespace
 
+/// A point-cloud map (.pcd / .ply) selects the 6 DoF pipeline (examples/localize_3d_run.hpp).
+bool spatialMapGiven(int argc, char** argv) {
+  for (int i = 1; i + 1 < argc; ++i) {
+    if (std::strcmp(argv[i], "--map") != 0) continue;
+    std::string ext = std::filesystem::path(argv[i + 1]).extension().string();
+    std::transform(ext.begin(), ext.end(), ext.begin(),
+                   [](unsigned char c) { return std::tolower(c); });
+    return ext == ".pcd" || ext == ".ply";
+  }
+  return false;
+}
+
 int main(int argc, char** argv) {
+  if (spatialMapGiven(argc, argv)) return drl::examples::runSpatial(argc, argv);
   try {
     Options o = parse(argc, argv);
     drl::PlanarPipelineConfig cfg;

@@ -2,6 +2,7 @@
 // a short simulated depth dataset of the built-in synthetic scene: a trajectory and diagnostics
 // come out, bad input exits with 2.
 #include <catch2/catch.hpp>
+#include <cstdlib>
 #include <drl/sim/camera_trajectory.hpp>
 #include <drl/sim/depth_dataset_simulator.hpp>
 #include <drl/sim/synthetic_scene.hpp>
@@ -76,6 +77,16 @@ TEST_CASE("drl_localize_3d replays a simulated depth dataset") {
              DRL_SOURCE_DIR "/examples/config/spatial_default.yaml"}) == 0);
   CHECK(lines(traj) == 10u);
   CHECK(lines(diag) == 11u);  // header + one row per cloud
+
+  SECTION("drl_localize runs the 6 DoF pipeline for a point-cloud map") {
+    const std::string exe = std::string(DRL_BINARY_DIR) + "/examples/drl_localize";
+    const std::string traj2 = (dir / "est2.tum").string();
+    const std::string cmd = "'" + exe + "' --dataset '" + data + "' --map '" + map +
+                            "' --initial-pose '" + pose.str() + "' --trajectory '" + traj2 +
+                            "' --quiet > /dev/null";
+    CHECK(std::system(cmd.c_str()) == 0);
+    CHECK(lines(traj2) == 10u);
+  }
 
   SECTION("bad input exits with 2") {
     CHECK(run({"--dataset", data, "--map", map}) == 2);                             // no pose
