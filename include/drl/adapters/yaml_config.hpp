@@ -111,13 +111,10 @@ class YamlSection {
   std::vector<std::string> known_;
 };
 
-inline void readIcp(YamlSection s, PlanarStageConfig& c) {
-  s.enumField(
-      "objective", c.objective,
-      std::map<std::string, PlanarObjective>{{"point_to_line", PlanarObjective::PointToLine},
-                                             {"point_to_point", PlanarObjective::PointToPoint}});
-  Icp2Config& i = c.icp;
-  s.field("max_correspondence_distance", i.max_correspondence_distance)
+/// The fields every ICP configuration has (Icp2Config, Icp3Config).
+template <class IcpConfig>
+YamlSection& readIcpCommon(YamlSection& s, IcpConfig& i) {
+  return s.field("max_correspondence_distance", i.max_correspondence_distance)
       .field("max_iterations", i.max_iterations)
       .field("translation_epsilon", i.translation_epsilon)
       .degreesField("rotation_epsilon_deg", i.rotation_epsilon)
@@ -130,7 +127,37 @@ inline void readIcp(YamlSection s, PlanarStageConfig& c) {
                                                          {"cauchy", RobustKernelType::Cauchy},
                                                          {"tukey", RobustKernelType::Tukey}})
       .field("kernel_scale", i.kernel.scale);
+}
+
+inline void readIcp(YamlSection s, PlanarStageConfig& c) {
+  s.enumField(
+      "objective", c.objective,
+      std::map<std::string, PlanarObjective>{{"point_to_line", PlanarObjective::PointToLine},
+                                             {"point_to_point", PlanarObjective::PointToPoint}});
+  readIcpCommon(s, c.icp);
   s.checkNoUnknownKeys();
+}
+
+/// DRL's escalation rules (both pipelines).
+inline void readEscalation(YamlSection s, EscalationConfig& ec) {
+  s.field("recovery_min_failures", ec.recovery_min_failures)
+      .field("recovery_min_time_without_pose", ec.recovery_min_time_without_pose)
+      .field("lost_after_failures", ec.lost_after_failures)
+      .field("lost_after_time", ec.lost_after_time)
+      .field("max_odometry_translation", ec.max_odometry_translation)
+      .degreesField("max_odometry_rotation_deg", ec.max_odometry_rotation);
+  s.checkNoUnknownKeys();
+}
+
+/// The parsed file; a missing or malformed file is a drl::Error naming it.
+inline YAML::Node loadYamlFile(const std::string& file) {
+  try {
+    return YAML::LoadFile(file);
+  } catch (const YAML::BadFile&) {
+    throw Error("cannot open parameter file '" + file + "'");
+  } catch (const YAML::Exception& e) {
+    throw Error("parameter file '" + file + "' is not valid YAML: " + e.what());
+  }
 }
 
 inline void readValidation(YamlSection s, ValidationConfig& v) {
@@ -154,14 +181,7 @@ inline void readValidation(YamlSection s, ValidationConfig& v) {
 /// malformed file, on any unknown key and on invalid values, and then leaves `out` unchanged.
 inline void loadPlanarConfig(const std::string& file, PlanarPipelineConfig& out) {
   PlanarPipelineConfig config = out;  // all or nothing: `out` changes only on success
-  YAML::Node root;
-  try {
-    root = YAML::LoadFile(file);
-  } catch (const YAML::BadFile&) {
-    throw Error("cannot open parameter file '" + file + "'");
-  } catch (const YAML::Exception& e) {
-    throw Error("parameter file '" + file + "' is not valid YAML: " + e.what());
-  }
+  const YAML::Node root = detail::loadYamlFile(file);
   if (root.IsNull()) return;  // empty file: nothing overridden
   detail::YamlSection top(root, "", file);
 
@@ -192,15 +212,7 @@ inline void loadPlanarConfig(const std::string& file, PlanarPipelineConfig& out)
   detail::readValidation(top.section("tracking_validation"), config.localizer.tracking_validation);
   detail::readValidation(top.section("recovery_validation"), config.localizer.recovery_validation);
 
-  auto e = top.section("escalation");
-  EscalationConfig& ec = config.localizer.escalation;
-  e.field("recovery_min_failures", ec.recovery_min_failures)
-      .field("recovery_min_time_without_pose", ec.recovery_min_time_without_pose)
-      .field("lost_after_failures", ec.lost_after_failures)
-      .field("lost_after_time", ec.lost_after_time)
-      .field("max_odometry_translation", ec.max_odometry_translation)
-      .degreesField("max_odometry_rotation_deg", ec.max_odometry_rotation);
-  e.checkNoUnknownKeys();
+  detail::readEscalation(top.section("escalation"), config.localizer.escalation);
 
   detail::readValidation(top.section("global_validation"), config.localizer.global_validation);
   auto g = top.section("global");

@@ -20,21 +20,7 @@ inline void readIcp3(YamlSection s, SpatialStageConfig& c) {
       "objective", c.objective,
       std::map<std::string, SpatialObjective>{{"point_to_plane", SpatialObjective::PointToPlane},
                                               {"point_to_point", SpatialObjective::PointToPoint}});
-  Icp3Config& i = c.icp;
-  s.field("max_correspondence_distance", i.max_correspondence_distance)
-      .field("max_iterations", i.max_iterations)
-      .field("translation_epsilon", i.translation_epsilon)
-      .degreesField("rotation_epsilon_deg", i.rotation_epsilon)
-      .field("relative_error_epsilon", i.relative_error_epsilon)
-      .field("max_time", i.max_time)
-      .field("min_correspondences", i.min_correspondences)
-      .enumField("kernel", i.kernel.type,
-                 std::map<std::string, RobustKernelType>{{"none", RobustKernelType::None},
-                                                         {"huber", RobustKernelType::Huber},
-                                                         {"cauchy", RobustKernelType::Cauchy},
-                                                         {"tukey", RobustKernelType::Tukey}})
-      .field("kernel_scale", i.kernel.scale)
-      .field("min_information_ratio", i.min_information_ratio);
+  readIcpCommon(s, c.icp).field("min_information_ratio", c.icp.min_information_ratio);
   s.checkNoUnknownKeys();
 }
 
@@ -55,14 +41,7 @@ inline void readVector3(YamlSection& s, const std::string& key, Eigen::Vector3f&
 /// Overrides `config` with the keys present in `file`; throws drl::Error on a missing or
 /// malformed file, on any unknown key and on invalid values.
 inline void loadSpatialConfig(const std::string& file, SpatialPipelineConfig& config) {
-  YAML::Node root;
-  try {
-    root = YAML::LoadFile(file);
-  } catch (const YAML::BadFile&) {
-    throw Error("cannot open parameter file '" + file + "'");
-  } catch (const YAML::Exception& e) {
-    throw Error("parameter file '" + file + "' is not valid YAML: " + e.what());
-  }
+  const YAML::Node root = detail::loadYamlFile(file);
   if (root.IsNull()) return;  // empty file: all defaults
   detail::YamlSection top(root, "", file);
 
@@ -104,15 +83,7 @@ inline void loadSpatialConfig(const std::string& file, SpatialPipelineConfig& co
   detail::readValidation(top.section("reacquisition_validation"),
                          config.localizer.global_validation);
 
-  auto e = top.section("escalation");
-  EscalationConfig& ec = config.localizer.escalation;
-  e.field("recovery_min_failures", ec.recovery_min_failures)
-      .field("recovery_min_time_without_pose", ec.recovery_min_time_without_pose)
-      .field("lost_after_failures", ec.lost_after_failures)
-      .field("lost_after_time", ec.lost_after_time)
-      .field("max_odometry_translation", ec.max_odometry_translation)
-      .degreesField("max_odometry_rotation_deg", ec.max_odometry_rotation);
-  e.checkNoUnknownKeys();
+  detail::readEscalation(top.section("escalation"), config.localizer.escalation);
   top.checkNoUnknownKeys();
 
   try {
