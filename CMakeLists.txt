@@ -29,6 +29,14 @@ target_compile_features(drl INTERFACE cxx_std_20)
 target_link_libraries(drl INTERFACE Eigen3::Eigen)
 set(drl_export_targets drl)
 
+# --- drl::io: file formats that need a parser library (yaml-cpp: map yaml, parameter files) ---
+find_package(yaml-cpp REQUIRED)
+add_library(drl_io INTERFACE)
+add_library(drl::io ALIAS drl_io)
+set_target_properties(drl_io PROPERTIES EXPORT_NAME io)
+target_link_libraries(drl_io INTERFACE drl yaml-cpp)
+list(APPEND drl_export_targets drl_io)
+
 # --- drl::pcl: adapters and IO that need PCL ------------------------------------------------
 if(DRL_WITH_PCL)
   # drl needs none of PCL's VTK-based parts, and Debian's VTK configuration fails without MPI
@@ -72,6 +80,13 @@ if(DRL_SANITIZE)
                                                        -Wno-maybe-uninitialized)
   target_link_options(drl_project_options INTERFACE -fsanitize=address,undefined)
 endif()
+
+# --- Tooling for the project's programs and tests (never installed as headers) -------------
+# Simulators, evaluation and dataset replay live under tools/include: a robot links drl::drl,
+# these serve the example programs, the tools, the tests and the benchmarks.
+add_library(drl_tooling INTERFACE)
+target_include_directories(drl_tooling INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/tools/include)
+target_link_libraries(drl_tooling INTERFACE drl drl_io)
 
 include(cmake/DrlPrograms.cmake)
 if(DRL_BUILD_EXAMPLES)

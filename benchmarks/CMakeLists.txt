@@ -5,7 +5,7 @@ file(GLOB drl_bench_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/bench_
 foreach(source IN LISTS drl_bench_sources)
   get_filename_component(name ${source} NAME_WE)
   add_executable(${name} ${source})
-  target_link_libraries(${name} PRIVATE drl::drl drl_project_options benchmark::benchmark)
+  target_link_libraries(${name} PRIVATE drl_tooling drl_project_options benchmark::benchmark)
   if(TARGET drl::pcl)
     target_link_libraries(${name} PRIVATE drl::pcl pcl_registration)
   endif()

@@ -32,11 +32,11 @@
 #include <cstdlib>
 #include <drl/adapters/pcl_feature_global.hpp>
 #include <drl/adapters/pcl_features.hpp>
-#include <drl/config/planar_config.hpp>
+#include <drl/pipeline/planar_pipeline_config.hpp>
 #include <drl/eval/trajectory_evaluation.hpp>
 #include <drl/global/branch_and_bound_2d.hpp>
 #include <drl/pipeline/planar_localizer.hpp>
-#include <drl/pipeline/scan_replay.hpp>
+#include <drl/replay/scan_replay.hpp>
 #include <functional>
 #include <memory>
 #include <string>

@@ -38,7 +38,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
-#include <drl/config/planar_config.hpp>
+#include <drl/pipeline/planar_pipeline_config.hpp>
 #include <drl/pipeline/planar_localizer.hpp>
 #include <drl/search/kdtree.hpp>
 #include <drl/sensors/scan_assembler.hpp>

@@ -20,9 +20,9 @@
 
 #include "drl/core/pose.hpp"
 #include "drl/core/transform_buffer.hpp"
-#include "drl/io/dataset.hpp"
-#include "drl/io/occupancy_grid.hpp"
-#include "drl/sensors/laser_scan.hpp"
+#include "drl/replay/dataset.hpp"
+#include "drl/adapters/yaml_occupancy_grid.hpp"
+#include "drl/core/laser_scan.hpp"
 
 namespace drl::bench {
 

@@ -30,11 +30,11 @@
 #include <drl/adapters/pcl_feature_global.hpp>
 #include <drl/adapters/yaml_config.hpp>
 #include <drl/global/branch_and_bound_2d.hpp>
-#include <drl/io/dataset.hpp>
-#include <drl/io/occupancy_grid.hpp>
-#include <drl/io/tum_trajectory.hpp>
+#include <drl/replay/dataset.hpp>
+#include <drl/adapters/yaml_occupancy_grid.hpp>
+#include <drl/replay/tum_trajectory.hpp>
 #include <drl/pipeline/planar_localizer.hpp>
-#include <drl/pipeline/scan_replay.hpp>
+#include <drl/replay/scan_replay.hpp>
 #include <filesystem>
 #include <map>
 #include <optional>

@@ -27,8 +27,8 @@
 #include <cstdlib>
 #include <drl/adapters/pcl_io.hpp>
 #include <drl/adapters/yaml_spatial_config.hpp>
-#include <drl/io/dataset.hpp>
-#include <drl/io/tum_trajectory.hpp>
+#include <drl/replay/dataset.hpp>
+#include <drl/replay/tum_trajectory.hpp>
 #include <drl/pipeline/spatial_localizer.hpp>
 #include <filesystem>
 #include <map>

@@ -3,7 +3,7 @@
 // occupancy grid (the map) and ray-cast exactly (the scans).
 
 #include <cmath>
-#include <drl/io/occupancy_grid.hpp>
+#include <drl/core/occupancy_grid.hpp>
 #include <limits>
 #include <numbers>
 #include <random>

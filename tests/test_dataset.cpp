@@ -4,7 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdlib>
-#include <drl/io/dataset.hpp>
+#include <drl/replay/dataset.hpp>
 #include <filesystem>
 #include <fstream>
 #include <limits>

@@ -4,7 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdlib>
-#include <drl/io/dataset.hpp>
+#include <drl/replay/dataset.hpp>
 #include <drl/sim/camera_trajectory.hpp>
 #include <drl/sim/depth_camera.hpp>
 #include <drl/sim/depth_dataset_simulator.hpp>

@@ -25,7 +25,7 @@
 #include "drl/eval/rigid_alignment.hpp"
 #include "drl/eval/statistics.hpp"
 #include "drl/eval/trajectory_evaluation.hpp"
-#include "drl/io/tum_trajectory.hpp"
+#include "drl/replay/tum_trajectory.hpp"
 #include "test_support.hpp"
 
 using drl::Pose3;

@@ -9,9 +9,9 @@
 #include <drl/eval/trajectory_evaluation.hpp>
 #include <drl/global/branch_and_bound_2d.hpp>
 #include <drl/global/hypothesis_ranking.hpp>
-#include <drl/io/dataset.hpp>
+#include <drl/replay/dataset.hpp>
 #include <drl/pipeline/planar_localizer.hpp>
-#include <drl/pipeline/scan_replay.hpp>
+#include <drl/replay/scan_replay.hpp>
 #include <drl/sim/ray_caster.hpp>
 #include <drl/sim/synthetic_map.hpp>
 #include <limits>

@@ -6,10 +6,10 @@
 #include <cmath>
 #include <drl/eval/trajectory_evaluation.hpp>
 #include <drl/global/branch_and_bound_2d.hpp>
-#include <drl/io/dataset.hpp>
-#include <drl/io/occupancy_grid.hpp>
+#include <drl/replay/dataset.hpp>
+#include <drl/adapters/yaml_occupancy_grid.hpp>
 #include <drl/pipeline/planar_localizer.hpp>
-#include <drl/pipeline/scan_replay.hpp>
+#include <drl/replay/scan_replay.hpp>
 #include <drl/sim/dataset_simulator.hpp>
 #include <drl/sim/synthetic_map.hpp>
 #include <drl/sim/trajectory_generator.hpp>

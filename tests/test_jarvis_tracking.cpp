@@ -4,9 +4,9 @@
 #include <catch2/catch.hpp>
 #include <cstdlib>
 #include <drl/eval/trajectory_evaluation.hpp>
-#include <drl/io/dataset.hpp>
+#include <drl/replay/dataset.hpp>
 #include <drl/pipeline/planar_localizer.hpp>
-#include <drl/pipeline/scan_replay.hpp>
+#include <drl/replay/scan_replay.hpp>
 #include <drl/search/kdtree.hpp>
 
 #include "test_support.hpp"

@@ -1,6 +1,6 @@
 #include <catch2/catch.hpp>
 #include <cstdio>
-#include <drl/io/occupancy_grid.hpp>
+#include <drl/adapters/yaml_occupancy_grid.hpp>
 #include <fstream>
 #include <numbers>
 

@@ -17,12 +17,12 @@
 #include <cstddef>
 #include <cstdlib>
 #include <drl/adapters/pcl_feature_global.hpp>
-#include <drl/config/planar_config.hpp>
+#include <drl/pipeline/planar_pipeline_config.hpp>
 #include <drl/eval/trajectory_evaluation.hpp>
 #include <drl/filters/grid_map_normals.hpp>
-#include <drl/io/dataset.hpp>
+#include <drl/replay/dataset.hpp>
 #include <drl/pipeline/planar_localizer.hpp>
-#include <drl/pipeline/scan_replay.hpp>
+#include <drl/replay/scan_replay.hpp>
 #include <drl/search/kdtree.hpp>
 #include <drl/search/spatial_map.hpp>
 #include <filesystem>

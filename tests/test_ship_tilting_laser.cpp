@@ -8,9 +8,9 @@
 #include <drl/adapters/pcl_io.hpp>
 #include <drl/eval/hand_eye_alignment.hpp>
 #include <drl/eval/trajectory_evaluation.hpp>
-#include <drl/io/dataset.hpp>
-#include <drl/io/tracker_trajectory.hpp>
-#include <drl/pipeline/tilting_laser_tracking.hpp>
+#include <drl/replay/dataset.hpp>
+#include <drl/replay/tracker_trajectory.hpp>
+#include <drl/replay/tilting_laser_tracking.hpp>
 #include <fstream>
 
 #include "test_support.hpp"

@@ -4,7 +4,7 @@
 #include <catch2/catch.hpp>
 #include <drl/eval/trajectory_evaluation.hpp>
 #include <drl/pipeline/planar_localizer.hpp>
-#include <drl/pipeline/scan_replay.hpp>
+#include <drl/replay/scan_replay.hpp>
 #include <drl/sim/dataset_simulator.hpp>
 #include <drl/sim/synthetic_map.hpp>
 #include <drl/sim/trajectory_generator.hpp>

@@ -3,8 +3,8 @@
 #include <catch2/catch.hpp>
 #include <cmath>
 #include <cstdlib>
-#include <drl/io/dataset.hpp>
-#include <drl/io/occupancy_grid.hpp>
+#include <drl/replay/dataset.hpp>
+#include <drl/adapters/yaml_occupancy_grid.hpp>
 #include <drl/sim/dataset_simulator.hpp>
 #include <drl/sim/free_space.hpp>
 #include <drl/sim/laser_simulator.hpp>

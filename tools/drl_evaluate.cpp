@@ -21,8 +21,8 @@
 #include "drl/core/pose.hpp"
 #include "drl/eval/evaluation_plot.hpp"
 #include "drl/eval/trajectory_evaluation.hpp"
-#include "drl/io/occupancy_grid.hpp"
-#include "drl/io/tum_trajectory.hpp"
+#include "drl/adapters/yaml_occupancy_grid.hpp"
+#include "drl/replay/tum_trajectory.hpp"
 
 namespace {
 

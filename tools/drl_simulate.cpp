@@ -16,8 +16,8 @@
 
 #include "drl/core/error.hpp"
 #include "drl/core/pose.hpp"
-#include "drl/io/dataset.hpp"
-#include "drl/io/occupancy_grid.hpp"
+#include "drl/replay/dataset.hpp"
+#include "drl/adapters/yaml_occupancy_grid.hpp"
 #include "drl/sim/dataset_simulator.hpp"
 #include "drl/sim/free_space.hpp"
 #include "drl/sim/synthetic_map.hpp"

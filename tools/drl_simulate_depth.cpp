@@ -17,7 +17,7 @@
 #include "drl/adapters/pcl_io.hpp"
 #include "drl/core/error.hpp"
 #include "drl/core/pose.hpp"
-#include "drl/io/dataset.hpp"
+#include "drl/replay/dataset.hpp"
 #include "drl/sim/camera_trajectory.hpp"
 #include "drl/sim/depth_camera.hpp"
 #include "drl/sim/depth_dataset_simulator.hpp"

@@ -1,6 +1,6 @@
 // Replays a dataset's tilting-laser scans (tools/rosbag_to_dataset output) against a 3D map in
 // 6 DoF: sweeps assembled with per-beam de-skew, one Localizer update per sweep (see
-// drl/pipeline/tilting_laser_tracking.hpp and docs/tilting_laser.md). Writes the accepted poses
+// drl/replay/tilting_laser_tracking.hpp and docs/tilting_laser.md). Writes the accepted poses
 // as a TUM trajectory and prints a summary: status counts, whether tracking was ever lost, time
 // per update and per sweep assembly.
 #include <algorithm>
@@ -10,10 +10,10 @@
 #include <drl/adapters/pcl_io.hpp>
 #include <drl/eval/hand_eye_alignment.hpp>
 #include <drl/eval/trajectory_evaluation.hpp>
-#include <drl/io/dataset.hpp>
-#include <drl/io/tracker_trajectory.hpp>
-#include <drl/io/tum_trajectory.hpp>
-#include <drl/pipeline/tilting_laser_tracking.hpp>
+#include <drl/replay/dataset.hpp>
+#include <drl/replay/tracker_trajectory.hpp>
+#include <drl/replay/tum_trajectory.hpp>
+#include <drl/replay/tilting_laser_tracking.hpp>
 #include <iostream>
 #include <sstream>
 #include <string>
@@ -36,7 +36,7 @@ options:
   --voxel M              sensor-cloud voxel leaf (m, default 0.05)
   --max-points N         sensor points per update after the voxel grid (default 1500)
   --ground-truth FILE.traj   also score against a tracker .traj ground truth (microseconds,
-                         mm, degrees; drl/io/tracker_trajectory.hpp): drl_evaluate's 6 DoF
+                         mm, degrees; drl/replay/tracker_trajectory.hpp): drl_evaluate's 6 DoF
                          rigid alignment with a +-20 s time-offset search, then the same
                          offset with a fitted marker-to-base offset (drl/eval/hand_eye_alignment.hpp)
   --no-deskew            place every scan with the sensor pose at its stamp (comparison)

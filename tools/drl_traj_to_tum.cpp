@@ -1,17 +1,17 @@
 // Converts an external tracker's ".traj" ground truth (ship_interior_corner's
 // climbing_up_and_down_palette_facing_door.traj) into a TUM trajectory that drl_evaluate and
-// drl/io/tum_trajectory.hpp read. One sample per line, comma or space separated:
+// drl/replay/tum_trajectory.hpp read. One sample per line, comma or space separated:
 //   time, x, y, z, roll, pitch, yaw
 // positions in millimetres, angles in degrees, rotation R = Rz(yaw) Ry(pitch) Rx(roll)
 // (makePose3's ZYX convention), all in the tracker's own frame.
 //
-// (format, units and conventions: drl/io/tracker_trajectory.hpp).
+// (format, units and conventions: drl/replay/tracker_trajectory.hpp).
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <drl/core/pose.hpp>
-#include <drl/io/tracker_trajectory.hpp>
-#include <drl/io/tum_trajectory.hpp>
+#include <drl/replay/tracker_trajectory.hpp>
+#include <drl/replay/tum_trajectory.hpp>
 #include <iostream>
 #include <string>
 

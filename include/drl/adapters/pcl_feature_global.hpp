@@ -48,7 +48,7 @@
 #include "drl/adapters/pcl_features.hpp"
 #include "drl/core/error.hpp"
 #include "drl/core/pose.hpp"
-#include "drl/pipeline/pose_hypothesis.hpp"
+#include "drl/core/pose_hypothesis.hpp"
 #include "drl/search/nearest.hpp"
 
 namespace drl {

@@ -12,7 +12,7 @@
 #include <utility>
 #include <vector>
 
-#include "drl/config/planar_config.hpp"
+#include "drl/pipeline/planar_pipeline_config.hpp"
 #include "drl/core/error.hpp"
 #include "drl/core/pose.hpp"
 

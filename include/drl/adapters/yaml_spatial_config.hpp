@@ -9,7 +9,7 @@
 #include <vector>
 
 #include "drl/adapters/yaml_config.hpp"
-#include "drl/config/spatial_config.hpp"
+#include "drl/pipeline/spatial_pipeline_config.hpp"
 
 namespace drl {
 

@@ -9,7 +9,7 @@
 #include <cmath>
 #include <vector>
 
-#include "drl/io/occupancy_grid.hpp"
+#include "drl/core/occupancy_grid.hpp"
 
 namespace drl {
 

@@ -23,10 +23,11 @@
 #include <vector>
 
 #include "drl/core/pose.hpp"
-#include "drl/pipeline/pose_hypothesis.hpp"
+#include "drl/core/pose_hypothesis.hpp"
 #include "drl/registration/registration_result.hpp"
 #include "drl/validation/euclidean_validator.hpp"
 #include "drl/validation/validation.hpp"
+#include "drl/global/hypothesis_ranking_config.hpp"
 
 namespace drl {
 
@@ -42,20 +43,6 @@ struct RefinedHypothesis {
   double over_rival = std::numeric_limits<double>::infinity();
 
   const Pose3& pose() const { return registration.pose; }
-};
-
-struct HypothesisRankingConfig {
-  /// The best validated hypothesis is accepted only when its score is at least this many
-  /// times its best distinct rival's. On Jarvis full scans the truth beats every rival by
-  /// >= 1.29; with the scan cut to a 120-degree sector, wrong poses won by 1.16 - 1.17 (the
-  /// truth second), which 1.2 turns into "ambiguous" instead of a wrong accepted pose.
-  double min_ratio_over_rival = 1.2;
-  /// Refined poses closer than both are one hypothesis: several search hypotheses on the
-  /// same peak converge to the same pose.
-  double same_translation = 0.1;  // m
-  double same_rotation = radians(3.0);
-  /// Only validated hypotheses count as rivals (less conservative; off by default).
-  bool rivals_must_validate = false;
 };
 
 struct HypothesisRanking {

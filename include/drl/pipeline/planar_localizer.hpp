@@ -6,11 +6,12 @@
 #include <type_traits>
 #include <utility>
 
-#include "drl/config/planar_config.hpp"
+#include "drl/pipeline/planar_pipeline_config.hpp"
 #include "drl/filters/grid_map_normals.hpp"
 #include "drl/global/branch_and_bound_2d.hpp"
 #include "drl/pipeline/localizer.hpp"
 #include "drl/pipeline/planar_preprocessor.hpp"
+#include "drl/registration/icp_2d.hpp"
 #include "drl/search/lookup_grid.hpp"
 #include "drl/search/planar_map.hpp"
 

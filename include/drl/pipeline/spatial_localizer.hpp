@@ -9,7 +9,7 @@
 #include <utility>
 #include <vector>
 
-#include "drl/config/spatial_config.hpp"
+#include "drl/pipeline/spatial_pipeline_config.hpp"
 #include "drl/core/error.hpp"
 #include "drl/core/point_cloud.hpp"
 #include "drl/filters/normal_estimation.hpp"

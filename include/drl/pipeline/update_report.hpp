@@ -8,6 +8,7 @@
 #include <limits>
 
 #include "drl/core/pose.hpp"
+#include "drl/pipeline/stage.hpp"
 #include "drl/registration/registration_result.hpp"
 #include "drl/validation/validation.hpp"
 
@@ -36,22 +37,6 @@ inline const char* toString(Status s) {
       return "lost";
     case Status::NotInitialized:
       return "not_initialized";
-  }
-  return "unknown";
-}
-
-enum class Stage : std::uint8_t { None, Tracking, Recovery, Global };
-
-inline const char* toString(Stage s) {
-  switch (s) {
-    case Stage::None:
-      return "none";
-    case Stage::Tracking:
-      return "tracking";
-    case Stage::Recovery:
-      return "recovery";
-    case Stage::Global:
-      return "global";
   }
   return "unknown";
 }

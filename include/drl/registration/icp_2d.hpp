@@ -21,22 +21,12 @@
 #include "drl/registration/registration_result.hpp"
 #include "drl/registration/robust_kernel.hpp"
 #include "drl/search/planar_map.hpp"
+#include "drl/registration/icp_2d_config.hpp"
 
 namespace drl {
 
 struct PointToPoint {};
 struct PointToLine {};
-
-struct Icp2Config {
-  float max_correspondence_distance = 0.5f;  // m
-  int max_iterations = 50;
-  double translation_epsilon = 1e-5;     // m, increment below which it has converged
-  double rotation_epsilon = 1e-5;        // rad
-  double relative_error_epsilon = 1e-6;  // relative change of the mean squared error
-  double max_time = 0.05;                // s of wall time
-  std::uint32_t min_correspondences = 10;
-  RobustKernel kernel{RobustKernelType::Huber, 0.05};
-};
 
 template <class Objective = PointToLine>
 class Icp2 {

@@ -19,30 +19,10 @@
 #include "drl/core/point_cloud.hpp"
 #include "drl/core/pose.hpp"
 #include "drl/core/transform_buffer.hpp"
-#include "drl/sensors/laser_scan.hpp"
+#include "drl/core/laser_scan.hpp"
+#include "drl/sensors/scan_assembly_config.hpp"
 
 namespace drl {
-
-struct ScanAssemblyConfig {
-  std::string target_frame = "base_footprint";
-  std::string fixed_frame = "odom";
-  /// User cut-offs (m), applied on top of the scan's own limits.
-  float min_range = 0.0f;
-  float max_range = std::numeric_limits<float>::infinity();
-  /// Cut-offs relative to the scan's limits: beams with r <= range_min + margin or
-  /// r >= range_max - margin are dropped (drivers report saturated beams at range_max).
-  float range_min_margin = 0.0f;
-  float range_max_margin = 0.0f;
-  /// Transform each beam with the sensor pose at its own time. Without it every beam uses the
-  /// pose at the reference time (what a naive assembler does).
-  bool deskew = true;
-  /// Spacing (s) of exact transform lookups across a scan; beams between two of them are
-  /// interpolated (linear translation, normalised quaternion lerp: at a few milliseconds
-  /// apart it differs from slerp by far less than a micrometre). 0 = exact lookup per beam.
-  double deskew_knot_interval = 0.005;
-  /// Keep the beam intensities in the cloud when the scan has them.
-  bool keep_intensities = false;
-};
 
 class ScanAssembler {
  public:

@@ -27,7 +27,7 @@
 #include "drl/core/point_cloud.hpp"
 #include "drl/core/pose.hpp"
 #include "drl/core/transform_buffer.hpp"
-#include "drl/sensors/laser_scan.hpp"
+#include "drl/core/laser_scan.hpp"
 #include "drl/sensors/scan_assembler.hpp"
 
 namespace drl {

@@ -20,7 +20,7 @@
 
 #include "drl/core/error.hpp"
 #include "drl/core/pose.hpp"
-#include "drl/io/occupancy_grid.hpp"
+#include "drl/core/occupancy_grid.hpp"
 
 namespace drl::sim {
 

@@ -18,7 +18,7 @@
 
 #include "drl/core/error.hpp"
 #include "drl/core/pose.hpp"
-#include "drl/io/occupancy_grid.hpp"
+#include "drl/core/occupancy_grid.hpp"
 #include "drl/sim/occupancy_grid_writer.hpp"
 
 namespace drl::sim {

@@ -12,7 +12,7 @@
 #include <vector>
 
 #include "drl/core/error.hpp"
-#include "drl/io/occupancy_grid.hpp"
+#include "drl/core/occupancy_grid.hpp"
 #include "drl/sim/trajectory_generator.hpp"
 
 namespace drl::sim {

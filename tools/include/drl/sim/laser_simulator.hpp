@@ -16,8 +16,8 @@
 
 #include "drl/core/error.hpp"
 #include "drl/core/pose.hpp"
-#include "drl/io/occupancy_grid.hpp"
-#include "drl/sensors/laser_scan.hpp"
+#include "drl/core/occupancy_grid.hpp"
+#include "drl/core/laser_scan.hpp"
 #include "drl/sim/random.hpp"
 #include "drl/sim/ray_caster.hpp"
 

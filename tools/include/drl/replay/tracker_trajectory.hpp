@@ -18,7 +18,7 @@
 
 #include "drl/core/error.hpp"
 #include "drl/core/pose.hpp"
-#include "drl/io/tum_trajectory.hpp"
+#include "drl/replay/tum_trajectory.hpp"
 
 namespace drl {
 

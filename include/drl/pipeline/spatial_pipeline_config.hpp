@@ -6,10 +6,10 @@
 
 #include <cstdint>
 
-#include "drl/global/orientation_search.hpp"
-#include "drl/pipeline/localizer.hpp"
-#include "drl/pipeline/spatial_preprocessor.hpp"
-#include "drl/registration/icp_3d.hpp"
+#include "drl/global/orientation_search_config.hpp"
+#include "drl/pipeline/localizer_config.hpp"
+#include "drl/pipeline/spatial_preprocess_config.hpp"
+#include "drl/registration/icp_3d_config.hpp"
 
 namespace drl {
 

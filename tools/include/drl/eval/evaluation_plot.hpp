@@ -12,7 +12,7 @@
 
 #include "drl/eval/plot.hpp"
 #include "drl/eval/trajectory_evaluation.hpp"
-#include "drl/io/occupancy_grid.hpp"
+#include "drl/core/occupancy_grid.hpp"
 
 namespace drl::eval {
 

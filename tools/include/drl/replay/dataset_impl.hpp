@@ -23,7 +23,7 @@
 
 #include "drl/core/error.hpp"
 #include "drl/io/cloud_file.hpp"
-#include "drl/io/dataset.hpp"
+#include "drl/replay/dataset.hpp"
 
 namespace drl {
 

@@ -26,7 +26,7 @@
 
 #include "drl/core/error.hpp"
 #include "drl/core/pose.hpp"
-#include "drl/io/dataset.hpp"
+#include "drl/replay/dataset.hpp"
 #include "drl/sim/depth_camera.hpp"
 #include "drl/sim/random.hpp"
 #include "drl/sim/surfel_map.hpp"

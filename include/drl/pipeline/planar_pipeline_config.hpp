@@ -6,10 +6,10 @@
 #include <cstdint>
 #include <string>
 
-#include "drl/global/branch_and_bound_2d.hpp"
-#include "drl/pipeline/localizer.hpp"
-#include "drl/registration/icp_2d.hpp"
-#include "drl/sensors/scan_assembler.hpp"
+#include "drl/global/branch_and_bound_config.hpp"
+#include "drl/pipeline/localizer_config.hpp"
+#include "drl/registration/icp_2d_config.hpp"
+#include "drl/sensors/scan_assembly_config.hpp"
 
 namespace drl {
 

@@ -11,7 +11,7 @@
 #include "drl/core/error.hpp"
 #include "drl/core/point_cloud.hpp"
 #include "drl/core/transform_buffer.hpp"
-#include "drl/io/dataset.hpp"
+#include "drl/replay/dataset.hpp"
 #include "drl/sensors/scan_assembler.hpp"
 
 namespace drl {

@@ -9,8 +9,8 @@
 #include "drl/core/point_cloud.hpp"
 #include "drl/core/pose.hpp"
 #include "drl/core/transform_buffer.hpp"
-#include "drl/io/tum_trajectory.hpp"
-#include "drl/sensors/laser_scan.hpp"
+#include "drl/replay/tum_trajectory.hpp"
+#include "drl/core/laser_scan.hpp"
 
 namespace drl {
 
@@ -86,4 +86,4 @@ void writeDataset(const Dataset& dataset, const std::string& directory);
 
 }  // namespace drl
 
-#include "drl/io/dataset_impl.hpp"
+#include "drl/replay/dataset_impl.hpp"

@@ -28,7 +28,7 @@
 #include "drl/core/pose.hpp"
 #include "drl/eval/rigid_alignment.hpp"
 #include "drl/eval/statistics.hpp"
-#include "drl/io/tum_trajectory.hpp"
+#include "drl/replay/tum_trajectory.hpp"
 
 namespace drl::eval {
 

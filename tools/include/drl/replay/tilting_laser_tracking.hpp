@@ -26,7 +26,7 @@
 #include "drl/filters/random_sample.hpp"
 #include "drl/filters/range_filter.hpp"
 #include "drl/filters/voxel_grid.hpp"
-#include "drl/io/dataset.hpp"
+#include "drl/replay/dataset.hpp"
 #include "drl/pipeline/localizer.hpp"
 #include "drl/registration/icp_3d.hpp"
 #include "drl/search/spatial_map.hpp"

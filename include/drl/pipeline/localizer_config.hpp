@@ -1,0 +1,53 @@
+#pragma once
+// Parameters of the Localizer's escalation and of each stage's validation (paper section 2.5).
+
+#include <cstdint>
+
+#include "drl/core/pose.hpp"
+#include "drl/global/hypothesis_ranking_config.hpp"
+#include "drl/pipeline/stage.hpp"
+#include "drl/validation/validation_config.hpp"
+
+namespace drl {
+
+/// DRL's escalation rules (paper section 2.5).
+struct EscalationConfig {
+  /// Recovery runs after a tracking rejection once at least this many consecutive updates
+  /// failed (1 = right away) and at least this long passed since the last valid pose.
+  std::uint32_t recovery_min_failures = 1;
+  double recovery_min_time_without_pose = 0.0;  // s
+  /// Lost after this many consecutive failures, or this long without a valid pose (checked
+  /// on failures only). Lost hands over to the global stage (tracking is still tried first,
+  /// recovery is not), so it may come early: a kidnapped robot must be found within seconds,
+  /// and 10 failures are 1.25 s of an 8 Hz laser, 0.33 s of a 30 Hz camera.
+  std::uint32_t lost_after_failures = 10;
+  double lost_after_time = 2.0;  // s
+  /// An odometry delta beyond these (per update) is treated as a jump and not trusted: the
+  /// stages then start from the last pose instead.
+  double max_odometry_translation = 1.0;  // m
+  double max_odometry_rotation = radians(90.0);
+};
+
+struct LocalizerConfig {
+  EscalationConfig escalation;
+  // Tracking corrects odometry drift between two scans: centimetres, a few degrees. A larger
+  // correction means the registration slid into another minimum (the wrong poses that score
+  // well are slides along walls), which recovery, with its stricter fit checks, must confirm.
+  ValidationConfig tracking_validation{.max_correction_translation = 0.2,
+                                       .max_correction_rotation = radians(10.0)};
+  ValidationConfig recovery_validation{.min_inlier_ratio = 0.6,
+                                       .max_inlier_rmse = 0.03,
+                                       .max_correction_translation = 3.0,
+                                       .max_correction_rotation = radians(90.0)};
+  ValidationConfig global_validation{
+      .min_inlier_ratio = 0.6, .max_correction_translation = 1e9, .max_correction_rotation = 1e9};
+  /// Which registration refines the global stage's hypotheses. The tracking registration is
+  /// the precise one and the searches put their hypotheses within its reach (a lattice cell
+  /// and angle step for branch and bound, a RANSAC inlier distance for features); the
+  /// recovery registration's wider reach lets distinct hypotheses slide onto the same pose.
+  Stage global_refinement = Stage::Tracking;
+  /// Accept a global result only with a clear margin over its best distinct rival.
+  HypothesisRankingConfig global_ranking;
+};
+
+}  // namespace drl

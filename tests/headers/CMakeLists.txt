@@ -1,0 +1,38 @@
+# Every header compiles on its own: one generated translation unit per header, including it
+# alone (at -O0, where the cost is parsing the header). Adapters are checked
+# with their libraries; a header that forgot an include fails here, not in a user's build.
+file(GLOB_RECURSE drl_public_headers RELATIVE ${PROJECT_SOURCE_DIR}/include CONFIGURE_DEPENDS
+     ${PROJECT_SOURCE_DIR}/include/drl/*.hpp)
+file(GLOB_RECURSE drl_tooling_headers RELATIVE ${PROJECT_SOURCE_DIR}/tools/include CONFIGURE_DEPENDS
+     ${PROJECT_SOURCE_DIR}/tools/include/drl/*.hpp)
+set(drl_header_sources)
+foreach(header IN LISTS drl_public_headers drl_tooling_headers)
+  if(NOT TARGET drl::pcl AND header MATCHES "pcl_")
+    continue()
+  endif()
+  if(NOT TARGET drl::octomap AND header MATCHES "octomap")
+    continue()
+  endif()
+  string(MAKE_C_IDENTIFIER "${header}" stem)
+  set(source ${CMAKE_CURRENT_BINARY_DIR}/${stem}.cpp)
+  set(content "#include \"${header}\"\n")
+  if(EXISTS ${source})
+    file(READ ${source} old)
+  else()
+    set(old "")
+  endif()
+  if(NOT old STREQUAL content)
+    file(WRITE ${source} "${content}")
+  endif()
+  list(APPEND drl_header_sources ${source})
+endforeach()
+add_library(drl_header_check OBJECT ${drl_header_sources})
+# Unused inline code is not emitted at -O0: the cost is parsing the header.
+target_compile_options(drl_header_check PRIVATE -O0 -g0)
+target_link_libraries(drl_header_check PRIVATE drl_tooling drl_project_options)
+if(TARGET drl::pcl)
+  target_link_libraries(drl_header_check PRIVATE drl::pcl)
+endif()
+if(TARGET drl::octomap)
+  target_link_libraries(drl_header_check PRIVATE drl::octomap)
+endif()
