@@ -4,7 +4,7 @@ included outside the adapters. Layers (docs/architecture.md), lowest first; a he
 include its own folder and any folder of a lower rank, never a sibling of the same rank:
 
   core < io, sensors, filters < search < registration < validation < global, mapping
-       < pipeline < adapters < replay < eval, sim (tooling, tools/include)
+       < pipeline < adapters < replay < eval < sim (tooling, tools/include)
 
 Usage: check_layers.py [ROOT]   (ROOT defaults to the repository this script is in)
 """
@@ -22,7 +22,8 @@ RANK = {
     "pipeline": 6,
     "adapters": 7,
     "replay": 8,
-    "eval": 9, "sim": 9,
+    "eval": 9,
+    "sim": 10,
 }
 # Libraries that only adapters (and tooling above them) may include.
 ADAPTER_ONLY = ("pcl/", "octomap/", "yaml-cpp/", "ros/", "tf2", "pybind11/", "png.h")

@@ -10,7 +10,11 @@ packages=(
   liboctomap-dev       # OctoMap component
   catch2               # tests (Catch2 v2)
   libbenchmark-dev     # microbenchmarks
-  libyaml-cpp-dev      # parameter files of the example programs
+  libyaml-cpp-dev      # map yaml and parameter files (drl::io)
+  libcli11-dev         # command-line options of the example programs and tools
+  libpng-dev           # PNG images written by the tools (evaluation plots, depth images)
+  python3-matplotlib   # scripts/plot_evaluation.py: evaluation plots from drl_evaluate's CSV
+  python3-numpy        # (matplotlib's array input)
   python3-rosbag       # tools/rosbag_to_dataset (ROS 1 bag reader, no ROS install needed)
 )
 
