@@ -79,6 +79,10 @@ if(DRL_SANITIZE)
                                                        -fno-omit-frame-pointer -fno-sanitize-recover=all
                                                        -Wno-maybe-uninitialized)
   target_link_options(drl_project_options INTERFACE -fsanitize=address,undefined)
+  # Under ASan, Eigen's aligned allocator and the plain malloc of Debian's PCL libraries must
+  # agree, since PCL frees blocks drl allocated through Eigen. One setting for every
+  # translation unit of an executable (it changes Eigen's inline allocation functions).
+  target_compile_definitions(drl_project_options INTERFACE EIGEN_MALLOC_ALREADY_ALIGNED=1)
 endif()
 
 # --- Tooling for the project's programs and tests (never installed as headers) -------------

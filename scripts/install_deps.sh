@@ -4,7 +4,7 @@
 set -euo pipefail
 
 packages=(
-  build-essential cmake pkg-config
+  build-essential cmake ninja-build pkg-config
   libeigen3-dev        # core
   libpcl-dev           # PCL adapters, PCD/PLY IO, PCL baselines in benchmarks
   liboctomap-dev       # OctoMap component

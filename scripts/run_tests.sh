@@ -1,15 +1,10 @@
 #!/usr/bin/env bash
-# The test command: installs what is missing, builds everything (Release), runs every test,
-# then builds and runs the core tests again under AddressSanitizer + UndefinedBehaviorSanitizer.
-# Benchmarks are built (not run) in the Release build.
+# The test command: installs what is missing, builds every target (Release: library checks,
+# programs, tests, benchmarks) and runs every test, then builds the tests and the programs
+# they run again under AddressSanitizer + UndefinedBehaviorSanitizer and runs every test again.
+# Benchmarks are built (not run): benchmarks measure speed, tests check correctness.
 #
-# Usage: scripts/run_tests.sh [--no-sanitizers | --all-sanitizers]
-#
-# The sanitizer pass covers the tests of drl's own code (the ones that do not compile PCL's
-# feature, registration or surface templates); --all-sanitizers builds and runs every test
-# under the sanitizers too. Why not always: on a 2-core machine the full sanitizer build of
-# the PCL-heavy tests and tools takes longer than the whole CI budget, and those tests mostly
-# exercise PCL; they were run under the sanitizers when they were written.
+# Usage: scripts/run_tests.sh [--no-sanitizers]
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cd "$root"
@@ -17,42 +12,43 @@ bash scripts/install_deps.sh
 
 jobs="${DRL_JOBS:-$(nproc)}"
 sanitizers=1
-all_sanitizers=0
 case "${1:-}" in
   --no-sanitizers) sanitizers=0 ;;
-  --all-sanitizers) all_sanitizers=1 ;;
   "") ;;
-  *) echo "usage: $0 [--no-sanitizers | --all-sanitizers]" >&2; exit 2 ;;
+  *) echo "usage: $0 [--no-sanitizers]" >&2; exit 2 ;;
 esac
+# Ninja schedules every target of a build across the cores (make's top level runs several
+# named targets one after another).
+generator=(-G Ninja)
+if [ -f build/release/CMakeCache.txt ] && ! grep -q '^CMAKE_GENERATOR:INTERNAL=Ninja' build/release/CMakeCache.txt; then
+  echo "drl: build/release was configured with another generator; remove it first" >&2
+  exit 2
+fi
 
-# Tests (and the tools they run) in the default sanitizer pass.
-sanitize_tests=(test_config test_core test_dataset test_evaluation test_filters_3d test_global_2d
-                test_global_localization test_jarvis_tracking test_localizer test_maps
-                test_registration_2d test_registration_3d test_scan_assembly
-                test_simulated_tracking test_simulation test_spatial_pipeline test_sweep_assembler)
-sanitize_tools=(drl_simulate drl_evaluate)
-
+stamp() { date +%s; }
+t0=$(stamp)
 echo "== Release build =="
-cmake -S . -B build/release -DCMAKE_BUILD_TYPE=Release
+cmake -S . -B build/release "${generator[@]}" -DCMAKE_BUILD_TYPE=Release
 cmake --build build/release -j "$jobs"
+t1=$(stamp)
 (cd build/release && ctest --output-on-failure -j "$jobs")
+t2=$(stamp)
+echo "drl: Release build $((t1 - t0)) s, tests $((t2 - t1)) s"
 
 if [ "$sanitizers" = 1 ]; then
   echo "== ASan + UBSan build =="
   # -O1 with line tables only: much faster to compile than -O2 -g on 2 cores, and ASan's
-  # reports still name the file and line.
-  cmake -S . -B build/sanitize -DCMAKE_BUILD_TYPE=Debug -DCMAKE_CXX_FLAGS_DEBUG="-O1 -g1" \
-        -DDRL_SANITIZE=ON -DDRL_BUILD_BENCHMARKS=OFF
-  # The consumer test builds an ordinary (non-sanitized) project; it already ran above.
-  if [ "$all_sanitizers" = 1 ]; then
-    cmake --build build/sanitize -j "$jobs"
-    select=(-E "drl_consumer_project|drl_install_for_consumer")
-  else
-    cmake --build build/sanitize -j "$jobs" --target "${sanitize_tests[@]}" "${sanitize_tools[@]}"
-    select=(-R "^($(IFS='|'; echo "${sanitize_tests[*]}")):")
-  fi
+  # reports still name the file and line. Only the tests and the programs they run are built.
+  cmake -S . -B build/sanitize "${generator[@]}" -DCMAKE_BUILD_TYPE=Debug \
+        -DCMAKE_CXX_FLAGS_DEBUG="-O1 -g1" -DDRL_SANITIZE=ON -DDRL_BUILD_BENCHMARKS=OFF
+  cmake --build build/sanitize -j "$jobs" --target drl_tests
+  t3=$(stamp)
+  # The structure checks (layers, headers, compile-fail, the installed package) are not about
+  # memory errors and ran above.
   (cd build/sanitize && ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 \
      UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
-     ctest --output-on-failure -j "$jobs" "${select[@]}")
+     ctest --output-on-failure -j "$jobs" -R '^drl_tests_')
+  t4=$(stamp)
+  echo "drl: sanitizer build $((t3 - t2)) s, tests $((t4 - t3)) s"
 fi
-echo "drl: all tests passed"
+echo "drl: all tests passed in $(( $(stamp) - t0 )) s"

@@ -1,26 +1,55 @@
-# Every tests/test_<name>.cpp is one Catch2 v2 executable sharing one precompiled Catch main;
-# each TEST_CASE is registered with ctest by catch_discover_tests.
+# Tests are grouped into a few Catch2 v2 executables by what they compile: PCL's headers and
+# libraries are parsed and linked once per group instead of once per test file, and each group
+# shares one precompiled header of its heavy includes. Every TEST_CASE is registered with ctest
+# by catch_discover_tests as "<group>: <test case>". A new tests/test_<name>.cpp joins
+# drl_tests_core unless it is listed in a PCL group below.
 find_package(Catch2 2 REQUIRED)
 include(Catch)
 
-add_library(drl_catch_main OBJECT catch_main.cpp)
+add_library(drl_catch_main OBJECT catch_main.cpp allocation_counter.cpp)
 target_link_libraries(drl_catch_main PUBLIC Catch2::Catch2 drl_project_options)
 
-file(GLOB drl_test_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
-foreach(source IN LISTS drl_test_sources)
-  get_filename_component(name ${source} NAME_WE)
-  add_executable(${name} ${source})
-  target_link_libraries(${name} PRIVATE drl_tooling drl_project_options drl_catch_main)
-  if(TARGET drl::pcl)
-    target_link_libraries(${name} PRIVATE drl::pcl)
-    target_compile_definitions(${name} PRIVATE DRL_HAVE_PCL=1)
+# Tests that include PCL's adapters (point clouds, PCD/PLY files, filters, MLS).
+set(drl_tests_3d_sources test_depth_simulation.cpp test_filters_3d.cpp test_localize_3d.cpp
+                         test_maps.cpp test_registration_3d.cpp test_ship_tilting_laser.cpp
+                         test_spatial_tracking.cpp)
+# Tests of PCL's registration, keypoint and descriptor templates (16-34 s per file to compile).
+set(drl_tests_pcl_sources test_feature_global_3d.cpp test_pcl_global.cpp
+                          test_pcl_registration_3d.cpp)
+file(GLOB drl_all_test_sources RELATIVE ${CMAKE_CURRENT_SOURCE_DIR} CONFIGURE_DEPENDS
+     ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
+set(drl_tests_core_sources ${drl_all_test_sources})
+list(REMOVE_ITEM drl_tests_core_sources ${drl_tests_3d_sources} ${drl_tests_pcl_sources})
+if(NOT TARGET drl::pcl)
+  list(APPEND drl_tests_core_sources ${drl_tests_3d_sources})  # they skip their PCL parts
+  set(drl_test_groups drl_tests_core)
+else()
+  set(drl_test_groups drl_tests_core drl_tests_3d drl_tests_pcl)
+endif()
+
+foreach(group IN LISTS drl_test_groups)
+  add_executable(${group} ${${group}_sources})
+  target_link_libraries(${group} PRIVATE drl_tooling drl_project_options drl_catch_main)
+  if(NOT group STREQUAL "drl_tests_core")
+    target_link_libraries(${group} PRIVATE drl::pcl)
+    target_compile_definitions(${group} PRIVATE DRL_HAVE_PCL=1)
   endif()
   # Real recordings live outside the repository; tests needing them skip when it is absent.
-  target_compile_definitions(${name} PRIVATE DRL_SHARED_DIR="${DRL_SHARED_DIR}"
-                                             DRL_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
-                                             DRL_BINARY_DIR="${PROJECT_BINARY_DIR}")
-  catch_discover_tests(${name} TEST_PREFIX "${name}: " WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}
+  target_compile_definitions(${group} PRIVATE DRL_SHARED_DIR="${DRL_SHARED_DIR}"
+                                              DRL_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+                                              DRL_BINARY_DIR="${PROJECT_BINARY_DIR}")
+  target_precompile_headers(${group} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/${group}_pch.hpp)
+  catch_discover_tests(${group} TEST_PREFIX "${group}: " WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}
                        PROPERTIES ENVIRONMENT "DRL_TOOLS_DIR=${PROJECT_BINARY_DIR}/tools")
+endforeach()
+# The programs the tests run (through DRL_TOOLS_DIR / DRL_BINARY_DIR) are built with them.
+add_custom_target(drl_tests)
+add_dependencies(drl_tests ${drl_test_groups})
+foreach(program drl_simulate drl_simulate_depth drl_evaluate drl_localize drl_localize_3d
+                drl_track_tilting_laser drl_traj_to_tum)
+  if(TARGET ${program})
+    add_dependencies(drl_tests ${program})
+  endif()
 endforeach()
 
 # Layers point down only (scripts/check_layers.py); the check must also catch a planted

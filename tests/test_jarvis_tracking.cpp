@@ -3,6 +3,7 @@
 // dataset README's protocol (correction T_corr, 0.135 s lag, xy distance and yaw errors).
 #include <catch2/catch.hpp>
 #include <cstdlib>
+#include <drl/adapters/yaml_occupancy_grid.hpp>
 #include <drl/eval/trajectory_evaluation.hpp>
 #include <drl/replay/dataset.hpp>
 #include <drl/pipeline/planar_localizer.hpp>

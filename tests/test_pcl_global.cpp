@@ -16,6 +16,7 @@
 #include <catch2/catch.hpp>
 #include <cstddef>
 #include <cstdlib>
+#include <drl/adapters/yaml_occupancy_grid.hpp>
 #include <drl/adapters/pcl_feature_global.hpp>
 #include <drl/pipeline/planar_pipeline_config.hpp>
 #include <drl/eval/trajectory_evaluation.hpp>

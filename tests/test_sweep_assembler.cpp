@@ -10,37 +10,8 @@
 #include <drl/sensors/sweep_assembler.hpp>
 #include <new>
 
-// Counting allocations replaces the global operator new / delete, which AddressSanitizer
-// also replaces: the count (the steady-state test) is compiled only without ASan.
-#if defined(__SANITIZE_ADDRESS__)
-#define DRL_COUNT_ALLOCATIONS 0
-#else
-#define DRL_COUNT_ALLOCATIONS 1
-#endif
+#include "allocation_counter.hpp"
 
-#if DRL_COUNT_ALLOCATIONS
-namespace {
-
-// Counts heap allocations while enabled, to check the steady state does not allocate.
-std::atomic<bool> g_count_allocations{false};
-std::atomic<long> g_allocations{0};
-
-}  // namespace
-
-// A replaced global operator new / delete pair over malloc / free (GCC's
-// -Wmismatched-new-delete cannot see that the pair is replaced together).
-#if defined(__GNUC__) && !defined(__clang__)
-#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
-#endif
-void* operator new(std::size_t n) {
-  if (g_count_allocations.load(std::memory_order_relaxed))
-    g_allocations.fetch_add(1, std::memory_order_relaxed);
-  if (void* p = std::malloc(n == 0 ? 1 : n)) return p;
-  throw std::bad_alloc();
-}
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-#endif
 
 namespace {
 
@@ -274,8 +245,11 @@ TEST_CASE("a stalled tilt mount still yields clouds when a window bounds the swe
   CHECK(a.scans() == 10);
 }
 
-#if DRL_COUNT_ALLOCATIONS
 TEST_CASE("the steady state does not allocate") {
+  if (!drl::test::kCountsAllocations) {
+    WARN("skipped: allocations are not counted under AddressSanitizer");
+    return;
+  }
   const drl::TransformBuffer tf = makeTf();
   const auto scans = makeScans(0.013, kEnd);
   drl::SweepAssembler a(config());
@@ -284,15 +258,16 @@ TEST_CASE("the steady state does not allocate") {
   // Warm up over three strokes (every buffer reaches its largest size), then count.
   for (; k < scans.size() && sweeps < 3; ++k) sweeps += a.add(scans[k], tf);
   REQUIRE(sweeps == 3);
-  g_allocations = 0;
-  g_count_allocations = true;
-  for (; k < scans.size(); ++k) sweeps += a.add(scans[k], tf);
-  g_count_allocations = false;
+  long allocations = 0;
+  {
+    drl::test::AllocationCount count;
+    for (; k < scans.size(); ++k) sweeps += a.add(scans[k], tf);
+    allocations = count.allocations();
+  }
   CHECK(sweeps >= 6);
-  CHECK(g_allocations.load() == 0);
+  CHECK(allocations == 0);
 }
 
-#endif
 
 TEST_CASE("bad input: missing transforms, time going backwards, bad configurations") {
   const drl::TransformBuffer tf = makeTf();
