@@ -86,7 +86,9 @@ endif()
 # these serve the example programs, the tools, the tests and the benchmarks.
 add_library(drl_tooling INTERFACE)
 target_include_directories(drl_tooling INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/tools/include)
-target_link_libraries(drl_tooling INTERFACE drl drl_io)
+# libpng: PNG images written by the tools (evaluation plot data, depth image previews).
+find_package(PNG REQUIRED)
+target_link_libraries(drl_tooling INTERFACE drl drl_io PNG::PNG)
 
 include(cmake/DrlPrograms.cmake)
 if(DRL_BUILD_EXAMPLES)

@@ -4,6 +4,7 @@
 // Exit codes: 0 success, 2 bad input or usage (the message names the file or the problem),
 // 1 unexpected internal failure. See docs/evaluation.md.
 
+#include <CLI/CLI.hpp>
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -17,50 +18,21 @@
 #include <string>
 #include <vector>
 
+#include "drl/adapters/yaml_occupancy_grid.hpp"
 #include "drl/core/error.hpp"
 #include "drl/core/pose.hpp"
 #include "drl/eval/evaluation_plot.hpp"
 #include "drl/eval/trajectory_evaluation.hpp"
-#include "drl/adapters/yaml_occupancy_grid.hpp"
 #include "drl/replay/tum_trajectory.hpp"
 
 namespace {
 
 constexpr int kExitBadInput = 2;
 
-const char* const kUsage = R"(usage: drl_evaluate [options] ESTIMATE.tum GROUND_TRUTH.tum
-
-Compares an estimated trajectory (TUM format "t x y z qx qy qz qw", one pose per
+const char* const kDescription =
+    R"(Compares an estimated trajectory (TUM format "t x y z qx qy qz qw", one pose per
 accepted sensor update, stamped with the time the pose refers to) with a ground truth.
-
-options:
-  --mode 3dof|6dof            3dof (default): xy distance and |shortest yaw difference|;
-                              6dof: 3D distance and the angle of R_gt^T * R_est
-  --gt-correction "x y yaw" | "x y z roll pitch yaw"
-                              T_corr (m, rad): ground truth is mapped as
-                              pose_in_map = T_corr^-1 * pose_gt
-  --gt-time-offset S          an estimate stamped t is compared with the ground truth
-                              interpolated at t + S (s; Jarvis dataset: -0.135)
-  --max-gt-gap S              estimates between ground-truth samples more than S apart are not
-                              scored (default 0.5 s)
-  --align                     fit the rigid transform ground truth -> estimate (SE(2) in 3dof,
-                              SE(3) in 6dof; Umeyama/Horn, no scale), for a ground truth in an
-                              unknown frame
-  --search-time-offset MAX    also search the time offset in [S - MAX, S + MAX] minimising the
-                              translation RMSE (after alignment when --align is given)
-  --sensor-updates N          sensor scans offered to the localizer: prints coverage =
-                              estimates / N
-  --json FILE                 write the summary as JSON
-  --errors-csv FILE           write per-estimate errors as CSV
-  --plot FILE.png             write a figure: paths in the xy plane and errors over time
-  --map FILE.yaml             ROS map_server occupancy grid drawn under the paths (--plot)
-  --title TEXT                figure title (default: the two file names)
-  --help                      print this help
-)";
-
-struct UsageError : drl::Error {
-  using drl::Error::Error;
-};
+Exit codes: 0 success, 2 bad input or usage, 1 internal failure.)";
 
 struct Arguments {
   std::string estimate_file;
@@ -71,107 +43,82 @@ struct Arguments {
   std::string plot_file;
   std::string map_file;
   std::string title;
-  bool help = false;
 };
 
-double parseNumber(const std::string& text, const std::string& option) {
-  std::size_t used = 0;
-  double v = 0.0;
-  try {
-    v = std::stod(text, &used);
-  } catch (const std::exception&) {
-    used = 0;
-  }
-  if (text.empty() || used != text.size() || !std::isfinite(v)) {
-    throw UsageError(option + ": '" + text + "' is not a number");
-  }
-  return v;
+/// Accepts a finite number; with `positive`, only one above zero.
+CLI::Validator finiteNumber(bool positive) {
+  return CLI::Validator(
+      [positive](std::string& text) -> std::string {
+        double v = 0.0;
+        if (!CLI::detail::lexical_cast(text, v) || !std::isfinite(v)) {
+          return "'" + text + "' is not a number";
+        }
+        if (positive && !(v > 0.0)) return "must be positive";
+        return {};
+      },
+      positive ? "POSITIVE" : "NUMBER");
 }
 
-Arguments parseArguments(int argc, char** argv) {
-  Arguments a;
-  std::vector<std::string> positional;
-  for (int i = 1; i < argc; ++i) {
-    std::string arg = argv[i];
-    std::optional<std::string> inline_value;
-    if (arg.rfind("--", 0) == 0) {
-      const auto eq = arg.find('=');
-      if (eq != std::string::npos) {
-        inline_value = arg.substr(eq + 1);
-        arg = arg.substr(0, eq);
-      }
-    }
-    const auto value = [&]() -> std::string {
-      if (inline_value) return *inline_value;
-      if (i + 1 >= argc) throw UsageError(arg + " needs a value");
-      return argv[++i];
-    };
-    const auto no_value = [&] {
-      if (inline_value) throw UsageError(arg + " takes no value");
-    };
-    if (arg == "--help" || arg == "-h") {
-      no_value();
-      a.help = true;
-    } else if (arg == "--mode") {
-      const std::string m = value();
-      if (m == "3dof") {
-        a.options.mode = drl::eval::ErrorMode::Planar3Dof;
-      } else if (m == "6dof") {
-        a.options.mode = drl::eval::ErrorMode::Full6Dof;
-      } else {
-        throw UsageError("--mode: '" + m + "' is neither 3dof nor 6dof");
-      }
-    } else if (arg == "--gt-correction") {
-      const std::string v = value();
-      try {
-        a.options.gt_correction = drl::eval::parsePose(v);
-      } catch (const drl::Error& e) {
-        throw UsageError(std::string("--gt-correction: ") + e.what());
-      }
-    } else if (arg == "--gt-time-offset") {
-      a.options.gt_time_offset = parseNumber(value(), arg);
-    } else if (arg == "--max-gt-gap") {
-      a.options.max_gt_gap = parseNumber(value(), arg);
-      if (!(a.options.max_gt_gap > 0.0)) throw UsageError("--max-gt-gap must be positive");
-    } else if (arg == "--align") {
-      no_value();
-      a.options.align = true;
-    } else if (arg == "--search-time-offset") {
-      a.options.search_time_offset = parseNumber(value(), arg);
-      if (!(a.options.search_time_offset > 0.0)) {
-        throw UsageError("--search-time-offset must be positive");
-      }
-    } else if (arg == "--sensor-updates") {
-      const std::string v = value();
-      const double n = parseNumber(v, arg);
-      if (!(n >= 1.0) || n != std::floor(n) || n > 1e15) {
-        throw UsageError("--sensor-updates: '" + v + "' is not a positive integer");
-      }
-      a.options.sensor_updates = static_cast<std::size_t>(n);
-    } else if (arg == "--json") {
-      a.json_file = value();
-    } else if (arg == "--errors-csv") {
-      a.csv_file = value();
-    } else if (arg == "--plot") {
-      a.plot_file = value();
-    } else if (arg == "--map") {
-      a.map_file = value();
-    } else if (arg == "--title") {
-      a.title = value();
-    } else if (arg.size() > 1 && arg[0] == '-') {
-      throw UsageError("unknown option '" + arg + "'");
-    } else {
-      positional.push_back(arg);
-    }
-  }
-  if (a.help) return a;
-  if (positional.size() != 2) {
-    throw UsageError("expected 2 trajectory files (estimate, ground truth), got " +
-                     std::to_string(positional.size()));
-  }
-  a.estimate_file = positional[0];
-  a.ground_truth_file = positional[1];
-  return a;
+/// The command line of drl_evaluate; `a` receives the values when app.parse succeeds.
+void defineOptions(CLI::App& app, Arguments& a) {
+  app.option_defaults()->multi_option_policy(CLI::MultiOptionPolicy::TakeLast);
+  app.add_option("ESTIMATE", a.estimate_file, "estimated trajectory (TUM)")->required();
+  app.add_option("GROUND_TRUTH", a.ground_truth_file, "ground truth (TUM)")->required();
+  app.add_option_function<std::string>(
+         "--mode",
+         [&a](const std::string& m) {
+           a.options.mode =
+               m == "6dof" ? drl::eval::ErrorMode::Full6Dof : drl::eval::ErrorMode::Planar3Dof;
+         },
+         "3dof (default): xy distance and |shortest yaw difference|;\n"
+         "6dof: 3D distance and the angle of R_gt^T * R_est")
+      ->check(CLI::IsMember({"3dof", "6dof"}));
+  app.add_option_function<std::string>(
+         "--gt-correction",
+         [&a](const std::string& v) {
+           try {
+             a.options.gt_correction = drl::eval::parsePose(v);
+           } catch (const drl::Error& e) {
+             throw CLI::ValidationError("--gt-correction", e.what());
+           }
+         },
+         "\"x y yaw\" or \"x y z roll pitch yaw\": T_corr (m, rad); ground truth is mapped as\n"
+         "pose_in_map = T_corr^-1 * pose_gt")
+      ->type_name("POSE");
+  app.add_option("--gt-time-offset", a.options.gt_time_offset,
+                 "an estimate stamped t is compared with the ground truth interpolated at\n"
+                 "t + S (s; Jarvis dataset: -0.135)")
+      ->type_name("S")
+      ->check(finiteNumber(false));
+  app.add_option("--max-gt-gap", a.options.max_gt_gap,
+                 "estimates between ground-truth samples more than S apart are not scored\n"
+                 "(default 0.5 s)")
+      ->type_name("S")
+      ->check(finiteNumber(true));
+  app.add_flag("--align", a.options.align,
+               "fit the rigid transform ground truth -> estimate (SE(2) in 3dof, SE(3) in\n"
+               "6dof; Umeyama/Horn, no scale), for a ground truth in an unknown frame");
+  app.add_option("--search-time-offset", a.options.search_time_offset,
+                 "also search the time offset in [S - MAX, S + MAX] minimising the\n"
+                 "translation RMSE (after alignment when --align is given)")
+      ->type_name("MAX")
+      ->check(finiteNumber(true));
+  app.add_option_function<std::size_t>(
+         "--sensor-updates", [&a](std::size_t n) { a.options.sensor_updates = n; },
+         "sensor scans offered to the localizer: prints coverage = estimates / N")
+      ->type_name("N")
+      ->check(CLI::Range(std::size_t{1}, std::size_t{1000000000000000}));
+  app.add_option("--json", a.json_file, "write the summary as JSON")->type_name("FILE");
+  app.add_option("--errors-csv", a.csv_file, "write per-estimate errors as CSV")->type_name("FILE");
+  app.add_option("--plot", a.plot_file,
+                 "write a figure: paths in the xy plane and errors over time (python3 with\n"
+                 "matplotlib draws it: scripts/plot_evaluation.py)")
+      ->type_name("FILE.png");
+  app.add_option("--map", a.map_file,
+                 "ROS map_server occupancy grid drawn under the paths (--plot)")
+      ->type_name("FILE.yaml");
+  app.add_option("--title", a.title, "figure title (default: the two file names)")
+      ->type_name("TEXT");
 }
 
 drl::Trajectory readTrajectory(const std::string& path, const char* what) {
@@ -303,20 +250,6 @@ void writeJson(const std::string& path, const Arguments& a, const drl::eval::Eva
   if (!f) throw drl::Error("error writing JSON file '" + path + "'");
 }
 
-void writeCsv(const std::string& path, const drl::eval::EvaluationResult& r) {
-  std::FILE* f = std::fopen(path.c_str(), "w");
-  if (!f) throw drl::Error("cannot write CSV file '" + path + "'");
-  std::fprintf(f, "t,trans_err_m,rot_err_deg,est_x,est_y,est_yaw_rad,gt_x,gt_y,gt_yaw_rad\n");
-  for (const auto& e : r.errors) {
-    std::fprintf(f, "%.9f,%.9f,%.9f,%.9f,%.9f,%.9f,%.9f,%.9f,%.9f\n", e.stamp, e.translation,
-                 drl::degrees(e.rotation), e.estimate.translation().x(),
-                 e.estimate.translation().y(), drl::yawOf(e.estimate),
-                 e.ground_truth.translation().x(), e.ground_truth.translation().y(),
-                 drl::yawOf(e.ground_truth));
-  }
-  if (std::fclose(f) != 0) throw drl::Error("error writing CSV file '" + path + "'");
-}
-
 void printStatsRow(const char* name, const drl::eval::ErrorStatistics& s, double unit,
                    int decimals) {
   std::printf("  %-18s", name);
@@ -363,22 +296,27 @@ void printSummary(const Arguments& a, const drl::eval::EvaluationResult& r) {
       r.scored);
 }
 
+/// scripts/plot_evaluation.py: installed next to drl_evaluate, else in the source tree.
+std::string plotScript() {
+  std::error_code ec;
+  const auto exe = std::filesystem::read_symlink("/proc/self/exe", ec);
+  if (!ec) {
+    const auto beside = exe.parent_path() / "plot_evaluation.py";
+    if (std::filesystem::is_regular_file(beside, ec)) return beside.string();
+  }
+  return DRL_PLOT_SCRIPT;
+}
+
 void writePlot(const Arguments& a, const drl::Trajectory& estimate,
                const drl::Trajectory& ground_truth, const drl::eval::EvaluationResult& r) {
   std::optional<drl::OccupancyGrid> map;
   if (!a.map_file.empty()) map = drl::loadOccupancyGrid(a.map_file);
   drl::eval::PlotOptions po;
+  po.script = plotScript();
   po.map = map ? &*map : nullptr;
   po.title = a.title.empty() ? std::filesystem::path(a.estimate_file).filename().string() + " vs " +
                                    std::filesystem::path(a.ground_truth_file).filename().string()
                              : a.title;
-  const double deg = 180.0 / std::numbers::pi;
-  using drl::eval::formatSignificant;
-  po.subtitle = "translation " + formatSignificant(r.translation.mean * 1000.0) + " \u00b1 " +
-                formatSignificant(r.translation.std_dev * 1000.0) + " mm   rotation " +
-                formatSignificant(r.rotation.mean * deg) + " \u00b1 " +
-                formatSignificant(r.rotation.std_dev * deg) + "\u00b0   scored " +
-                std::to_string(r.scored) + " / " + std::to_string(r.estimates);
   drl::eval::writeEvaluationPlot(a.plot_file, r, estimate,
                                  drl::eval::groundTruthInEstimateFrame(ground_truth, a.options, r),
                                  po);
@@ -388,15 +326,16 @@ void writePlot(const Arguments& a, const drl::Trajectory& estimate,
 
 int main(int argc, char** argv) {
   Arguments a;
+  CLI::App app(kDescription, "drl_evaluate");
+  defineOptions(app, a);
   try {
-    a = parseArguments(argc, argv);
-  } catch (const UsageError& e) {
-    std::cerr << "drl_evaluate: " << e.what() << "\n\n" << kUsage;
-    return kExitBadInput;
-  }
-  if (a.help) {
-    std::cout << kUsage;
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp&) {
+    std::cout << app.help();
     return 0;
+  } catch (const CLI::ParseError& e) {
+    std::cerr << "drl_evaluate: " << e.what() << "\n\n" << app.help();
+    return kExitBadInput;
   }
   try {
     if (!a.map_file.empty() && a.plot_file.empty()) {
@@ -413,7 +352,7 @@ int main(int argc, char** argv) {
     }
     printSummary(a, r);
     if (!a.json_file.empty()) writeJson(a.json_file, a, r);
-    if (!a.csv_file.empty()) writeCsv(a.csv_file, r);
+    if (!a.csv_file.empty()) drl::eval::writeErrorsCsv(a.csv_file, r);
     if (!a.plot_file.empty()) writePlot(a, estimate, ground_truth, r);
     return 0;
   } catch (const drl::Error& e) {

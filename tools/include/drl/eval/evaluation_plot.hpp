@@ -1,215 +1,199 @@
 #pragma once
-// The evaluation figure: the estimated and ground-truth paths in the xy plane (optionally over
-// the occupancy grid, cropped around them), and the translation and rotation errors over time,
-// in the spirit of the DRL paper's result figures (estimate blue, ground truth green).
+// The evaluation figure (paths in the xy plane over the occupancy grid, errors over time) is
+// drawn by scripts/plot_evaluation.py with matplotlib. This header writes what the script
+// reads into a scratch folder (per-estimate errors, the paths, the grid as an 8-bit grey PNG)
+// and runs it with a python3 that can import matplotlib.
+
+#include <fcntl.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
 #include <algorithm>
+#include <atomic>
+#include <cerrno>
 #include <cmath>
-#include <limits>
+#include <cstdint>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <optional>
 #include <string>
-#include <utility>
+#include <system_error>
 #include <vector>
 
-#include "drl/eval/plot.hpp"
-#include "drl/eval/trajectory_evaluation.hpp"
+#include "drl/core/error.hpp"
 #include "drl/core/occupancy_grid.hpp"
+#include "drl/core/pose.hpp"
+#include "drl/eval/png_writer.hpp"
+#include "drl/eval/trajectory_evaluation.hpp"
+
+extern char** environ;
 
 namespace drl::eval {
 
 struct PlotOptions {
-  std::string title;
-  std::string subtitle;
+  std::string script;                  ///< path of scripts/plot_evaluation.py
+  std::string title;                   ///< default: the script's (the CSV's name)
   const OccupancyGrid* map = nullptr;  ///< drawn under the paths when set
-  int width = 1200;
+  int width = 1200;                    ///< pixels
 };
 
 namespace detail {
 
-inline Rgb mapCellColor(std::int8_t v) {
-  if (v == OccupancyGrid::kUnknown) return {214, 214, 214};
-  // 0 (free) -> white, 100 (occupied) -> dark grey, scale-mode values in between.
-  const double occ = std::clamp(v / 100.0, 0.0, 1.0);
-  const auto g = static_cast<std::uint8_t>(std::lround(255.0 - occ * (255.0 - 40.0)));
-  return {g, g, g};
+/// Runs argv[0] (searched in PATH) with `args`; its exit code, or -1 when it could not be
+/// started or did not exit normally. `quiet` sends its output to /dev/null.
+inline int runProgram(const std::vector<std::string>& args, bool quiet) {
+  std::vector<char*> argv;
+  for (const std::string& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+  argv.push_back(nullptr);
+  posix_spawn_file_actions_t actions;
+  posix_spawn_file_actions_init(&actions);
+  if (quiet) {
+    posix_spawn_file_actions_addopen(&actions, STDOUT_FILENO, "/dev/null", O_WRONLY, 0);
+    posix_spawn_file_actions_adddup2(&actions, STDOUT_FILENO, STDERR_FILENO);
+  }
+  pid_t pid = 0;
+  const int rc = posix_spawnp(&pid, argv[0], &actions, nullptr, argv.data(), environ);
+  posix_spawn_file_actions_destroy(&actions);
+  if (rc != 0) return -1;
+  int status = 0;
+  while (waitpid(pid, &status, 0) < 0) {
+    if (errno != EINTR) return -1;
+  }
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
 }
 
-/// Consecutive samples further apart in time than 5x the median spacing are not joined: a line
-/// across unscored stretches would suggest errors that were never measured.
-inline std::vector<double> breakAtGaps(const std::vector<double>& t, std::vector<double>& y) {
-  std::vector<double> dts;
-  for (std::size_t i = 1; i < t.size(); ++i) dts.push_back(t[i] - t[i - 1]);
-  if (dts.empty()) return t;
-  std::nth_element(dts.begin(), dts.begin() + static_cast<std::ptrdiff_t>(dts.size() / 2),
-                   dts.end());
-  const double limit = 5.0 * std::max(dts[dts.size() / 2], 1e-6);
-  std::vector<double> tx;
-  std::vector<double> yy;
-  for (std::size_t i = 0; i < t.size(); ++i) {
-    if (i > 0 && t[i] - t[i - 1] > limit) {
-      tx.push_back(std::numeric_limits<double>::quiet_NaN());
-      yy.push_back(std::numeric_limits<double>::quiet_NaN());
+/// A scratch folder, removed with everything in it when this goes out of scope.
+class ScratchFolder {
+ public:
+  ScratchFolder() {
+    static std::atomic<unsigned> counter{0};
+    std::error_code ec;
+    path_ = std::filesystem::temp_directory_path(ec) /
+            ("drl_plot." + std::to_string(static_cast<long>(::getpid())) + "." +
+             std::to_string(counter++));
+    if (ec || !std::filesystem::create_directory(path_, ec) || ec) {
+      throw Error("plot: cannot create a scratch folder '" + path_.string() + "'");
     }
-    tx.push_back(t[i]);
-    yy.push_back(y[i]);
   }
-  y = std::move(yy);
-  return tx;
+  ScratchFolder(const ScratchFolder&) = delete;
+  ScratchFolder& operator=(const ScratchFolder&) = delete;
+  ~ScratchFolder() {
+    std::error_code ec;
+    std::filesystem::remove_all(path_, ec);
+  }
+  std::string file(const char* name) const { return (path_ / name).string(); }
+
+ private:
+  std::filesystem::path path_;
+};
+
+inline void writeXyCsv(const std::string& path, const Trajectory& trajectory) {
+  std::FILE* f = std::fopen(path.c_str(), "w");
+  if (!f) throw Error("cannot write CSV file '" + path + "'");
+  std::fprintf(f, "t,x,y\n");
+  for (const auto& p : trajectory) {
+    std::fprintf(f, "%.9f,%.9f,%.9f\n", p.stamp, p.pose.translation().x(),
+                 p.pose.translation().y());
+  }
+  if (std::fclose(f) != 0) throw Error("error writing CSV file '" + path + "'");
 }
 
-/// One error-over-time strip with its mean as a dashed orange line.
-inline void errorStrip(Canvas& canvas, int x0, int y0, int x1, int y1, double t0, double t1,
-                       const std::vector<double>& t, std::vector<double> values, Rgb colour,
-                       const std::string& ylabel, const std::string& unit, double mean,
-                       bool time_label) {
-  double vmax = 0.0;
-  for (double v : values) vmax = std::max(vmax, v);
-  if (!(vmax > 0.0)) vmax = 1.0;
-  Axes ax(canvas, x0, y0, x1, y1, t0, t1, 0.0, 1.08 * vmax);
-  ax.grid();
-  const std::vector<double> tx = breakAtGaps(t, values);
-  ax.plot(tx, values, colour, 2.0);
-  if (t.size() <= 1500) ax.points(tx, values, colour, 1.8);
-  if (std::isfinite(mean)) {
-    ax.clipToBox();
-    const double y = ax.py(mean);
-    for (double x = x0; x < x1; x += 16)
-      canvas.line(x, y, std::min(x + 9.0, double(x1)), y, colors::kOrange, 2.0);
-    canvas.resetClip();
-  }
-  ax.frame(time_label ? "time since the first estimate (s)" : "", ylabel);
-  if (std::isfinite(mean)) {
-    // No space before the degree sign, as usual for angles.
-    const std::string sep = unit == "\u00b0" ? "" : " ";
-    ax.legend({{"mean " + formatSignificant(mean) + sep + unit, colors::kOrange}});
-  }
+inline std::string number(double v) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.17g", v);
+  return buf;
 }
 
 }  // namespace detail
 
-/// Renders the figure. gt_in_frame is the ground truth as compared (see
-/// groundTruthInEstimateFrame); only its part within the estimate's time span is drawn.
-inline Canvas renderEvaluationPlot(const EvaluationResult& result, const Trajectory& estimate,
-                                   const Trajectory& gt_in_frame, const PlotOptions& options) {
-  if (estimate.empty()) throw Error("plot: the estimated trajectory is empty");
-  const int width = std::max(600, options.width);
-  const int left = 130;
-  const int right = width - 40;
-  const int scale = 2;
-
-  double t0 = estimate.front().stamp;
-  double t1 = estimate.front().stamp;
-  for (const auto& p : estimate) {
-    t0 = std::min(t0, p.stamp);
-    t1 = std::max(t1, p.stamp);
+/// Per-estimate errors as CSV: t,trans_err_m,rot_err_deg,est_x,est_y,est_yaw_rad,gt_x,gt_y,
+/// gt_yaw_rad (drl_evaluate --errors-csv, and what the plot script reads).
+inline void writeErrorsCsv(const std::string& path, const EvaluationResult& r) {
+  std::FILE* f = std::fopen(path.c_str(), "w");
+  if (!f) throw Error("cannot write CSV file '" + path + "'");
+  std::fprintf(f, "t,trans_err_m,rot_err_deg,est_x,est_y,est_yaw_rad,gt_x,gt_y,gt_yaw_rad\n");
+  for (const auto& e : r.errors) {
+    std::fprintf(f, "%.9f,%.9f,%.9f,%.9f,%.9f,%.9f,%.9f,%.9f,%.9f\n", e.stamp, e.translation,
+                 degrees(e.rotation), e.estimate.translation().x(), e.estimate.translation().y(),
+                 yawOf(e.estimate), e.ground_truth.translation().x(),
+                 e.ground_truth.translation().y(), yawOf(e.ground_truth));
   }
-
-  std::vector<double> ex, ey, gx, gy;
-  for (const auto& p : estimate) {
-    ex.push_back(p.pose.translation().x());
-    ey.push_back(p.pose.translation().y());
-  }
-  for (const auto& p : gt_in_frame) {
-    if (p.stamp < t0 - 1e-6 || p.stamp > t1 + 1e-6) continue;
-    gx.push_back(p.pose.translation().x());
-    gy.push_back(p.pose.translation().y());
-  }
-  double xmin = *std::min_element(ex.begin(), ex.end());
-  double xmax = *std::max_element(ex.begin(), ex.end());
-  double ymin = *std::min_element(ey.begin(), ey.end());
-  double ymax = *std::max_element(ey.begin(), ey.end());
-  for (std::size_t i = 0; i < gx.size(); ++i) {
-    xmin = std::min(xmin, gx[i]);
-    xmax = std::max(xmax, gx[i]);
-    ymin = std::min(ymin, gy[i]);
-    ymax = std::max(ymax, gy[i]);
-  }
-  // Crop margin: 10% of the extent plus half a metre; over a map, 30% plus 2 m, so the walls the
-  // laser was matched against are in view (rooms are usually larger than the driven path).
-  const double extent = std::max(xmax - xmin, ymax - ymin);
-  const double margin = options.map != nullptr ? 0.3 * extent + 2.0 : 0.1 * extent + 0.5;
-  xmin -= margin;
-  xmax += margin;
-  ymin -= margin;
-  ymax += margin;
-
-  const int title_h = options.subtitle.empty() ? 50 : 80;
-  const int box_w = right - left;
-  const int box_h =
-      std::clamp(static_cast<int>(std::lround(box_w * (ymax - ymin) / (xmax - xmin))), 320, 900);
-  const int top0 = title_h;
-  const int top1 = top0 + box_h;
-  const int strip_h = 210;
-  const int s1a = top1 + 90;
-  const int s1b = s1a + strip_h;
-  const int s2a = s1b + 50;
-  const int s2b = s2a + strip_h;
-  const int height = s2b + 80;
-
-  Canvas canvas(width, height);
-  if (!options.title.empty()) {
-    canvas.text(width / 2.0, 14, options.title, colors::kBlack, scale, Anchor::Middle);
-  }
-  if (!options.subtitle.empty()) {
-    canvas.text(width / 2.0, 44, options.subtitle, colors::kAxis, scale, Anchor::Middle);
-  }
-
-  // --- top: paths in the xy plane -----------------------------------------------------------
-  Axes path(canvas, left, top0, right, top1, xmin, xmax, ymin, ymax);
-  path.equalAspect();
-  if (options.map != nullptr) {
-    // Inverse mapping: each plot pixel samples the cells under it, so any crop, zoom and map
-    // origin yaw are handled alike. When a pixel spans several cells it is sampled on a k x k
-    // sub-grid and the most occupied sample wins: walls one cell thick would otherwise alias
-    // away when the map is shown at less than one pixel per cell.
-    const double pixel = (path.xmax() - path.xmin()) / (right - left);
-    const int k = std::clamp(static_cast<int>(std::ceil(pixel / options.map->resolution)), 1, 8);
-    for (int row = top0; row < top1; ++row) {
-      for (int col = left; col < right; ++col) {
-        std::int8_t best = OccupancyGrid::kUnknown;
-        for (int sy = 0; sy < k; ++sy) {
-          for (int sx = 0; sx < k; ++sx) {
-            const Eigen::Vector2d p(path.dataX(col) + ((sx + 0.5) / k - 0.5) * pixel,
-                                    path.dataY(row) + ((sy + 0.5) / k - 0.5) * pixel);
-            best = std::max(best, options.map->valueAt(p));
-          }
-        }
-        canvas.blend(col, row, detail::mapCellColor(best));
-      }
-    }
-  }
-  path.grid(options.map != nullptr ? Rgb{190, 200, 230} : colors::kGrid);
-  // Ground truth wider and underneath, so it stays visible as a halo where the two coincide.
-  path.plot(gx, gy, colors::kGreen, 4.5);
-  path.plot(ex, ey, colors::kBlue, 1.8);
-  if (ex.size() <= 3000) path.points(ex, ey, colors::kBlue, 2.0);
-  path.clipToBox();
-  canvas.circle(path.px(ex.front()), path.py(ey.front()), 7.0, colors::kRed, 2.5);
-  canvas.resetClip();
-  path.frame("x (m)", "y (m)", scale);
-  path.legend({{"estimate (" + std::to_string(estimate.size()) + " poses)", colors::kBlue},
-               {"ground truth", colors::kGreen},
-               {"start", colors::kRed}},
-              scale);
-
-  // --- bottom: errors over time ---------------------------------------------------------------
-  std::vector<double> t, te, re;
-  for (const PoseError& e : result.errors) {
-    t.push_back(e.stamp - t0);
-    te.push_back(e.translation * 1000.0);
-    re.push_back(degrees(e.rotation));
-  }
-  const double span = std::max(t1 - t0, 1e-3);
-  detail::errorStrip(canvas, left, s1a, right, s1b, 0.0, span, t, te, colors::kBlue,
-                     "translation (mm)", "mm", result.translation.mean * 1000.0, false);
-  detail::errorStrip(canvas, left, s2a, right, s2b, 0.0, span, t, re, colors::kRed,
-                     "rotation (\u00b0)", "\u00b0", degrees(result.rotation.mean), true);
-  return canvas;
+  if (std::fclose(f) != 0) throw Error("error writing CSV file '" + path + "'");
 }
 
+/// The occupancy grid as an 8-bit grey PNG, top row first: the cell value 0 .. 100, 255 for
+/// unknown.
+inline void writeOccupancyCodesPng(const std::string& path, const OccupancyGrid& g) {
+  std::vector<std::uint8_t> codes(static_cast<std::size_t>(g.width) *
+                                  static_cast<std::size_t>(g.height));
+  std::size_t k = 0;
+  for (int j = g.height - 1; j >= 0; --j) {
+    for (int i = 0; i < g.width; ++i) {
+      const std::int8_t v = g.at(i, j);
+      codes[k++] = v < 0 ? 255 : static_cast<std::uint8_t>(std::min<int>(v, 100));
+    }
+  }
+  writePng(path, g.width, g.height, codes, PngFormat::Gray);
+}
+
+/// A python3 that can import matplotlib and numpy: $DRL_PYTHON when set (and only it), else
+/// python3 from PATH, else /usr/bin/python3. Throws drl::Error saying what to install.
+inline std::string findPlotPython() {
+  std::vector<std::string> candidates;
+  if (const char* env = std::getenv("DRL_PYTHON"); env != nullptr && *env != '\0') {
+    candidates = {env};
+  } else {
+    candidates = {"python3", "/usr/bin/python3"};
+  }
+  std::string tried;
+  for (const std::string& py : candidates) {
+    if (detail::runProgram({py, "-c", "import matplotlib, numpy"}, true) == 0) return py;
+    tried += (tried.empty() ? "" : ", ") + py;
+  }
+  throw Error("--plot needs python3 with matplotlib and numpy, and none of " + tried +
+              " can import them (Debian: apt-get install python3-matplotlib python3-numpy; "
+              "or set DRL_PYTHON to a python3 that has them)");
+}
+
+/// Draws the figure into `path` (PNG). gt_in_frame is the ground truth as compared (see
+/// groundTruthInEstimateFrame). Throws drl::Error when python3/matplotlib is missing, the
+/// script is not found or fails (its message is on stderr), or `path` cannot be written.
 inline void writeEvaluationPlot(const std::string& path, const EvaluationResult& result,
                                 const Trajectory& estimate, const Trajectory& gt_in_frame,
                                 const PlotOptions& options) {
-  renderEvaluationPlot(result, estimate, gt_in_frame, options).writePng(path);
+  if (estimate.empty()) throw Error("plot: the estimated trajectory is empty");
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(options.script, ec)) {
+    throw Error("plot: the plot script '" + options.script + "' does not exist");
+  }
+  const std::string python = findPlotPython();
+  const detail::ScratchFolder scratch;
+  std::vector<std::string> args = {python,           options.script,
+                                   "--errors",       scratch.file("errors.csv"),
+                                   "--estimate",     scratch.file("estimate.csv"),
+                                   "--ground-truth", scratch.file("ground_truth.csv"),
+                                   "--width",        std::to_string(options.width)};
+  writeErrorsCsv(args[3], result);
+  detail::writeXyCsv(args[5], estimate);
+  detail::writeXyCsv(args[7], gt_in_frame);
+  // "--title=..." and "--" keep a title or a path starting with '-' from reading as an option.
+  if (!options.title.empty()) args.push_back("--title=" + options.title);
+  if (options.map != nullptr) {
+    const OccupancyGrid& g = *options.map;
+    writeOccupancyCodesPng(scratch.file("map.png"), g);
+    args.insert(args.end(),
+                {"--map", scratch.file("map.png"), "--map-resolution", detail::number(g.resolution),
+                 "--map-origin", detail::number(g.origin.translation().x()),
+                 detail::number(g.origin.translation().y()), detail::number(yawOf(g.origin))});
+  }
+  args.insert(args.end(), {"--", path});
+  const int rc = detail::runProgram(args, false);
+  if (rc != 0) {
+    throw Error("plot '" + path + "' not written: " + options.script +
+                (rc < 0 ? " could not be run" : " exited with code " + std::to_string(rc)));
+  }
 }
 
 }  // namespace drl::eval
