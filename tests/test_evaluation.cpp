@@ -1,6 +1,8 @@
 // Tests of the trajectory evaluation library (statistics, interpolation, corrections, time
-// offsets, alignment), of the PNG writer, and of the drl_evaluate tool end to end.
+// offsets, alignment), of the PNG writer (read back with libpng), of the plot inputs, and of
+// the drl_evaluate tool end to end (its --plot where python3 has matplotlib).
 
+#include <png.h>
 #include <sys/wait.h>
 
 #include <algorithm>
@@ -8,6 +10,7 @@
 #include <cmath>
 #include <cstdint>
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <functional>
@@ -18,14 +21,15 @@
 #include <string>
 #include <vector>
 
+#include "drl/core/occupancy_grid.hpp"
 #include "drl/core/pose.hpp"
 #include "drl/eval/evaluation_plot.hpp"
-#include "drl/eval/plot.hpp"
 #include "drl/eval/png_writer.hpp"
 #include "drl/eval/rigid_alignment.hpp"
 #include "drl/eval/statistics.hpp"
 #include "drl/eval/trajectory_evaluation.hpp"
 #include "drl/replay/tum_trajectory.hpp"
+#include "drl/sim/occupancy_grid_writer.hpp"
 #include "test_support.hpp"
 
 using drl::Pose3;
@@ -65,137 +69,36 @@ double maxError(const drl::eval::EvaluationResult& r, bool rotation) {
   return m;
 }
 
-// --- A small inflater (stored and fixed-Huffman blocks), independent of the encoder. ---------
-struct BitReader {
-  const std::vector<std::uint8_t>& data;
-  std::size_t pos = 0;
-  int bit = 0;
-  std::uint32_t bits(int n) {
-    std::uint32_t v = 0;
-    for (int i = 0; i < n; ++i) {
-      if (pos >= data.size()) throw std::runtime_error("inflate: out of data");
-      v |= static_cast<std::uint32_t>((data[pos] >> bit) & 1) << i;
-      if (++bit == 8) {
-        bit = 0;
-        ++pos;
-      }
-    }
-    return v;
-  }
-  void alignByte() {
-    if (bit != 0) {
-      bit = 0;
-      ++pos;
-    }
-  }
-};
-
-int fixedLitLen(BitReader& br) {
-  std::uint32_t code = 0;
-  for (int len = 1; len <= 9; ++len) {
-    code = (code << 1) | br.bits(1);
-    if (len == 7 && code <= 0x17) return 256 + static_cast<int>(code);
-    if (len == 8 && code >= 0x30 && code <= 0xBF) return static_cast<int>(code - 0x30);
-    if (len == 8 && code >= 0xC0 && code <= 0xC7) return 280 + static_cast<int>(code - 0xC0);
-    if (len == 9 && code >= 0x190) return 144 + static_cast<int>(code - 0x190);
-  }
-  throw std::runtime_error("inflate: bad code");
-}
-
-std::vector<std::uint8_t> zlibInflate(const std::vector<std::uint8_t>& z) {
-  static const int len_base[29] = {3,  4,  5,  6,  7,  8,  9,  10, 11,  13,  15,  17,  19,  23, 27,
-                                   31, 35, 43, 51, 59, 67, 83, 99, 115, 131, 163, 195, 227, 258};
-  static const int len_extra[29] = {0, 0, 0, 0, 0, 0, 0, 0, 1, 1, 1, 1, 2, 2, 2,
-                                    2, 3, 3, 3, 3, 4, 4, 4, 4, 5, 5, 5, 5, 0};
-  static const int dist_base[30] = {1,    2,    3,    4,    5,    7,    9,    13,    17,    25,
-                                    33,   49,   65,   97,   129,  193,  257,  385,   513,   769,
-                                    1025, 1537, 2049, 3073, 4097, 6145, 8193, 12289, 16385, 24577};
-  static const int dist_extra[30] = {0, 0, 0, 0, 1, 1, 2, 2,  3,  3,  4,  4,  5,  5,  6,
-                                     6, 7, 7, 8, 8, 9, 9, 10, 10, 11, 11, 12, 12, 13, 13};
-  REQUIRE(z.size() >= 6);
-  REQUIRE((z[0] * 256 + z[1]) % 31 == 0);
-  REQUIRE((z[0] & 0x0F) == 8);
-  BitReader br{z, 2, 0};
-  std::vector<std::uint8_t> out;
-  bool final = false;
-  while (!final) {
-    final = br.bits(1) == 1;
-    const std::uint32_t type = br.bits(2);
-    if (type == 0) {
-      br.alignByte();
-      const std::uint32_t len = br.bits(16);
-      const std::uint32_t nlen = br.bits(16);
-      if ((len ^ nlen) != 0xFFFF) throw std::runtime_error("inflate: bad stored length");
-      for (std::uint32_t i = 0; i < len; ++i) out.push_back(static_cast<std::uint8_t>(br.bits(8)));
-    } else if (type == 1) {
-      for (;;) {
-        const int sym = fixedLitLen(br);
-        if (sym < 256) {
-          out.push_back(static_cast<std::uint8_t>(sym));
-        } else if (sym == 256) {
-          break;
-        } else {
-          const int li = sym - 257;
-          const int len = len_base[li] + static_cast<int>(br.bits(len_extra[li]));
-          std::uint32_t dc = 0;
-          for (int i = 0; i < 5; ++i) dc = (dc << 1) | br.bits(1);
-          const int dist = dist_base[dc] + static_cast<int>(br.bits(dist_extra[dc]));
-          if (static_cast<std::size_t>(dist) > out.size())
-            throw std::runtime_error("inflate: bad distance");
-          for (int i = 0; i < len; ++i)
-            out.push_back(out[out.size() - static_cast<std::size_t>(dist)]);
-        }
-      }
-    } else {
-      FAIL("unexpected deflate block type " << type);
-    }
-  }
-  br.alignByte();
-  const std::uint32_t adler = br.bits(8) << 24 | br.bits(8) << 16 | br.bits(8) << 8 | br.bits(8);
-  std::uint32_t a = 1, b = 0;
-  for (std::uint8_t c : out) {
-    a = (a + c) % 65521;
-    b = (b + a) % 65521;
-  }
-  CHECK(adler == ((b << 16) | a));
-  return out;
-}
-
 std::uint32_t bigEndian(const std::vector<std::uint8_t>& d, std::size_t at) {
   return static_cast<std::uint32_t>(d[at]) << 24 | static_cast<std::uint32_t>(d[at + 1]) << 16 |
          static_cast<std::uint32_t>(d[at + 2]) << 8 | d[at + 3];
 }
 
-/// Walks a PNG's chunks (checking each CRC) and returns the decoded scanlines.
-std::vector<std::uint8_t> decodePng(const std::vector<std::uint8_t>& png, std::uint32_t& width,
-                                    std::uint32_t& height) {
-  const std::vector<std::uint8_t> signature{0x89, 'P', 'N', 'G', '\r', '\n', 0x1A, '\n'};
-  REQUIRE(png.size() > 8);
-  REQUIRE(std::equal(signature.begin(), signature.end(), png.begin()));
-  std::vector<std::uint8_t> idat;
-  std::size_t p = 8;
-  bool ended = false;
-  while (p + 12 <= png.size()) {
-    const std::uint32_t n = bigEndian(png, p);
-    const std::string type(png.begin() + static_cast<std::ptrdiff_t>(p + 4),
-                           png.begin() + static_cast<std::ptrdiff_t>(p + 8));
-    REQUIRE(p + 12 + n <= png.size());
-    CHECK(drl::eval::crc32(png.data() + p + 4, n + 4) == bigEndian(png, p + 8 + n));
-    if (type == "IHDR") {
-      width = bigEndian(png, p + 8);
-      height = bigEndian(png, p + 12);
-      CHECK(png[p + 16] == 8);  // bit depth
-      CHECK(png[p + 17] == 2);  // RGB
-    } else if (type == "IDAT") {
-      idat.insert(idat.end(), png.begin() + static_cast<std::ptrdiff_t>(p + 8),
-                  png.begin() + static_cast<std::ptrdiff_t>(p + 8 + n));
-    } else if (type == "IEND") {
-      ended = true;
-    }
-    p += 12 + n;
-  }
-  CHECK(ended);
-  return zlibInflate(idat);
+/// A PNG file decoded by libpng, converted to `format` (PNG_FORMAT_RGB or PNG_FORMAT_GRAY);
+/// `file_format` is the file's own format (PNG_FORMAT_FLAG_COLOR set for colour files).
+struct DecodedPng {
+  std::uint32_t width = 0;
+  std::uint32_t height = 0;
+  std::uint32_t file_format = 0;
+  std::vector<std::uint8_t> pixels;
+};
+
+DecodedPng decodePng(const std::string& path, std::uint32_t format) {
+  png_image image;
+  std::memset(&image, 0, sizeof image);
+  image.version = PNG_IMAGE_VERSION;
+  INFO(path);
+  REQUIRE(png_image_begin_read_from_file(&image, path.c_str()) != 0);
+  DecodedPng out;
+  out.width = image.width;
+  out.height = image.height;
+  out.file_format = image.format;
+  image.format = format;
+  out.pixels.resize(PNG_IMAGE_SIZE(image));
+  const bool ok = png_image_finish_read(&image, nullptr, out.pixels.data(), 0, nullptr) != 0;
+  INFO((ok ? "" : image.message));
+  REQUIRE(ok);
+  return out;
 }
 
 std::vector<std::uint8_t> readBytes(const std::filesystem::path& path) {
@@ -426,41 +329,47 @@ TEST_CASE("rigid alignment recovers a known transform (Umeyama without scale, SE
   CHECK(drl::eval::alignRigidPlanar(src, dst).isApprox(t2, 1e-9));
 }
 
+namespace {
+
+/// gt = T * est with the ground-truth sample stamped tau holding the pose of time tau - 0.2
+/// (S = +0.2), evaluated with alignment and a time-offset search of +-0.5 s.
+struct MovedAndShifted {
+  Trajectory est;
+  Trajectory gt;
+  EvaluationOptions options;
+  drl::eval::EvaluationResult result;
+};
+
+MovedAndShifted movedAndShifted(const Pose3& t, ErrorMode mode) {
+  const bool with_3d = mode == ErrorMode::Full6Dof;
+  MovedAndShifted c;
+  c.est = sampled(0.0, 25.0, 0.125, [&](double s) { return lissajous(s, with_3d); });
+  c.gt = sampled(
+      -1.0, 26.0, 0.01, [&](double s) { return t * lissajous(s, with_3d); }, 0.2);
+  c.options.mode = mode;
+  c.options.align = true;
+  c.options.search_time_offset = 0.5;
+  c.result = drl::eval::evaluate(c.est, c.gt, c.options);
+  const auto& r = c.result;
+  CHECK(r.time_offset == Approx(0.2).margin(0.005));
+  CHECK(r.translation.mean < 1e-3);
+  CHECK(maxError(r, true) < drl::radians(0.1));
+  CHECK(r.alignment.isApprox(t.inverse(), 1e-3));
+  return c;
+}
+
+}  // namespace
+
 TEST_CASE("alignment and time-offset search: gt = T * est, shifted by 0.2 s") {
   SECTION("3 DoF: planar transform") {
-    const Pose3 t = drl::makePose3(-7.3, 4.1, 0.0, 0.0, 0.0, 2.2);
-    const Trajectory est = sampled(0.0, 25.0, 0.125, [](double s) { return lissajous(s); });
-    // The ground-truth sample stamped tau holds the pose of time tau - 0.2: S = +0.2.
-    const Trajectory gt = sampled(
-        -1.0, 26.0, 0.01, [&](double s) { return t * lissajous(s); }, 0.2);
-    EvaluationOptions o;
-    o.align = true;
-    o.search_time_offset = 0.5;
-    const auto r = drl::eval::evaluate(est, gt, o);
-    CHECK(r.time_offset == Approx(0.2).margin(0.005));
-    CHECK(r.translation.mean < 1e-3);
-    CHECK(maxError(r, true) < drl::radians(0.1));
-    CHECK(r.alignment.isApprox(t.inverse(), 1e-3));
-    CHECK(r.scored == est.size());
-
+    auto c = movedAndShifted(drl::makePose3(-7.3, 4.1, 0.0, 0.0, 0.0, 2.2), ErrorMode::Planar3Dof);
+    CHECK(c.result.scored == c.est.size());
     // Without the search the fixed (wrong) offset leaves a clear error.
-    o.search_time_offset = 0.0;
-    CHECK(drl::eval::evaluate(est, gt, o).translation.mean > 0.05);
+    c.options.search_time_offset = 0.0;
+    CHECK(drl::eval::evaluate(c.est, c.gt, c.options).translation.mean > 0.05);
   }
   SECTION("6 DoF: spatial transform") {
-    const Pose3 t = drl::makePose3(1.5, -0.7, 2.0, 0.4, -0.3, 0.9);
-    const Trajectory est = sampled(0.0, 25.0, 0.125, [](double s) { return lissajous(s, true); });
-    const Trajectory gt = sampled(
-        -1.0, 26.0, 0.01, [&](double s) { return t * lissajous(s, true); }, 0.2);
-    EvaluationOptions o;
-    o.mode = ErrorMode::Full6Dof;
-    o.align = true;
-    o.search_time_offset = 0.5;
-    const auto r = drl::eval::evaluate(est, gt, o);
-    CHECK(r.time_offset == Approx(0.2).margin(0.005));
-    CHECK(r.translation.mean < 1e-3);
-    CHECK(maxError(r, true) < drl::radians(0.1));
-    CHECK(r.alignment.isApprox(t.inverse(), 1e-3));
+    movedAndShifted(drl::makePose3(1.5, -0.7, 2.0, 0.4, -0.3, 0.9), ErrorMode::Full6Dof);
   }
 }
 
@@ -483,105 +392,153 @@ TEST_CASE("groundTruthInEstimateFrame applies correction, alignment and offset")
   CHECK(mapped[3].pose.isApprox(est[3].pose, 1e-9));
 }
 
-TEST_CASE("PNG writer: checksums, chunk layout and both deflate modes round-trip") {
-  const std::string digits = "123456789";
-  CHECK(drl::eval::crc32(reinterpret_cast<const std::uint8_t*>(digits.data()), digits.size()) ==
-        0xCBF43926U);
-  const std::string wiki = "Wikipedia";
-  CHECK(drl::eval::adler32(reinterpret_cast<const std::uint8_t*>(wiki.data()), wiki.size()) ==
-        0x11E60398U);
-
-  // A canvas with flat areas, lines and text, plus noise so both literals and matches occur.
-  drl::eval::Canvas c(301, 117);
-  c.line(3, 4, 290, 100, drl::eval::colors::kBlue, 2.5);
-  c.text(10, 10, "x (m) 12.5 \u00b1 0.3\u00b0", drl::eval::colors::kBlack, 2);
+TEST_CASE("PNG writer: libpng reads back every pixel, grey and RGB") {
+  const auto dir = drl::test::scratchDir("png_writer");
+  // Flat areas, a gradient and noise, odd sizes.
+  const int w = 301;
+  const int h = 117;
+  std::vector<std::uint8_t> rgb(static_cast<std::size_t>(w) * h * 3);
   std::uint32_t state = 12345;
-  for (int i = 0; i < 500; ++i) {
+  for (std::size_t i = 0; i < rgb.size(); ++i) {
     state = state * 1664525U + 1013904223U;
-    c.blend(static_cast<int>(state % 301), static_cast<int>((state >> 12) % 117),
-            drl::eval::Rgb{static_cast<std::uint8_t>(state >> 24), 7, 99});
+    rgb[i] =
+        i % 7 == 0 ? static_cast<std::uint8_t>(state >> 24) : static_cast<std::uint8_t>(i / 900);
   }
-  std::vector<std::uint8_t> expected;
-  for (int y = 0; y < c.height(); ++y) {
-    expected.push_back(0);
-    for (int x = 0; x < c.width(); ++x) {
-      const auto px = c.get(x, y);
-      expected.insert(expected.end(), {px.r, px.g, px.b});
-    }
-  }
-  for (auto mode : {drl::eval::PngCompression::Stored, drl::eval::PngCompression::FixedHuffman}) {
-    const auto png = drl::eval::encodePng(c.width(), c.height(), c.rgb(), mode);
-    std::uint32_t w = 0, h = 0;
-    const auto raw = decodePng(png, w, h);
-    CHECK(w == 301);
-    CHECK(h == 117);
-    CHECK(raw == expected);
-    if (mode == drl::eval::PngCompression::FixedHuffman) CHECK(png.size() < expected.size() / 4);
-  }
-  // More than one stored block (65535 bytes each).
+  const std::string rgb_file = (dir / "rgb.png").string();
+  drl::eval::writePng(rgb_file, w, h, rgb);
+  const DecodedPng a = decodePng(rgb_file, PNG_FORMAT_RGB);
+  CHECK(a.width == 301);
+  CHECK(a.height == 117);
+  CHECK((a.file_format & PNG_FORMAT_FLAG_COLOR) != 0);
+  CHECK(a.pixels == rgb);
+  // The signature and IHDR come first, as the specification requires.
+  const auto bytes = readBytes(rgb_file);
+  REQUIRE(bytes.size() > 33);
+  const std::vector<std::uint8_t> signature{0x89, 'P', 'N', 'G', '\r', '\n', 0x1A, '\n'};
+  CHECK(std::equal(signature.begin(), signature.end(), bytes.begin()));
+  CHECK(std::string(bytes.begin() + 12, bytes.begin() + 16) == "IHDR");
+  CHECK(bigEndian(bytes, 16) == 301);
+  CHECK(bigEndian(bytes, 20) == 117);
+
+  std::vector<std::uint8_t> grey(static_cast<std::size_t>(w) * h);
+  for (std::size_t i = 0; i < grey.size(); ++i) grey[i] = static_cast<std::uint8_t>(i * 31 % 256);
+  const std::string grey_file = (dir / "grey.png").string();
+  drl::eval::writePng(grey_file, w, h, grey, drl::eval::PngFormat::Gray);
+  const DecodedPng g = decodePng(grey_file, PNG_FORMAT_GRAY);
+  CHECK((g.file_format & PNG_FORMAT_FLAG_COLOR) == 0);
+  CHECK(g.pixels == grey);
+
+  // Rewriting replaces the file whole; nothing but the two PNGs is left in the folder.
+  drl::eval::writePng(rgb_file, 2, 1, {1, 2, 3, 4, 5, 6});
+  CHECK(decodePng(rgb_file, PNG_FORMAT_RGB).pixels == std::vector<std::uint8_t>{1, 2, 3, 4, 5, 6});
+  CHECK(std::distance(std::filesystem::directory_iterator(dir),
+                      std::filesystem::directory_iterator()) == 2);
+}
+
+TEST_CASE("PNG writer: bad images and unwritable paths raise drl::Error naming the path") {
+  using Catch::Contains;
+  const auto dir = drl::test::scratchDir("png_writer_errors");
   const std::vector<std::uint8_t> big(200 * 150 * 3, 200);
-  std::uint32_t w = 0, h = 0;
-  CHECK(decodePng(drl::eval::encodePng(200, 150, big, drl::eval::PngCompression::Stored), w, h)
-            .size() == 150 * (200 * 3 + 1));
-  CHECK_THROWS_AS(drl::eval::encodePng(10, 10, big), drl::Error);
+  const std::string file = (dir / "x.png").string();
+  CHECK_THROWS_WITH(drl::eval::writePng(file, 10, 10, big), Contains("x.png"));
+  CHECK_THROWS_AS(drl::eval::writePng(file, 0, 10, {}), drl::Error);
+  CHECK_THROWS_WITH(drl::eval::writePng(file, 200, 150, big, drl::eval::PngFormat::Gray),
+                    Contains("does not match"));
+  const std::string unwritable = (dir / "no_such_folder" / "plot.png").string();
+  CHECK_THROWS_WITH(drl::eval::writePng(unwritable, 200, 150, big),
+                    Contains(unwritable) && Contains("No such file or directory"));
+  // A folder in the way of the rename: the error names the path and no temporary is left.
+  std::filesystem::create_directories(dir / "taken.png" / "inside");
+  CHECK_THROWS_WITH(drl::eval::writePng((dir / "taken.png").string(), 200, 150, big),
+                    Contains("taken.png"));
+  CHECK(std::distance(std::filesystem::directory_iterator(dir),
+                      std::filesystem::directory_iterator()) == 1);
 }
 
-TEST_CASE("plot helpers: nice ticks and number formatting") {
-  const auto t = drl::eval::niceTicks(-0.3, 2.35, 5);
-  CHECK(t.step == Approx(0.5));
-  REQUIRE(t.values.size() == 5);
-  CHECK(t.values.front() == Approx(0.0));
-  CHECK(t.values.back() == Approx(2.0));
-  CHECK(t.decimals == 1);
-  CHECK(drl::eval::niceTicks(0, 1000, 5).step == Approx(200));
-  CHECK(drl::eval::formatNumber(-0.00001, 2) == "0.00");
-  CHECK(drl::eval::formatNumber(-1.25, 1) == "-1.2");
+TEST_CASE("plot inputs: errors CSV and the occupancy grid as grey codes, top row first") {
+  const auto dir = drl::test::scratchDir("plot_inputs");
+  drl::OccupancyGrid g;
+  g.resolution = 0.5;
+  g.width = 3;
+  g.height = 2;
+  g.cells = {0,  100, -1,  // row j = 0 (bottom)
+             55, 0,   0};  // row j = 1 (top)
+  const std::string codes = (dir / "map.png").string();
+  drl::eval::writeOccupancyCodesPng(codes, g);
+  const DecodedPng m = decodePng(codes, PNG_FORMAT_GRAY);
+  REQUIRE(m.width == 3);
+  REQUIRE(m.height == 2);
+  CHECK(m.pixels == std::vector<std::uint8_t>{55, 0, 0, 0, 100, 255});
+
+  const Trajectory est = sampled(0.0, 2.0, 0.5, [](double t) { return lissajous(t); });
+  const auto r = drl::eval::evaluate(est, est, EvaluationOptions{});
+  const auto csv = dir / "errors.csv";
+  drl::eval::writeErrorsCsv(csv.string(), r);
+  const auto text = readBytes(csv);
+  std::istringstream lines(std::string(text.begin(), text.end()));
+  std::string header;
+  std::getline(lines, header);
+  CHECK(header == "t,trans_err_m,rot_err_deg,est_x,est_y,est_yaw_rad,gt_x,gt_y,gt_yaw_rad");
+  std::string first;
+  std::getline(lines, first);
+  CHECK_THAT(first, Catch::StartsWith("0.000000000,0.000000000,0.000000000,"));
+  int rows = 1;
+  for (std::string line; std::getline(lines, line);) ++rows;
+  CHECK(rows == 5);
 }
 
-TEST_CASE("drl_evaluate tool: summary, JSON, CSV and PNG, and exit code 2 on bad input") {
-  const auto dir = drl::test::scratchDir("evaluation_tool");
+namespace {
+
+/// The figure-eight estimate and a ground truth lagging by 0.135 s in a frame T_corr away, as
+/// TUM files in `dir`; the options that score them: --gt-correction and --gt-time-offset.
+struct ToolInputs {
+  std::string est_file;
+  std::string gt_file;
+  std::string options = " --gt-correction '-14.5 -3.7 0.0268' --gt-time-offset -0.135";
+};
+
+ToolInputs writeToolInputs(const std::filesystem::path& dir) {
   const Trajectory est = sampled(0.0, 20.0, 0.125, [](double t) { return lissajous(t); });
   Trajectory gt = sampled(
       -1.0, 21.0, 0.01, [](double t) { return lissajous(t); }, -0.135);
   const Pose3 t_corr = drl::makePose3(-14.5, -3.7, 0, 0, 0, 0.0268);
   for (auto& p : gt) p.pose = t_corr * p.pose;
-  const std::string est_file = (dir / "est.tum").string();
-  const std::string gt_file = (dir / "gt.tum").string();
-  drl::writeTumTrajectory(est_file, est);
-  drl::writeTumTrajectory(gt_file, gt);
-  const auto png = dir / "plot.png";
+  ToolInputs in;
+  in.est_file = (dir / "est.tum").string();
+  in.gt_file = (dir / "gt.tum").string();
+  drl::writeTumTrajectory(in.est_file, est);
+  drl::writeTumTrajectory(in.gt_file, gt);
+  return in;
+}
+
+std::string readText(const std::string& path) {
+  const auto bytes = readBytes(path);
+  return {bytes.begin(), bytes.end()};
+}
+
+}  // namespace
+
+TEST_CASE("drl_evaluate tool: summary, JSON, CSV, and exit code 2 on bad input") {
+  const auto dir = drl::test::scratchDir("evaluation_tool");
+  const ToolInputs in = writeToolInputs(dir);
+  const std::string& est_file = in.est_file;
+  const std::string& gt_file = in.gt_file;
   const auto json = dir / "summary.json";
   const auto csv = dir / "errors.csv";
   const std::string out = (dir / "stdout.txt").string();
 
-  const int rc = runTool(quote(est_file) + " " + quote(gt_file) +
-                         " --gt-correction '-14.5 -3.7 0.0268' --gt-time-offset -0.135"
-                         " --sensor-updates 200 --plot " +
-                         quote(png.string()) + " --json " + quote(json.string()) +
-                         " --errors-csv " + quote(csv.string()) + " > " + quote(out));
+  // --opt=value and --opt value alike.
+  const int rc = runTool(quote(est_file) + " " + quote(gt_file) + in.options +
+                         " --sensor-updates=200 --json " + quote(json.string()) + " --errors-csv " +
+                         quote(csv.string()) + " > " + quote(out));
   CHECK(rc == 0);
 
-  std::ifstream summary(out);
-  const std::string text((std::istreambuf_iterator<char>(summary)),
-                         std::istreambuf_iterator<char>());
+  const std::string text = readText(out);
   CHECK_THAT(text, Catch::Contains("scored:        161"));
   CHECK_THAT(text, Catch::Contains("coverage:      80.50 % (161 estimates / 200 sensor updates"));
   CHECK_THAT(text, Catch::Contains("translation (mm)"));
 
-  REQUIRE(std::filesystem::exists(png));
-  const auto bytes = readBytes(png);
-  REQUIRE(bytes.size() > 33);
-  const std::vector<std::uint8_t> signature{0x89, 'P', 'N', 'G', '\r', '\n', 0x1A, '\n'};
-  CHECK(std::equal(signature.begin(), signature.end(), bytes.begin()));
-  CHECK(std::string(bytes.begin() + 12, bytes.begin() + 16) == "IHDR");
-  CHECK(bigEndian(bytes, 16) == 1200);
-  CHECK(bigEndian(bytes, 20) > 600);
-  std::uint32_t w = 0, h = 0;
-  const auto raw = decodePng(bytes, w, h);
-  CHECK(raw.size() == static_cast<std::size_t>(h) * (w * 3 + 1));
-
-  std::ifstream js(json);
-  const std::string jtext((std::istreambuf_iterator<char>(js)), std::istreambuf_iterator<char>());
+  const std::string jtext = readText(json.string());
   CHECK_THAT(jtext, Catch::Contains("\"scored\": 161"));
   CHECK_THAT(jtext, Catch::Contains("\"coverage\": 0.805"));
   CHECK_THAT(jtext, Catch::Contains("\"translation_error_mm\": {\"count\": 161"));
@@ -597,9 +554,7 @@ TEST_CASE("drl_evaluate tool: summary, JSON, CSV and PNG, and exit code 2 on bad
   // Alignment + offset search from the tool.
   CHECK(runTool(quote(est_file) + " " + quote(gt_file) + " --align --search-time-offset 0.3 > " +
                 quote(out)) == 0);
-  std::ifstream aligned(out);
-  const std::string atext((std::istreambuf_iterator<char>(aligned)),
-                          std::istreambuf_iterator<char>());
+  const std::string atext = readText(out);
   CHECK_THAT(atext, Catch::Contains("(searched)"));
   CHECK_THAT(atext, Catch::Contains("alignment:"));
 
@@ -616,7 +571,78 @@ TEST_CASE("drl_evaluate tool: summary, JSON, CSV and PNG, and exit code 2 on bad
   CHECK(runTool(quote(est_file) + " " + quote(gt_file) + " --gt-time-offset 1000" + quiet) == 2);
   CHECK(runTool(quote(est_file) + " " + quote(gt_file) + " --no-such-option" + quiet) == 2);
   CHECK(runTool(quote(est_file) + quiet) == 2);
+  CHECK(runTool(quote(est_file) + " " + quote(gt_file) + " " + quote(gt_file) + quiet) == 2);
   CHECK(runTool(quote(est_file) + " " + quote(gt_file) + " --mode 4dof" + quiet) == 2);
   CHECK(runTool(quote(est_file) + " " + quote(gt_file) + " --gt-correction '1 2'" + quiet) == 2);
+  for (const char* bad_number :
+       {" --gt-time-offset nan", " --gt-time-offset 0.1s", " --max-gt-gap 0",
+        " --search-time-offset -1", " --sensor-updates 0", " --sensor-updates 2.5", " --json"}) {
+    INFO(bad_number);
+    CHECK(runTool(quote(est_file) + " " + quote(gt_file) + bad_number + quiet) == 2);
+  }
   CHECK(runTool(std::string("--help") + quiet) == 0);
+}
+
+TEST_CASE("drl_evaluate --plot: a 1200 px wide PNG over the map (needs python3 + matplotlib)") {
+  const auto dir = drl::test::scratchDir("evaluation_plot");
+  const ToolInputs in = writeToolInputs(dir);
+  // A 10 m x 6 m room around the figure-eight, walls one 5 cm cell thick.
+  drl::OccupancyGrid map;
+  map.resolution = 0.05;
+  map.origin = Eigen::Translation2d(-5.0, -3.0) * Eigen::Rotation2Dd(0.02);
+  map.width = 200;
+  map.height = 120;
+  map.cells.assign(200 * 120, drl::OccupancyGrid::kFree);
+  for (int i = 0; i < map.width; ++i) map.at(i, 0) = map.at(i, map.height - 1) = 100;
+  for (int j = 0; j < map.height; ++j) map.at(0, j) = map.at(map.width - 1, j) = 100;
+  const std::string map_yaml = (dir / "room.yaml").string();
+  drl::sim::writeOccupancyGrid(map, map_yaml);
+  const auto png = dir / "plot.png";
+  const std::string inputs = quote(in.est_file) + " " + quote(in.gt_file) + in.options;
+  const std::string plot = " --plot " + quote(png.string()) + " --map " + quote(map_yaml);
+  const std::string log = (dir / "log.txt").string();
+
+  try {
+    drl::eval::findPlotPython();
+  } catch (const drl::Error& e) {
+    WARN("SKIPPED: " << e.what());
+    CHECK(runTool(inputs + plot + " > " + quote(log) + " 2>&1") == 2);
+    CHECK_THAT(readText(log), Catch::Contains("matplotlib"));
+    CHECK_FALSE(std::filesystem::exists(png));
+    return;
+  }
+  const int rc = runTool(inputs + plot + " --title 'figure-eight' > " + quote(log) + " 2>&1");
+  INFO(readText(log));
+  REQUIRE(rc == 0);
+
+  REQUIRE(std::filesystem::exists(png));
+  const auto bytes = readBytes(png);
+  REQUIRE(bytes.size() > 33);
+  const std::vector<std::uint8_t> signature{0x89, 'P', 'N', 'G', '\r', '\n', 0x1A, '\n'};
+  CHECK(std::equal(signature.begin(), signature.end(), bytes.begin()));
+  CHECK(std::string(bytes.begin() + 12, bytes.begin() + 16) == "IHDR");
+  CHECK(bigEndian(bytes, 16) == 1200);
+  CHECK(bigEndian(bytes, 20) > 600);
+  const DecodedPng image = decodePng(png.string(), PNG_FORMAT_RGB);
+  CHECK(image.width == 1200);
+  CHECK(image.height > 600);
+  REQUIRE(image.pixels.size() == static_cast<std::size_t>(image.width) * image.height * 3);
+  // What the figure shows: the estimate in its blue (#1f5fbf) and the walls in dark grey (40).
+  std::size_t blue = 0;
+  std::size_t wall = 0;
+  for (std::size_t i = 0; i < image.pixels.size(); i += 3) {
+    const int r = image.pixels[i];
+    const int g = image.pixels[i + 1];
+    const int b = image.pixels[i + 2];
+    if (std::abs(r - 0x1f) < 12 && std::abs(g - 0x5f) < 12 && std::abs(b - 0xbf) < 12) ++blue;
+    if (std::abs(r - 40) < 6 && std::abs(g - 40) < 6 && std::abs(b - 40) < 6) ++wall;
+  }
+  CHECK(blue > 1000);
+  CHECK(wall > 3000);
+
+  // An unwritable figure: exit code 2, the message names the path, no file.
+  const std::string unwritable = (dir / "no_such_folder" / "plot.png").string();
+  CHECK(runTool(inputs + " --plot " + quote(unwritable) + " > " + quote(log) + " 2>&1") == 2);
+  CHECK_THAT(readText(log), Catch::Contains(unwritable));
+  CHECK_FALSE(std::filesystem::exists(unwritable));
 }

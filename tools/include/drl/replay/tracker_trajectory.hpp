@@ -12,7 +12,7 @@
 // documented either; docs/tilting_laser.md shows how the data pins it down.
 
 #include <cmath>
-#include <fstream>
+#include <cstddef>
 #include <sstream>
 #include <string>
 
@@ -27,19 +27,8 @@ namespace drl {
 inline Trajectory readTrackerTrajectory(const std::string& path, double time_scale = 1e-6) {
   if (!(time_scale > 0.0) || !std::isfinite(time_scale))
     throw Error("tracker trajectory: time scale must be positive");
-  std::ifstream in(path);
-  if (!in) throw Error("cannot open tracker trajectory '" + path + "'");
   Trajectory out;
-  std::string line;
-  std::size_t line_no = 0;
-  while (std::getline(in, line)) {
-    ++line_no;
-    for (char& c : line) {
-      if (c == ',') c = ' ';
-    }
-    const auto first = line.find_first_not_of(" \t\r");
-    if (first == std::string::npos || line[first] == '#') continue;
-    std::istringstream ss(line);
+  const auto parse = [&](std::size_t line_no, std::istringstream& ss) {
     double v[7];
     for (double& x : v) {
       if (!(ss >> x) || !std::isfinite(x)) {
@@ -49,7 +38,9 @@ inline Trajectory readTrackerTrajectory(const std::string& path, double time_sca
     }
     out.push_back({v[0] * time_scale, makePose3(v[1] * 1e-3, v[2] * 1e-3, v[3] * 1e-3,
                                                 radians(v[4]), radians(v[5]), radians(v[6]))});
-  }
+  };
+  trajectory_detail::forEachDataLine(path, "cannot open tracker trajectory '" + path + "'", true,
+                                     parse);
   if (out.empty()) throw Error("tracker trajectory '" + path + "' has no sample");
   return out;
 }

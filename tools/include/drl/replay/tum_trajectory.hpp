@@ -1,7 +1,9 @@
 #pragma once
 // Trajectories in the TUM format: one pose per line, "t x y z qx qy qz qw", '#' comments.
 
+#include <algorithm>
 #include <cmath>
+#include <cstddef>
 #include <cstdio>
 #include <fstream>
 #include <sstream>
@@ -20,36 +22,47 @@ struct StampedPose {
 
 using Trajectory = std::vector<StampedPose>;
 
-/// Reads a TUM trajectory; throws drl::Error naming the file and line on malformed input.
-inline Trajectory readTumTrajectory(const std::string& path) {
+namespace trajectory_detail {
+
+/// Calls fn(line_no, fields) for every line of a text file that is neither blank nor a '#'
+/// comment, `fields` holding the line (commas read as blanks when `commas`). Throws
+/// drl::Error(open_error) when the file cannot be opened.
+template <typename F>
+void forEachDataLine(const std::string& path, const std::string& open_error, bool commas, F&& fn) {
   std::ifstream in(path);
-  if (!in) throw Error("cannot open trajectory file '" + path + "'");
-  Trajectory out;
+  if (!in) throw Error(open_error);
   std::string line;
   std::size_t line_no = 0;
   while (std::getline(in, line)) {
     ++line_no;
+    if (commas) std::replace(line.begin(), line.end(), ',', ' ');
     const auto first = line.find_first_not_of(" \t\r");
     if (first == std::string::npos || line[first] == '#') continue;
-    std::istringstream ss(line);
+    std::istringstream fields(line);
+    fn(line_no, fields);
+  }
+}
+
+}  // namespace trajectory_detail
+
+/// Reads a TUM trajectory; throws drl::Error naming the file and line on malformed input.
+inline Trajectory readTumTrajectory(const std::string& path) {
+  Trajectory out;
+  const auto parse = [&](std::size_t line_no, std::istringstream& ss) {
+    const std::string where = "trajectory file '" + path + "' line " + std::to_string(line_no);
     double v[8];
     for (double& x : v) {
-      if (!(ss >> x)) {
-        throw Error("trajectory file '" + path + "' line " + std::to_string(line_no) +
-                    ": expected 8 numbers 't x y z qx qy qz qw'");
-      }
+      if (!(ss >> x)) throw Error(where + ": expected 8 numbers 't x y z qx qy qz qw'");
     }
     for (double x : v) {
-      if (!std::isfinite(x)) {
-        throw Error("trajectory file '" + path + "' line " + std::to_string(line_no) + ": non-finite value");
-      }
+      if (!std::isfinite(x)) throw Error(where + ": non-finite value");
     }
     const Eigen::Quaterniond q(v[7], v[4], v[5], v[6]);
-    if (q.norm() < 1e-6) {
-      throw Error("trajectory file '" + path + "' line " + std::to_string(line_no) + ": zero quaternion");
-    }
+    if (q.norm() < 1e-6) throw Error(where + ": zero quaternion");
     out.push_back({v[0], makePose3(Eigen::Vector3d(v[1], v[2], v[3]), q)});
-  }
+  };
+  trajectory_detail::forEachDataLine(path, "cannot open trajectory file '" + path + "'", false,
+                                     parse);
   return out;
 }
 
