@@ -2,15 +2,22 @@
 # The main example on data the project makes itself: installs what is missing, builds, simulates
 # 25 s of a robot with a NAV350-like laser in a synthetic room (2 cm map) (exact ground truth), localizes
 # it with drl_localize and scores the result with drl_evaluate (summary + PNG plot).
+# The plot is drawn by scripts/plot_evaluation.py (python3 with matplotlib, see install_deps.sh).
 # Output in out/example/. Usage: scripts/run_example.sh [extra drl_simulate options]
+# Environment: DRL_BUILD_DIR (default build/release; an existing build tree is reused as it is
+# configured), DRL_JOBS (parallel compile jobs, default: the number of cores).
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cd "$root"
 bash scripts/install_deps.sh
-cmake -S . -B build/release -DCMAKE_BUILD_TYPE=Release > /dev/null
-cmake --build build/release -j "${DRL_JOBS:-$(nproc)}" --target drl_simulate drl_localize drl_evaluate
+bin="${DRL_BUILD_DIR:-build/release}"
+if [ -f "$bin/CMakeCache.txt" ]; then
+  cmake "$bin" > /dev/null
+else
+  cmake -S . -B "$bin" -DCMAKE_BUILD_TYPE=Release > /dev/null
+fi
+cmake --build "$bin" -j "${DRL_JOBS:-$(nproc)}" --target drl_simulate drl_localize drl_evaluate
 
-bin=build/release
 out=out/example
 rm -rf "$out"
 mkdir -p "$out"

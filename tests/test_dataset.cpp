@@ -164,6 +164,14 @@ std::string join(const std::vector<std::string>& t) {
   return out;
 }
 
+/// Drops the last line of a text file.
+void dropLastLine(const fs::path& p) {
+  auto lines = readLines(p);
+  REQUIRE(!lines.empty());
+  lines.pop_back();
+  writeLines(p, lines);
+}
+
 /// Rewrites line `line` (0-based, comment lines included) of a text file with `edit` applied
 /// to its whitespace-separated fields.
 void editFields(const fs::path& p, std::size_t line,
@@ -369,9 +377,7 @@ TEST_CASE("readDataset reports corrupt input with file and line") {
     CHECK_THROWS_WITH(read(), Contains("rear_scan.txt") && Contains("cannot open"));
   }
   SECTION("truncated scans file") {
-    auto lines = readLines(front);
-    lines.pop_back();
-    writeLines(front, lines);
+    dropLastLine(front);
     CHECK_THROWS_WITH(
         read(), Contains("front.scan.txt") && Contains("expected 3 scans") && Contains("found 2"));
   }
@@ -412,9 +418,7 @@ TEST_CASE("readDataset reports corrupt input with file and line") {
     CHECK_THROWS_WITH(read(), Contains("robot.odom.txt' line 3"));
   }
   SECTION("truncated ground truth") {
-    auto lines = readLines(dir / "ground_truth.tum");
-    lines.pop_back();
-    writeLines(dir / "ground_truth.tum", lines);
+    dropLastLine(dir / "ground_truth.tum");
     CHECK_THROWS_WITH(read(), Contains("ground_truth.tum") && Contains("expected 4"));
   }
 }
@@ -715,9 +719,7 @@ TEST_CASE("cloud streams: corrupt frames are reported naming the file") {
     CHECK_THROWS_WITH(read(), Contains("index.txt") && Contains("cannot open"));
   }
   SECTION("fewer frames than the manifest says") {
-    auto lines = readLines(stream / "index.txt");
-    lines.pop_back();
-    writeLines(stream / "index.txt", lines);
+    dropLastLine(stream / "index.txt");
     CHECK_THROWS_WITH(read(), Contains("index.txt") && Contains("expected 3 cloud frames"));
   }
   SECTION("bad index line") {

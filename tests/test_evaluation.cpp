@@ -19,6 +19,7 @@
 #include <numbers>
 #include <sstream>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "drl/core/occupancy_grid.hpp"
@@ -72,6 +73,16 @@ double maxError(const drl::eval::EvaluationResult& r, bool rotation) {
 std::uint32_t bigEndian(const std::vector<std::uint8_t>& d, std::size_t at) {
   return static_cast<std::uint32_t>(d[at]) << 24 | static_cast<std::uint32_t>(d[at + 1]) << 16 |
          static_cast<std::uint32_t>(d[at + 2]) << 8 | d[at + 3];
+}
+
+/// Width and height from a PNG file's IHDR chunk, after checking the signature and that IHDR
+/// comes first (as the specification requires): the bytes as written, not libpng's reading.
+std::pair<std::uint32_t, std::uint32_t> pngHeaderSize(const std::vector<std::uint8_t>& bytes) {
+  REQUIRE(bytes.size() > 33);
+  const std::vector<std::uint8_t> signature{0x89, 'P', 'N', 'G', '\r', '\n', 0x1A, '\n'};
+  CHECK(std::equal(signature.begin(), signature.end(), bytes.begin()));
+  CHECK(std::string(bytes.begin() + 12, bytes.begin() + 16) == "IHDR");
+  return {bigEndian(bytes, 16), bigEndian(bytes, 20)};
 }
 
 /// A PNG file decoded by libpng, converted to `format` (PNG_FORMAT_RGB or PNG_FORMAT_GRAY);
@@ -411,14 +422,9 @@ TEST_CASE("PNG writer: libpng reads back every pixel, grey and RGB") {
   CHECK(a.height == 117);
   CHECK((a.file_format & PNG_FORMAT_FLAG_COLOR) != 0);
   CHECK(a.pixels == rgb);
-  // The signature and IHDR come first, as the specification requires.
-  const auto bytes = readBytes(rgb_file);
-  REQUIRE(bytes.size() > 33);
-  const std::vector<std::uint8_t> signature{0x89, 'P', 'N', 'G', '\r', '\n', 0x1A, '\n'};
-  CHECK(std::equal(signature.begin(), signature.end(), bytes.begin()));
-  CHECK(std::string(bytes.begin() + 12, bytes.begin() + 16) == "IHDR");
-  CHECK(bigEndian(bytes, 16) == 301);
-  CHECK(bigEndian(bytes, 20) == 117);
+  const auto [file_w, file_h] = pngHeaderSize(readBytes(rgb_file));
+  CHECK(file_w == 301);
+  CHECK(file_h == 117);
 
   std::vector<std::uint8_t> grey(static_cast<std::size_t>(w) * h);
   for (std::size_t i = 0; i < grey.size(); ++i) grey[i] = static_cast<std::uint8_t>(i * 31 % 256);
@@ -616,13 +622,9 @@ TEST_CASE("drl_evaluate --plot: a 1200 px wide PNG over the map (needs python3 +
   REQUIRE(rc == 0);
 
   REQUIRE(std::filesystem::exists(png));
-  const auto bytes = readBytes(png);
-  REQUIRE(bytes.size() > 33);
-  const std::vector<std::uint8_t> signature{0x89, 'P', 'N', 'G', '\r', '\n', 0x1A, '\n'};
-  CHECK(std::equal(signature.begin(), signature.end(), bytes.begin()));
-  CHECK(std::string(bytes.begin() + 12, bytes.begin() + 16) == "IHDR");
-  CHECK(bigEndian(bytes, 16) == 1200);
-  CHECK(bigEndian(bytes, 20) > 600);
+  const auto [file_w, file_h] = pngHeaderSize(readBytes(png));
+  CHECK(file_w == 1200);
+  CHECK(file_h > 600);
   const DecodedPng image = decodePng(png.string(), PNG_FORMAT_RGB);
   CHECK(image.width == 1200);
   CHECK(image.height > 600);

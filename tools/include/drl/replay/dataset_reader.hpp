@@ -21,12 +21,22 @@ namespace drl {
 
 namespace dataset_detail {
 
+/// Every record of `file` as parse(tokens, records so far) makes it, their number checked
+/// against the manifest's.
+template <typename T, typename Parse>
+std::vector<T> readRecords(TextFile& file, std::size_t expected, const char* what, Parse&& parse) {
+  std::vector<T> out;
+  out.reserve(expected);
+  std::vector<std::string_view> t;
+  while (file.nextRecord(t)) out.push_back(parse(t, out));
+  checkCount(file.path(), expected, out.size(), what);
+  return out;
+}
+
 inline std::vector<LaserScan> readScans(const std::filesystem::path& path, std::size_t expected) {
   TextFile file(path);
-  std::vector<LaserScan> scans;
-  scans.reserve(expected);
-  std::vector<std::string_view> t;
-  while (file.nextRecord(t)) {
+  const auto parse = [&](const std::vector<std::string_view>& t,
+                         const std::vector<LaserScan>& scans) {
     // stamp receive_time seq frame_id + 7 floats + N + ranges + M + intensities
     if (t.size() < 13) {
       file.fail("expected at least 13 fields (stamp ... N ranges M intensities), found " +
@@ -68,18 +78,16 @@ inline std::vector<LaserScan> readScans(const std::filesystem::path& path, std::
     if (!scans.empty() && s.stamp < scans.back().stamp) {
       file.fail("scan stamps must not decrease (scans are kept in stamp order)");
     }
-    scans.push_back(std::move(s));
-  }
-  checkCount(file.path(), expected, scans.size(), "scans");
-  return scans;
+    return s;
+  };
+  return readRecords<LaserScan>(file, expected, "scans", parse);
 }
 
-inline void readTransforms(const std::filesystem::path& path, std::size_t expected,
-                           std::vector<TransformSample>& out) {
+inline std::vector<TransformSample> readTransforms(const std::filesystem::path& path,
+                                                   std::size_t expected) {
   TextFile file(path);
-  out.reserve(expected);
-  std::vector<std::string_view> t;
-  while (file.nextRecord(t)) {
+  const auto parse = [&](const std::vector<std::string_view>& t,
+                         const std::vector<TransformSample>&) {
     expectFields(file, t, 11, "'stamp parent child tx ty tz qx qy qz qw is_static'");
     TransformSample s;
     s.stamp = parseStamp(file, t[0], "stamp");
@@ -88,18 +96,16 @@ inline void readTransforms(const std::filesystem::path& path, std::size_t expect
     if (s.parent.empty() || s.child.empty()) file.fail("empty frame name");
     s.transform = parsePose(file, t, 3);
     s.is_static = parseFlag(file, t[10], "is_static");
-    out.push_back(std::move(s));
-  }
-  checkCount(file.path(), expected, out.size(), "transforms");
+    return s;
+  };
+  return readRecords<TransformSample>(file, expected, "transforms", parse);
 }
 
 inline std::vector<OdometrySample> readOdometry(const std::filesystem::path& path,
                                                 std::size_t expected) {
   TextFile file(path);
-  std::vector<OdometrySample> out;
-  out.reserve(expected);
-  std::vector<std::string_view> t;
-  while (file.nextRecord(t)) {
+  const auto parse = [&](const std::vector<std::string_view>& t,
+                         const std::vector<OdometrySample>&) {
     expectFields(file, t, 3 + 7 + 6 + 36 + 36,
                  "(stamp frame_id child_frame_id, pose, twist, 2 x 36 covariances)");
     OdometrySample s;
@@ -113,10 +119,9 @@ inline std::vector<OdometrySample> readOdometry(const std::filesystem::path& pat
       s.pose_covariance(k / 6, k % 6) = parseNumber<double>(file, t[16 + k], "pose_covariance");
       s.twist_covariance(k / 6, k % 6) = parseNumber<double>(file, t[52 + k], "twist_covariance");
     }
-    out.push_back(std::move(s));
-  }
-  checkCount(file.path(), expected, out.size(), "odometry messages");
-  return out;
+    return s;
+  };
+  return readRecords<OdometrySample>(file, expected, "odometry messages", parse);
 }
 
 /// Reads a cloud stream's index.txt; checks every frame file exists with the size its line
@@ -129,10 +134,8 @@ inline std::vector<CloudFrame> readCloudIndex(const std::filesystem::path& strea
     throw Error("dataset '" + stream_dir.string() + "': cloud stream directory missing");
   }
   TextFile file(stream_dir / kCloudIndexName);
-  std::vector<CloudFrame> out;
-  out.reserve(expected);
-  std::vector<std::string_view> t;
-  while (file.nextRecord(t)) {
+  const auto parse = [&](const std::vector<std::string_view>& t,
+                         const std::vector<CloudFrame>& out) {
     expectFields(file, t, 6, "'stamp frame_id file points normals intensities'");
     CloudFrame f;
     f.stamp = parseStamp(file, t[0], "stamp");
@@ -158,10 +161,9 @@ inline std::vector<CloudFrame> readCloudIndex(const std::filesystem::path& strea
                   std::to_string(f.points) + " points) needs " + std::to_string(want) +
                   (size < want ? " (truncated)" : ""));
     }
-    out.push_back(std::move(f));
-  }
-  checkCount(file.path(), expected, out.size(), "cloud frames");
-  return out;
+    return f;
+  };
+  return readRecords<CloudFrame>(file, expected, "cloud frames", parse);
 }
 
 /// A path from the manifest, relative to the dataset directory.
@@ -274,7 +276,7 @@ inline Dataset readDataset(const std::string& directory) {
   for (const auto& e : scan_entries) ds.scans[e.topic] = d::readScans(e.file, e.count);
   for (const auto& e : cloud_entries) ds.clouds[e.topic] = d::readCloudIndex(e.file, e.count);
   for (const auto& e : odometry_entries) ds.odometry[e.topic] = d::readOdometry(e.file, e.count);
-  if (have_transforms) d::readTransforms(transforms_file, transforms_count, ds.transforms);
+  if (have_transforms) ds.transforms = d::readTransforms(transforms_file, transforms_count);
   if (have_ground_truth) {
     if (!fs::exists(ground_truth_file, ec)) {
       throw Error("dataset '" + ground_truth_file.string() + "': cannot open file");

@@ -97,6 +97,14 @@ class FileNames {
   std::set<std::string> names_;
 };
 
+inline void checkStampOrder(double previous, double stamp, const std::string& what,
+                            const char* kind) {
+  if (stamp < previous) {
+    throw Error("writeDataset: " + what + " is older than the previous one (" + kind +
+                " must be in stamp order)");
+  }
+}
+
 /// scans/<topic>.txt; returns the manifest line.
 inline std::string writeScanStream(const std::filesystem::path& dir, const std::string& topic,
                                    const std::vector<LaserScan>& scans, FileNames& names) {
@@ -107,11 +115,7 @@ inline std::string writeScanStream(const std::filesystem::path& dir, const std::
   for (std::size_t k = 0; k < scans.size(); ++k) {
     const LaserScan& s = scans[k];
     const std::string what = "scan " + std::to_string(k) + " of '" + topic + "'";
-    if (k > 0 && s.stamp < scans[k - 1].stamp) {
-      throw Error("writeDataset: " + what +
-                  " is older than the previous one (scans must be in "
-                  "stamp order)");
-    }
+    if (k > 0) checkStampOrder(scans[k - 1].stamp, s.stamp, what, "scans");
     if (!s.intensities.empty() && s.intensities.size() != s.ranges.size()) {
       throw Error("writeDataset: " + what + " has " + std::to_string(s.intensities.size()) +
                   " intensities for " + std::to_string(s.ranges.size()) + " ranges");
@@ -166,10 +170,7 @@ inline std::string writeCloudStream(const std::filesystem::path& dir, const std:
   for (std::size_t k = 0; k < frames.size(); ++k) {
     const CloudFrame& f = frames[k];
     const std::string what = "cloud frame " + std::to_string(k) + " of '" + topic + "'";
-    if (k > 0 && f.stamp < frames[k - 1].stamp) {
-      throw Error("writeDataset: " + what +
-                  " is older than the previous one (clouds must be in stamp order)");
-    }
+    if (k > 0) checkStampOrder(frames[k - 1].stamp, f.stamp, what, "clouds");
     const std::string name = cloudFrameFileName(k);
     const fs::path target = stream_dir / name;
     // appendCloud wrote the file in place already; a frame read from another dataset is
