@@ -229,11 +229,11 @@ def render(args):
     path.grid(True, color="#bec8e6" if args.map else "#e0e0e0", lw=px(1.0), zorder=1)
     path.set_axisbelow(False)
     # Ground truth wider and underneath, so it stays visible as a halo where the two coincide.
-    path.plot(gx, gy, color=GREEN, lw=px(4.5), solid_capstyle="round", zorder=2,
+    path.plot(gx, gy, color=GREEN, lw=px(6.5), solid_capstyle="round", zorder=2,
               label="ground truth")
     many = len(est["x"]) > 3000
-    path.plot(est["x"], est["y"], color=BLUE, lw=px(1.8), marker=None if many else "o",
-              ms=px(4.0), zorder=3, label=f"estimate ({len(est['x'])} poses)")
+    path.plot(est["x"], est["y"], color=BLUE, lw=px(1.6), marker=None if many else "o",
+              ms=px(3.2), mew=0, zorder=3, label=f"estimate ({len(est['x'])} poses)")
     path.plot(est["x"][:1], est["y"][:1], ls="none", marker="o", ms=px(14.0), mfc="none",
               mec=RED, mew=px(2.5), zorder=4, label="start")
     path.set_xlabel("x (m)")

@@ -434,6 +434,14 @@ TEST_CASE("PNG writer: libpng reads back every pixel, grey and RGB") {
   CHECK((g.file_format & PNG_FORMAT_FLAG_COLOR) == 0);
   CHECK(g.pixels == grey);
 
+  // Flat colour, as in most of a figure, is compressed (deflate through zlib).
+  const std::vector<std::uint8_t> flat(200 * 150 * 3, 200);
+  const std::string flat_file = (dir / "flat.png").string();
+  drl::eval::writePng(flat_file, 200, 150, flat);
+  CHECK(readBytes(flat_file).size() < flat.size() / 4);
+  CHECK(decodePng(flat_file, PNG_FORMAT_RGB).pixels == flat);
+  std::filesystem::remove(flat_file);
+
   // Rewriting replaces the file whole; nothing but the two PNGs is left in the folder.
   drl::eval::writePng(rgb_file, 2, 1, {1, 2, 3, 4, 5, 6});
   CHECK(decodePng(rgb_file, PNG_FORMAT_RGB).pixels == std::vector<std::uint8_t>{1, 2, 3, 4, 5, 6});

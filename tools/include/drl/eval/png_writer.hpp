@@ -66,16 +66,14 @@ inline void writePng(const std::string& path, int width, int height,
       png_image_write_to_stdio(&image, f, 0, pixels.data(),
                                static_cast<png_int_32>(static_cast<std::size_t>(width) * channels),
                                nullptr) != 0;
-  const std::string message = encoded ? std::string() : std::string(image.message);
+  std::string failure = encoded ? std::string() : std::string(image.message);
   png_image_free(&image);
-  const bool flushed = std::fflush(f) == 0;
-  const int write_errno = errno;
-  const bool closed = std::fclose(f) == 0;
+  if (failure.empty() && std::fflush(f) != 0) failure = std::strerror(errno);
+  if (std::fclose(f) != 0 && failure.empty()) failure = std::strerror(errno);
   std::error_code ec;
-  if (!encoded || !flushed || !closed) {
+  if (!failure.empty()) {
     std::filesystem::remove(temporary, ec);
-    throw Error("error writing PNG file '" + path +
-                "': " + (!encoded ? message : std::string(std::strerror(write_errno))));
+    throw Error("error writing PNG file '" + path + "': " + failure);
   }
   std::filesystem::rename(temporary, path, ec);
   if (ec) {
