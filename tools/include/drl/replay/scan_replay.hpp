@@ -34,8 +34,7 @@ class ScanReplay {
     data.fillTransformBuffer(tf_);
     for (const char* which : {"target", "fixed"}) {
       const std::string& f = which[0] == 't' ? assembly.target_frame : assembly.fixed_frame;
-      if (!tf_.hasFrame(f))
-        throw Error("dataset has no frame '" + f + "' (the " + which + " frame)");
+      if (!tf_.hasFrame(f)) throw Error("dataset has no frame '" + f + "' (the " + which + " frame)");
     }
     if (topics.empty()) throw Error("scan replay: no scan topic given");
     for (const auto& t : topics) {
