@@ -1,10 +1,13 @@
-// Uses core types, a PCL cloud through the adapter and the transform buffer from the installed
-// headers; exits non-zero if anything computes wrongly.
+// Uses core types, a PCL cloud through the adapter, the transform buffer and a map_server map
+// through drl::io from the installed headers; exits non-zero if anything computes wrongly.
 #include <pcl/point_types.h>
 
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
+#include <fstream>
 #include <drl/adapters/pcl_cloud.hpp>
+#include <drl/adapters/yaml_occupancy_grid.hpp>
 #include <drl/core/pose.hpp>
 #include <drl/core/transform_buffer.hpp>
 
@@ -25,6 +28,16 @@ int main() {
   tf.add("odom", "base", 1.0, drl::toPose3(drl::makePose2(2, 0, 0)));
   const drl::Pose3 mid = tf.lookup("odom", "base", 0.5);
   if (std::abs(mid.translation().x() - 1.0) > 1e-12) return 2;
+  // A 2 x 1 map_server map (one occupied, one free cell) through drl::io's yaml-cpp loader.
+  const auto dir = std::filesystem::temp_directory_path() / "drl_consumer_map";
+  std::filesystem::create_directories(dir);
+  std::ofstream(dir / "map.pgm", std::ios::binary) << "P5\n2 1\n255\n" << char(0) << char(254);
+  std::ofstream(dir / "map.yaml") << "image: map.pgm\nresolution: 0.5\norigin: [1.0, 2.0, 0.0]\n"
+                                     "negate: 0\noccupied_thresh: 0.65\nfree_thresh: 0.196\n";
+  const drl::OccupancyGrid grid = drl::loadOccupancyGrid((dir / "map.yaml").string());
+  if (grid.width != 2 || grid.height != 1 || grid.at(0, 0) != drl::OccupancyGrid::kOccupied ||
+      grid.at(1, 0) != drl::OccupancyGrid::kFree)
+    return 3;
   std::printf("drl consumer: ok\n");
   return 0;
 }
