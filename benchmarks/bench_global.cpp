@@ -31,7 +31,6 @@
 #include <cstdio>
 #include <cstdlib>
 #include <drl/adapters/pcl_feature_global.hpp>
-#include <drl/adapters/pcl_features.hpp>
 #include <drl/pipeline/planar_pipeline_config.hpp>
 #include <drl/eval/trajectory_evaluation.hpp>
 #include <drl/global/branch_and_bound_2d.hpp>

@@ -26,7 +26,8 @@
 #pragma GCC diagnostic ignored "-Wuse-after-free"
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
 #endif
-#include "drl/adapters/pcl_registration.hpp"  // first: see its note on GCC warnings
+#include "drl/adapters/pcl_gicp.hpp"  // first: see its note on GCC warnings
+#include "drl/adapters/pcl_icp_point_to_plane.hpp"
 // clang-format on
 
 #include <benchmark/benchmark.h>

@@ -17,6 +17,7 @@
 #include <cstddef>
 #include <cstdlib>
 #include <drl/adapters/pcl_feature_global.hpp>
+#include <drl/adapters/yaml_occupancy_grid.hpp>
 #include <drl/pipeline/planar_pipeline_config.hpp>
 #include <drl/eval/trajectory_evaluation.hpp>
 #include <drl/filters/grid_map_normals.hpp>

@@ -15,18 +15,19 @@
 #include <Eigen/Geometry>
 #include <chrono>
 #include <cmath>
+#include <cstdint>
+#include <type_traits>
 #include <vector>
 
 #include "drl/core/pose.hpp"
+#include "drl/registration/gauss_newton.hpp"
+#include "drl/registration/icp_2d_config.hpp"
+#include "drl/registration/objectives.hpp"
 #include "drl/registration/registration_result.hpp"
 #include "drl/registration/robust_kernel.hpp"
 #include "drl/search/planar_map.hpp"
-#include "drl/registration/icp_2d_config.hpp"
 
 namespace drl {
-
-struct PointToPoint {};
-struct PointToLine {};
 
 template <class Objective = PointToLine>
 class Icp2 {
@@ -46,39 +47,34 @@ class Icp2 {
 
 // ---------------------------------------------------------------------------------------------
 
-template <class Objective>
-template <class Search>
-RegistrationResult Icp2<Objective>::align(const PlanarMap<Search>& map,
-                                          const std::vector<Eigen::Vector2f>& source,
-                                          const Pose3& guess) const {
-  using Clock = std::chrono::steady_clock;
-  const auto start = Clock::now();
-  RegistrationResult result;
-  result.pose = toPose3(toPose2(guess));
-  if (source.empty() || map.empty() || !isFinite(guess)) return result;  // InvalidInput
-  if constexpr (kPointToLine) {
-    if (!map.hasNormals()) return result;
-  }
+namespace detail {
 
-  Pose2 T = toPose2(guess);
-  const float max_d2 = config.max_correspondence_distance * config.max_correspondence_distance;
-  double previous_mse = -1.0;
+/// One Icp2 iteration for the shared loop (drl/registration/gauss_newton.hpp).
+template <bool kPointToLine, class Search>
+struct Icp2Problem {
+  const PlanarMap<Search>& map;
+  const std::vector<Eigen::Vector2f>& source;
+  const Icp2Config& config;
+  float max_d2;
+  Eigen::Matrix3d H = Eigen::Matrix3d::Zero();
+  Eigen::Vector3d g = Eigen::Vector3d::Zero();
+  // Point-to-point accumulators (weighted centroids and cross-covariance).
+  double wsum = 0.0;
+  Eigen::Vector2d mean_p = Eigen::Vector2d::Zero(), mean_q = Eigen::Vector2d::Zero();
+  Eigen::Matrix2d cross = Eigen::Matrix2d::Zero();
   Eigen::Matrix3d last_information = Eigen::Matrix3d::Zero();
 
-  for (int it = 0; it < config.max_iterations; ++it) {
-    result.iterations = it + 1;
+  Linearisation linearise(const Pose2& T) {
     const Eigen::Matrix2f R = T.linear().cast<float>();
     const Eigen::Vector2f t = T.translation().cast<float>();
-
-    Eigen::Matrix3d H = Eigen::Matrix3d::Zero();
-    Eigen::Vector3d g = Eigen::Vector3d::Zero();
-    // Point-to-point accumulators (weighted centroids and cross-covariance).
-    double wsum = 0.0;
-    Eigen::Vector2d mean_p = Eigen::Vector2d::Zero(), mean_q = Eigen::Vector2d::Zero();
-    Eigen::Matrix2d cross = Eigen::Matrix2d::Zero();
+    H.setZero();
+    g.setZero();
+    wsum = 0.0;
+    mean_p.setZero();
+    mean_q.setZero();
+    cross.setZero();
     double sq_error = 0.0;
     std::uint32_t matched = 0;
-
     for (const Eigen::Vector2f& s : source) {
       const Eigen::Vector2f p = R * s + t;
       const Nearest nn = map.search.nearest(p);
@@ -110,28 +106,20 @@ RegistrationResult Icp2<Objective>::align(const PlanarMap<Search>& map,
         H(2, 2) += w * pd.squaredNorm();
       }
     }
-    result.correspondences = matched;
-    if (matched < config.min_correspondences) {
-      result.termination = Termination::TooFewCorrespondences;
-      result.pose = toPose3(T);
-      return result;
-    }
     const double mse = sq_error / matched;
-    result.rmse = std::sqrt(mse);
+    return {matched, mse, std::sqrt(mse)};
+  }
 
+  Step<Pose2> step(const Pose2& T) {
     double dx, dy, dth;
     if constexpr (kPointToLine) {
       last_information = H;
       // Levenberg-style damping keeps a nearly singular system (a long corridor) bounded;
-      // true degeneracy is judged on the undamped information below.
+      // true degeneracy is judged on the undamped information after the loop.
       Eigen::Matrix3d Hd = H;
       Hd.diagonal().array() += 1e-9 * (1.0 + H.trace());
       const Eigen::Vector3d delta = -Hd.ldlt().solve(g);
-      if (!delta.allFinite()) {
-        result.termination = Termination::Degenerate;
-        result.pose = toPose3(T);
-        return result;
-      }
+      if (!delta.allFinite()) return {T, 0.0, 0.0, false, Termination::Degenerate};
       dx = delta.x();
       dy = delta.y();
       dth = delta.z();
@@ -149,44 +137,44 @@ RegistrationResult Icp2<Objective>::align(const PlanarMap<Search>& map,
       H(2, 1) = H(1, 2);
       last_information = H;
     }
-    const Pose2 delta_pose = makePose2(dx, dy, dth);
-    T = delta_pose * T;
-    T.linear() = Eigen::Rotation2Dd(yawOf(T)).toRotationMatrix();  // keep R orthonormal
+    Pose2 next = makePose2(dx, dy, dth) * T;
+    next.linear() = Eigen::Rotation2Dd(yawOf(next)).toRotationMatrix();  // keep R orthonormal
+    return {next, std::hypot(dx, dy), std::abs(dth)};
+  }
+};
 
-    const double step_t = std::hypot(dx, dy);
-    const double step_r = std::abs(dth);
-    if (step_t < config.translation_epsilon && step_r < config.rotation_epsilon) {
-      result.termination = Termination::Converged;
-      break;
-    }
-    if (previous_mse >= 0.0 && std::abs(previous_mse - mse) <= config.relative_error_epsilon * previous_mse) {
-      result.termination = Termination::ErrorPlateau;
-      break;
-    }
-    previous_mse = mse;
-    if (std::chrono::duration<double>(Clock::now() - start).count() > config.max_time) {
-      result.termination = Termination::TimeLimit;
-      break;
-    }
-    result.termination = Termination::MaxIterations;
+}  // namespace detail
+
+template <class Objective>
+template <class Search>
+RegistrationResult Icp2<Objective>::align(const PlanarMap<Search>& map,
+                                          const std::vector<Eigen::Vector2f>& source,
+                                          const Pose3& guess) const {
+  const auto start = ConvergenceCriteria::Clock::now();
+  RegistrationResult result;
+  result.pose = toPose3(toPose2(guess));
+  if (source.empty() || map.empty() || !isFinite(guess)) return result;  // InvalidInput
+  if constexpr (kPointToLine) {
+    if (!map.hasNormals()) return result;
   }
 
-  if constexpr (kPointToLine) {
+  Pose2 T = toPose2(guess);
+  detail::Icp2Problem<kPointToLine, Search> problem{
+      map, source, config, config.max_correspondence_distance * config.max_correspondence_distance};
+  if (!gaussNewton(ConvergenceCriteria::of(config), start, T, problem, result)) return result;
+
+  finishRegistration(result, toPose3(T), toPose3(toPose2(guess)), problem.last_information, [&] {
     // A single wall constrains only its normal direction: the smallest eigenvalue of the
     // information (relative to the largest) tells. Point-to-point information is never
     // singular with two or more points, so that objective cannot detect this.
-    Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(last_information);
-    const Eigen::Vector3d ev = es.eigenvalues();
-    if (!(ev(0) > 1e-6 * std::max(ev(2), 1e-12)) && result.usable()) {
-      result.termination = Termination::Degenerate;
+    if constexpr (kPointToLine) {
+      Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(problem.last_information);
+      const Eigen::Vector3d ev = es.eigenvalues();
+      return !(ev(0) > config.min_information_ratio * std::max(ev(2), 1e-12));
+    } else {
+      return false;
     }
-  }
-  result.pose = toPose3(T);
-  result.information.topLeftCorner<3, 3>() = last_information;
-  if (!isFinite(result.pose)) {
-    result.pose = toPose3(toPose2(guess));
-    result.termination = Termination::InvalidInput;
-  }
+  });
   return result;
 }
 

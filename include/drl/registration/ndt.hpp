@@ -21,7 +21,9 @@
 // Reported like the other 3D policies: correspondences are the source points with at least one
 // cell, rmse the distance to the plane (mean, smallest-eigenvalue normal) of the best-scoring
 // cell and information the point-to-plane information with those normals (deciding
-// Degenerate). align() is const and allocation-free.
+// Degenerate). align() is const and allocation-free. The termination criteria and the result
+// filling are those of registration/gauss_newton.hpp; the iteration is its own because a
+// Levenberg-Marquardt step is accepted only when it lowers the score.
 
 #include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
@@ -33,8 +35,11 @@
 
 #include "drl/core/error.hpp"
 #include "drl/core/pose.hpp"
-#include "drl/registration/icp_3d.hpp"
+#include "drl/registration/gauss_newton.hpp"
+#include "drl/registration/map_key.hpp"
+#include "drl/registration/plane_information.hpp"
 #include "drl/registration/registration_result.hpp"
+#include "drl/registration/se3_increment.hpp"
 #include "drl/search/spatial_map.hpp"
 #include "drl/search/voxel_hash.hpp"
 
@@ -73,6 +78,7 @@ class Ndt3 {
   template <class Search>
   void prepare(const SpatialMap<Search>& map) {
     prepare(map.points);
+    prepared_ = detail::MapKey::of(map);
   }
   void prepare(const std::vector<Eigen::Vector3f>& points);
 
@@ -118,7 +124,7 @@ class Ndt3 {
   detail::VoxelKeyTable table_;  // cell key -> index in cells_
   double resolution_ = 0.2;      // as prepared
   double d1_ = 0.0, d2_ = 0.0;
-  detail::MapFingerprint prepared_;
+  detail::MapKey prepared_;
   bool is_prepared_ = false;
 };
 
@@ -186,7 +192,7 @@ inline void Ndt3::prepare(const std::vector<Eigen::Vector3f>& points) {
   const double d3 = -std::log(c2);
   d1_ = -std::log(c1 + c2) - d3;
   d2_ = -2.0 * std::log((-std::log(c1 * std::exp(-0.5) + c2) - d3) / d1_);
-  prepared_ = detail::MapFingerprint(points);
+  prepared_ = detail::MapKey::of(points);
   is_prepared_ = true;
 }
 
@@ -255,12 +261,12 @@ template <class Search>
 RegistrationResult Ndt3::align(const SpatialMap<Search>& map,
                                const std::vector<Eigen::Vector3f>& source,
                                const Pose3& guess) const {
-  using Clock = std::chrono::steady_clock;
-  const auto start = Clock::now();
+  const auto start = ConvergenceCriteria::Clock::now();
+  const ConvergenceCriteria criteria = ConvergenceCriteria::of(config, 1);
   RegistrationResult result;
   result.pose = isFinite(guess) ? guess : Pose3::Identity();             // never a non-finite pose
   if (source.empty() || map.empty() || !isFinite(guess)) return result;  // InvalidInput
-  if (!is_prepared_ || !(prepared_ == detail::MapFingerprint(map.points))) {
+  if (!is_prepared_ || !prepared_.matches(map)) {
     throw Error("ndt: prepare(map) was not called for this map");
   }
   if (cells_.empty()) return result;  // no cell had enough points: nothing to align to
@@ -269,8 +275,8 @@ RegistrationResult Ndt3::align(const SpatialMap<Search>& map,
   Evaluation current = evaluate(source, T);
   double lambda = 1e-4;  // Marquardt damping, relative to the Hessian's diagonal
   result.termination = Termination::MaxIterations;
-  for (int it = 0; it < config.max_iterations; ++it) {
-    if (current.matched < config.min_correspondences || current.matched == 0) {
+  for (int it = 0; it < criteria.max_iterations; ++it) {
+    if (current.matched < criteria.min_correspondences) {
       result.termination = Termination::TooFewCorrespondences;
       break;
     }
@@ -283,8 +289,7 @@ RegistrationResult Ndt3::align(const SpatialMap<Search>& map,
       result.termination = Termination::Degenerate;
       break;
     }
-    const bool small = delta.head<3>().norm() < config.translation_epsilon &&
-                       delta.tail<3>().norm() < config.rotation_epsilon;
+    const bool small = criteria.smallStep(delta.head<3>().norm(), delta.tail<3>().norm());
     const Pose3 candidate = detail::applyLeftIncrement(T, delta);
     Evaluation trial = evaluate(source, candidate);
     if (trial.matched >= config.min_correspondences && trial.score < current.score) {
@@ -296,7 +301,8 @@ RegistrationResult Ndt3::align(const SpatialMap<Search>& map,
         result.termination = Termination::Converged;
         break;
       }
-      if (change <= config.relative_error_epsilon * std::abs(current.score)) {
+      // Relative to the accepted score (the score is negative, the change positive).
+      if (change <= criteria.relative_error_epsilon * std::abs(current.score)) {
         result.termination = Termination::ErrorPlateau;
         break;
       }
@@ -308,23 +314,16 @@ RegistrationResult Ndt3::align(const SpatialMap<Search>& map,
       }
       lambda *= 10.0;
     }
-    if (std::chrono::duration<double>(Clock::now() - start).count() > config.max_time) {
+    if (criteria.timeUp(start)) {
       result.termination = Termination::TimeLimit;
       break;
     }
   }
 
-  result.pose = T;
   result.correspondences = current.matched;
   if (current.matched > 0) result.rmse = std::sqrt(current.plane_sq / current.matched);
-  result.information = current.plane.information();
-  if (result.usable() && current.plane.degenerate(config.min_information_ratio)) {
-    result.termination = Termination::Degenerate;
-  }
-  if (!isFinite(result.pose)) {
-    result.pose = guess;
-    result.termination = Termination::InvalidInput;
-  }
+  finishRegistration(result, T, guess, current.plane.information(),
+                     [&] { return current.plane.degenerate(config.min_information_ratio); });
   return result;
 }
 

@@ -20,13 +20,13 @@
 
 #include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
-#include <Eigen/SVD>
 #include <vector>
 
 #include "drl/core/error.hpp"
 #include "drl/core/pose.hpp"
 #include "drl/eval/rigid_alignment.hpp"
 #include "drl/eval/statistics.hpp"
+#include "drl/registration/rigid_fit.hpp"
 
 namespace drl::eval {
 
@@ -97,12 +97,10 @@ inline HandEyeAlignment alignHandEye(const std::vector<Pose3>& estimate,
   for (std::size_t i = 0; i < n; ++i) {
     S += (A.linear() * ground_truth[i].linear()).transpose() * estimate[i].linear();
   }
-  const Eigen::JacobiSVD<Eigen::Matrix3d> svd(S, Eigen::ComputeFullU | Eigen::ComputeFullV);
-  Eigen::Matrix3d D = Eigen::Matrix3d::Identity();
-  D(2, 2) = (svd.matrixU() * svd.matrixV().transpose()).determinant() < 0.0 ? -1.0 : 1.0;
+  // The rotation R maximising tr(R^T S) = tr(R S^T): the Kabsch rotation of S^T.
   out.world = A;
   out.body = Pose3::Identity();
-  out.body.linear() = svd.matrixU() * D * svd.matrixV().transpose();
+  out.body.linear() = kabschRotation(S.transpose());
   out.body.translation() = x;
   for (std::size_t i = 0; i < n; ++i) {
     const Pose3 g = A * ground_truth[i] * out.body;

@@ -3,7 +3,8 @@
 // a ground truth recorded in an unknown frame (motion-capture or tracker frame).
 //
 // 3D: closed form of Umeyama (IEEE TPAMI 13(4), 1991) without the scale term, which is Horn's
-// absolute orientation (JOSA A 4(4), 1987) solved by SVD, with the reflection guard. Scale is
+// absolute orientation (JOSA A 4(4), 1987) solved by SVD, with the reflection guard (the one
+// rigid fit of drl/registration/rigid_fit.hpp). Scale is
 // not estimated: a localizer works in metric units, so a scale fit would only hide errors.
 // Planar: the SE(2) special case (rotation about z + xy translation), whose optimal angle is
 // atan2 of the summed cross and dot products of the centred points.
@@ -15,6 +16,7 @@
 
 #include "drl/core/error.hpp"
 #include "drl/core/pose.hpp"
+#include "drl/registration/rigid_fit.hpp"
 
 namespace drl::eval {
 
@@ -44,20 +46,14 @@ inline Pose3 alignRigid3d(const std::vector<Eigen::Vector3d>& src,
   Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
   double spread = 0.0;
   for (std::size_t i = 0; i < src.size(); ++i) {
-    cov += (dst[i] - mu_d) * (src[i] - mu_s).transpose();
+    cov += (src[i] - mu_s) * (dst[i] - mu_d).transpose();
     spread += (src[i] - mu_s).squaredNorm();
   }
   if (spread < 1e-12 * n) {
     throw Error("rigid alignment: the positions do not move, the rotation is undetermined");
   }
-  const Eigen::JacobiSVD<Eigen::Matrix3d> svd(cov, Eigen::ComputeFullU | Eigen::ComputeFullV);
-  Eigen::Matrix3d s = Eigen::Matrix3d::Identity();
-  // Umeyama's sign correction: without it a (near-)planar set can produce a reflection.
-  if (svd.matrixU().determinant() * svd.matrixV().determinant() < 0.0) s(2, 2) = -1.0;
-  Pose3 t = Pose3::Identity();
-  t.linear() = svd.matrixU() * s * svd.matrixV().transpose();
-  t.translation() = mu_d - t.linear() * mu_s;
-  return t;
+  // Umeyama's sign correction inside: without it a (near-)planar set can produce a reflection.
+  return rigidFitFromCovariance(mu_s, mu_d, cov / n);
 }
 
 /// Planar rigid transform (rotation about z, xy translation, z untouched) minimising

@@ -1,0 +1,101 @@
+#pragma once
+// drl::PclIcp: pcl::IterativeClosestPoint (point-to-point, SVD) as a drl registration policy
+// through the wrapper of drl/adapters/pcl_registration_wrapper.hpp (see there for prepare/align).
+//
+// GCC 12 at -O2/-O3 reports false maybe-uninitialized (Eigen's JacobiSVD in PCL's NDT step) and
+// array-bounds (SSE loads of Eigen 3-vectors in Eigen::umeyama, which PCL's SVD estimator
+// instantiates, and in PCL's LLS estimators) warnings once PCL's template code is compiled into
+// the including translation unit: PCL's and Eigen's code, not ours to fix. A pragma only covers
+// source lines after it, and GCC places some of these warnings in Eigen's own headers, so under
+// -Werror include this header before any other header that includes Eigen.
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#pragma GCC diagnostic ignored "-Warray-bounds"
+#endif
+#include <pcl/registration/icp.h>
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic pop
+#endif
+
+#include <algorithm>
+#include <cmath>
+#include <cstddef>
+#include <cstdint>
+
+#include "drl/adapters/pcl_registration_wrapper.hpp"
+
+namespace drl {
+
+/// PclIcp and PclIcpPointToPlane.
+struct PclIcpConfig {
+  float max_correspondence_distance = 0.3f;  // m
+  int max_iterations = 50;
+  double translation_epsilon = 1e-5;     // m (PCL takes its square)
+  double rotation_epsilon = 1e-5;        // rad (PCL takes its cosine)
+  double relative_error_epsilon = 1e-6;  // PCL's Euclidean fitness epsilon (relative MSE)
+  std::uint32_t min_correspondences = 20;
+  double min_information_ratio = 1e-2;  // as Icp3Config
+};
+
+namespace detail {
+
+/// PCL ICP's convergence criteria state as a drl termination.
+inline Termination fromIcpState(
+    pcl::registration::DefaultConvergenceCriteria<float>::ConvergenceState state) {
+  using S = pcl::registration::DefaultConvergenceCriteria<float>::ConvergenceState;
+  switch (state) {
+    case S::CONVERGENCE_CRITERIA_TRANSFORM:
+      return Termination::Converged;
+    case S::CONVERGENCE_CRITERIA_ABS_MSE:
+    case S::CONVERGENCE_CRITERIA_REL_MSE:
+      return Termination::ErrorPlateau;
+    case S::CONVERGENCE_CRITERIA_ITERATIONS:
+    case S::CONVERGENCE_CRITERIA_FAILURE_AFTER_MAX_ITERATIONS:
+      return Termination::MaxIterations;
+    case S::CONVERGENCE_CRITERIA_NO_CORRESPONDENCES:
+    case S::CONVERGENCE_CRITERIA_NOT_CONVERGED:
+      return Termination::TooFewCorrespondences;
+  }
+  return Termination::TooFewCorrespondences;
+}
+
+/// The ICP family on points P (pcl::PointXYZ: point-to-point; pcl::PointNormal with
+/// IterativeClosestPointWithNormals: point-to-plane).
+template <class PclReg, class P>
+struct PclIcpFamilyPolicy {
+  using Config = PclIcpConfig;
+  using Point = P;
+  using Reg = PclExposed<PclReg>;
+  static void beforeTarget(Reg&, const Config&) {}
+  static void afterTarget(Reg&) {}
+  static std::size_t minSource(const Config& c) {
+    return std::max<std::size_t>(c.min_correspondences, 3);
+  }
+  static void configure(Reg& reg, const Config& c) {
+    reg.setMaxCorrespondenceDistance(c.max_correspondence_distance);
+    reg.setMaximumIterations(c.max_iterations);
+    reg.setTransformationEpsilon(c.translation_epsilon * c.translation_epsilon);
+    reg.setTransformationRotationEpsilon(std::cos(c.rotation_epsilon));
+    reg.setEuclideanFitnessEpsilon(c.relative_error_epsilon);
+  }
+  static int iterations(Reg& reg) { return reg.iterations(); }
+  static Termination termination(Reg& reg, const Config&, int) {
+    const auto criteria = reg.getConvergeCriteria();
+    return criteria ? fromIcpState(criteria->getConvergenceState())
+                    : Termination::TooFewCorrespondences;
+  }
+};
+
+struct PclIcpPolicy
+    : PclIcpFamilyPolicy<pcl::IterativeClosestPoint<pcl::PointXYZ, pcl::PointXYZ>, pcl::PointXYZ> {
+  static constexpr const char* kName = "pcl icp";
+  static constexpr bool kNeedsNormals = false;
+};
+
+}  // namespace detail
+
+/// pcl::IterativeClosestPoint (point-to-point, SVD).
+using PclIcp = PclRegistration<detail::PclIcpPolicy>;
+
+}  // namespace drl

@@ -1,0 +1,91 @@
+#pragma once
+// drl::PclNdt: pcl::NormalDistributionsTransform (Magnusson 2009) as a drl registration policy
+// through the wrapper of drl/adapters/pcl_registration_wrapper.hpp; the voxel grid of Gaussians
+// is built in prepare(). NDT's voxel grids live in libpcl_filters, which drl::pcl does not link:
+// unless the program links it (and defines DRL_PCL_FILTERS_LINKED), PCL's template
+// implementation is compiled into the including translation unit (only templates: safe in
+// several translation units).
+//
+// GCC 12 at -O2/-O3 reports false maybe-uninitialized (Eigen's JacobiSVD in PCL's NDT step) and
+// array-bounds (SSE loads of Eigen 3-vectors in Eigen::umeyama, which PCL's SVD estimator
+// instantiates, and in PCL's LLS estimators) warnings once PCL's template code is compiled into
+// the including translation unit: PCL's and Eigen's code, not ours to fix. A pragma only covers
+// source lines after it, and GCC places some of these warnings in Eigen's own headers, so under
+// -Werror include this header before any other header that includes Eigen.
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#pragma GCC diagnostic ignored "-Warray-bounds"
+#endif
+#include <pcl/registration/ndt.h>
+#ifndef DRL_PCL_FILTERS_LINKED
+#include <pcl/filters/impl/voxel_grid.hpp>
+#include <pcl/filters/impl/voxel_grid_covariance.hpp>
+#endif
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic pop
+#endif
+
+#include <algorithm>
+#include <cmath>
+#include <cstddef>
+#include <cstdint>
+
+#include "drl/adapters/pcl_registration_wrapper.hpp"
+
+namespace drl {
+
+struct PclNdtConfig {
+  float resolution = 0.2f;  // m, voxel size (used by prepare)
+  std::uint32_t min_points_per_cell = 6;
+  double outlier_ratio = 0.55;
+  double step_size = 0.1;  // More-Thuente line search maximum step (m)
+  int max_iterations = 50;
+  double translation_epsilon = 1e-5;  // m (PCL takes its square)
+  double rotation_epsilon = 1e-5;     // rad (PCL takes its cosine)
+  /// For the reported correspondences / rmse / information (drl's map search).
+  float max_correspondence_distance = 0.3f;
+  std::uint32_t min_correspondences = 20;
+  double min_information_ratio = 1e-2;
+};
+
+namespace detail {
+
+struct PclNdtPolicy {
+  using Config = PclNdtConfig;
+  using Point = pcl::PointXYZ;
+  using Reg = pcl::NormalDistributionsTransform<pcl::PointXYZ, pcl::PointXYZ>;
+  static constexpr const char* kName = "pcl ndt";
+  static constexpr bool kNeedsNormals = false;
+  /// NDT's setInputTarget builds the voxel grid; the kd-tree PCL's base class would otherwise
+  /// build over the full target on the first align is handed over built.
+  static void beforeTarget(Reg& reg, const Config& c) {
+    reg.setResolution(c.resolution);
+    reg.setMinPointPerVoxel(static_cast<int>(c.min_points_per_cell));
+    reg.setOulierRatio(c.outlier_ratio);  // sic: PCL 1.13 spelling
+  }
+  static void afterTarget(Reg&) {}
+  static std::size_t minSource(const Config& c) {
+    return std::max<std::size_t>(c.min_correspondences, 1);
+  }
+  static void configure(Reg& reg, const Config& c) {
+    reg.setStepSize(c.step_size);
+    reg.setMaximumIterations(c.max_iterations);
+    reg.setTransformationEpsilon(c.translation_epsilon * c.translation_epsilon);
+    reg.setTransformationRotationEpsilon(std::cos(c.rotation_epsilon));
+  }
+  static int iterations(Reg& reg) { return reg.getFinalNumIteration(); }
+  /// PCL's NDT also reports converged on the iteration limit.
+  static Termination termination(Reg& reg, const Config& c, int iterations) {
+    return !reg.hasConverged()              ? Termination::TooFewCorrespondences
+           : iterations >= c.max_iterations ? Termination::MaxIterations
+                                            : Termination::Converged;
+  }
+};
+
+}  // namespace detail
+
+/// pcl::NormalDistributionsTransform; the voxel grid of Gaussians is built in prepare().
+using PclNdt = PclRegistration<detail::PclNdtPolicy>;
+
+}  // namespace drl
