@@ -3,21 +3,13 @@
 // policy through the wrapper of drl/adapters/pcl_registration_wrapper.hpp; the target
 // covariances are computed in prepare() (PCL only computes them lazily inside the first align).
 //
-// GCC 12 at -O2/-O3 reports false maybe-uninitialized (Eigen's JacobiSVD in PCL's NDT step) and
-// array-bounds (SSE loads of Eigen 3-vectors in Eigen::umeyama, which PCL's SVD estimator
-// instantiates, and in PCL's LLS estimators) warnings once PCL's template code is compiled into
-// the including translation unit: PCL's and Eigen's code, not ours to fix. A pragma only covers
-// source lines after it, and GCC places some of these warnings in Eigen's own headers, so under
-// -Werror include this header before any other header that includes Eigen.
-#if defined(__GNUC__) && !defined(__clang__)
-#pragma GCC diagnostic push
-#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
-#pragma GCC diagnostic ignored "-Warray-bounds"
-#endif
+// Include it before any other header that includes Eigen (see
+// pcl_registration_warnings_begin.hpp on GCC 12's warnings).
+// clang-format off
+#include "drl/adapters/pcl_registration_warnings_begin.hpp"
 #include <pcl/registration/gicp.h>
-#if defined(__GNUC__) && !defined(__clang__)
-#pragma GCC diagnostic pop
-#endif
+#include "drl/adapters/pcl_registration_warnings_end.hpp"
+// clang-format on
 
 #include <algorithm>
 #include <cstddef>
