@@ -47,8 +47,9 @@ struct VoxelPreprocess {
 };
 
 using Estimator = drl::FeatureGlobalEstimator<drl::descriptors::Fpfh>;
-using GlobalLocalizer =
-    drl::Localizer<Map, VoxelPreprocess, drl::Icp3<drl::PointToPlane>, drl::NoStage, Estimator>;
+using GlobalLocalizer = drl::Localizer<
+    drl::Policies<drl::WithMap<Map>, drl::WithPreprocessor<VoxelPreprocess>,
+                  drl::WithTracking<drl::Icp3<drl::PointToPlane>>, drl::WithGlobal<Estimator>>>;
 
 }  // namespace
 

@@ -444,9 +444,13 @@ struct PassThrough3 {
 TEST_CASE("the Localizer prepares GICP / NDT stages for its map and tracks in 6 DoF") {
   const Scene s = roomCorner();
   using Map = drl::SpatialMap<drl::KdTree3>;
-  drl::Localizer<Map, PassThrough3, drl::Gicp, drl::Ndt3> loc(
+  drl::Localizer<drl::Policies<drl::WithMap<Map>, drl::WithPreprocessor<PassThrough3>,
+                               drl::WithTracking<drl::Gicp>, drl::WithRecovery<drl::Ndt3>>>
+      loc(
       makeMap(s, 0.3f), PassThrough3{}, drl::Gicp(gicpConfig()), drl::Ndt3(ndtConfig()));
-  drl::Localizer<Map, PassThrough3, drl::Icp3<drl::PointToPlane>> icp_loc(
+  drl::Localizer<drl::Policies<drl::WithMap<Map>, drl::WithPreprocessor<PassThrough3>,
+                               drl::WithTracking<drl::Icp3<drl::PointToPlane>>>>
+      icp_loc(
       makeMap(s, 0.3f), PassThrough3{}, drl::Icp3<drl::PointToPlane>(icpConfig()));
   const drl::Pose3 start = kSensor * kOffset;
   loc.setPose(start, 0.0);

@@ -77,10 +77,13 @@ Method makeMethod(const std::string& name, std::shared_ptr<L> loc) {
 }
 
 template <class Policy>
-std::shared_ptr<
-    drl::Localizer<Map, drl::SpatialPreprocessor, Policy, Policy, drl::OrientationSearch>>
-makePcl(const Map& map, const drl::SpatialPipelineConfig& cfg, Policy tracking, Policy recovery) {
-  using L = drl::Localizer<Map, drl::SpatialPreprocessor, Policy, Policy, drl::OrientationSearch>;
+using PclLocalizer = drl::Localizer<drl::Override<
+    drl::SpatialPolicies<>, drl::WithMap<Map>, drl::WithTracking<Policy>, drl::WithRecovery<Policy>>>;
+
+template <class Policy>
+std::shared_ptr<PclLocalizer<Policy>> makePcl(const Map& map, const drl::SpatialPipelineConfig& cfg,
+                                              Policy tracking, Policy recovery) {
+  using L = PclLocalizer<Policy>;
   auto loc = std::make_shared<L>(map, drl::SpatialPreprocessor(cfg.preprocessing),
                                  std::move(tracking), std::move(recovery), cfg.localizer);
   loc->global.config = cfg.reacquisition;

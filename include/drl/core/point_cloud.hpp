@@ -1,6 +1,6 @@
 #pragma once
 // drl's own cloud: structure of arrays, reused across scans (clear() keeps the capacity, so
-// the steady state does not allocate). Optional per-point normals and times.
+// the steady state does not allocate). Optional per-point normals and intensities.
 
 #include <Eigen/Core>
 #include <cstddef>
@@ -18,6 +18,9 @@ struct PointCloud {
   std::size_t size() const { return points.size(); }
   bool empty() const { return points.empty(); }
   bool hasNormals() const { return !normals.empty() && normals.size() == points.size(); }
+  bool hasIntensities() const {
+    return !intensities.empty() && intensities.size() == points.size();
+  }
   void clear() {
     points.clear();
     normals.clear();
@@ -32,10 +35,13 @@ struct PointCloud {
 
 template <>
 struct CloudTraits<PointCloud> {
+  using Scalar = float;
   static std::size_t size(const PointCloud& c) { return c.points.size(); }
   static Eigen::Vector3f point(const PointCloud& c, std::size_t i) { return c.points[i]; }
   static bool hasNormals(const PointCloud& c) { return c.hasNormals(); }
   static Eigen::Vector3f normal(const PointCloud& c, std::size_t i) { return c.normals[i]; }
+  static bool hasIntensity(const PointCloud& c) { return c.hasIntensities(); }
+  static float intensity(const PointCloud& c, std::size_t i) { return c.intensities[i]; }
 };
 
 /// Copies any cloud into a drl::PointCloud (used at the boundary, e.g. map loading).
@@ -49,6 +55,13 @@ PointCloud toPointCloud(const C& in) {
     if (CloudTraits<C>::hasNormals(in)) {
       out.normals.reserve(n);
       for (std::size_t i = 0; i < n; ++i) out.normals.push_back(CloudTraits<C>::normal(in, i));
+    }
+  }
+  if constexpr (CloudWithIntensity<C>) {
+    if (CloudTraits<C>::hasIntensity(in)) {
+      out.intensities.reserve(n);
+      for (std::size_t i = 0; i < n; ++i)
+        out.intensities.push_back(CloudTraits<C>::intensity(in, i));
     }
   }
   return out;

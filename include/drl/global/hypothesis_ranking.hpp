@@ -24,10 +24,10 @@
 
 #include "drl/core/pose.hpp"
 #include "drl/core/pose_hypothesis.hpp"
+#include "drl/global/hypothesis_ranking_config.hpp"
 #include "drl/registration/registration_result.hpp"
 #include "drl/validation/euclidean_validator.hpp"
 #include "drl/validation/validation.hpp"
-#include "drl/global/hypothesis_ranking_config.hpp"
 
 namespace drl {
 
@@ -131,10 +131,29 @@ inline HypothesisRanking rankHypotheses(std::vector<RefinedHypothesis> refined,
   return out;
 }
 
-/// Refines every hypothesis with `registration` (any drl registration policy: align(map,
-/// source, guess); taken by forwarding reference, so stateful ones work too), validates it against
-/// its own starting pose with `validation`, and ranks the results. This is what a localizer's
-/// global stage does after the search.
+/// Refines every hypothesis with `refine(start pose) -> RegistrationResult`, validates it
+/// against its own starting pose with `validate(result, start pose) -> Validation` (a global
+/// result has no prior to stay close to) and ranks the results. The one refinement loop of the
+/// global stage: the Localizer passes callables that also time and observe each step.
+template <class Refine, class Validate>
+HypothesisRanking refineAndRankWith(const std::vector<PoseHypothesis>& hypotheses, Refine&& refine,
+                                    Validate&& validate,
+                                    const HypothesisRankingConfig& ranking = {}) {
+  std::vector<RefinedHypothesis> refined;
+  refined.reserve(hypotheses.size());
+  for (const PoseHypothesis& h : hypotheses) {
+    RefinedHypothesis r;
+    r.initial = h.pose;
+    r.search_score = h.score;
+    r.registration = refine(h.pose);
+    r.validation = validate(r.registration, h.pose);
+    refined.push_back(std::move(r));
+  }
+  return rankHypotheses(std::move(refined), ranking);
+}
+
+/// refineAndRankWith for a registration policy (align(map, source, guess); taken by
+/// forwarding reference, so stateful ones work too) and a validator policy.
 template <class Registration, class Map, class Validator = EuclideanValidator>
 HypothesisRanking refineAndRank(const std::vector<PoseHypothesis>& hypotheses,
                                 Registration&& registration, const Map& map,
@@ -142,18 +161,12 @@ HypothesisRanking refineAndRank(const std::vector<PoseHypothesis>& hypotheses,
                                 const ValidationConfig& validation,
                                 const HypothesisRankingConfig& ranking = {},
                                 const Validator& validator = {}) {
-  std::vector<RefinedHypothesis> refined;
-  refined.reserve(hypotheses.size());
-  for (const PoseHypothesis& h : hypotheses) {
-    RefinedHypothesis r;
-    r.initial = h.pose;
-    r.search_score = h.score;
-    r.registration = registration.align(map, source, h.pose);
-    r.validation =
-        validator.validate(validation, r.registration, map, source, h.pose, std::nullopt);
-    refined.push_back(std::move(r));
-  }
-  return rankHypotheses(std::move(refined), ranking);
+  return refineAndRankWith(
+      hypotheses, [&](const Pose3& guess) { return registration.align(map, source, guess); },
+      [&](const RegistrationResult& result, const Pose3& start) {
+        return validator.validate(validation, result, map, source, start, std::nullopt);
+      },
+      ranking);
 }
 
 }  // namespace drl

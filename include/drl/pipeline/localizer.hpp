@@ -3,55 +3,76 @@
 //   preprocess -> guess from odometry -> tracking registration -> validation
 //   -> (rejected) recovery registration -> validation      [gated, section 2.5]
 //   -> (lost or no pose) global estimation -> refinement -> validation
-//   -> map update on accepted poses -> report.
-// Stages are policies; NoStage / NoMapUpdate / NoObserver are removed by `if constexpr`.
-// Nothing allocates per update once the buffers have grown to the scan size.
+//   -> map update on accepted poses (the MapUpdater slot; not called yet) -> report.
+// Localizer<Policies> takes one policy bundle (drl/pipeline/policies.hpp); every slot is a
+// concept checked here with a static_assert naming what a wrong type lacks. NoStage /
+// NoMapUpdate / NoObserver are removed by `if constexpr`. Nothing allocates per update once
+// the buffers have grown to the scan size.
+//
+// Map origin: UTM maps lie 10^5 - 10^6 m from their origin, where a float keeps only
+// centimetres (at 4 000 000 m: 0.25 m). The map policy then stores float points relative to a
+// map origin the Localizer keeps in double (setMapOrigin; makeSpatialMap picks one); stages
+// register and validate in that local frame in float, and every pose crossing the API
+// (setPose, pose(), reports, the global ranking) is in the map frame, converted at the
+// boundary in double: a translation by the origin, exact at these magnitudes, no allocation.
 
-#include <Eigen/LU>
-#include <algorithm>
+#include <Eigen/Core>
 #include <chrono>
 #include <cmath>
 #include <optional>
+#include <type_traits>
 #include <utility>
 #include <vector>
 
-#include "drl/core/cloud_traits.hpp"
 #include "drl/core/error.hpp"
 #include "drl/core/pose.hpp"
-#include "drl/global/hypothesis_ranking.hpp"
 #include "drl/core/pose_hypothesis.hpp"
-#include "drl/pipeline/stages.hpp"
-#include "drl/pipeline/update_report.hpp"
-#include "drl/validation/euclidean_validator.hpp"
+#include "drl/global/global_estimator.hpp"
+#include "drl/global/hypothesis_ranking.hpp"
+#include "drl/pipeline/covariance.hpp"
+#include "drl/pipeline/global_report.hpp"
 #include "drl/pipeline/localizer_config.hpp"
+#include "drl/pipeline/observer.hpp"
+#include "drl/pipeline/policies.hpp"
+#include "drl/pipeline/policy_checks.hpp"
+#include "drl/pipeline/update_report.hpp"
+#include "drl/validation/validator.hpp"
 
 namespace drl {
 
-template <class Map, class Preprocess, class Tracking, class Recovery = NoStage,
-          class Global = NoStage, class MapUpdater = NoMapUpdate, class Observer = NoObserver,
-          class Validator = EuclideanValidator>
+template <class Policies>
 class Localizer {
  public:
-  using Vec = typename Map::Vec;
-  using MapType = Map;
-  using TrackingType = Tracking;
-  using RecoveryType = Recovery;
-  using GlobalType = Global;
-  static constexpr bool kHasRecovery = !is_no_stage_v<Recovery>;
-  static constexpr bool kHasGlobal = !is_no_stage_v<Global>;
-  static constexpr bool kHasMapUpdate = !std::is_same_v<MapUpdater, NoMapUpdate>;
+  using PoliciesType = Policies;
+  using MapType = typename detail::PolicyMap<Policies>::type;
+  using PreprocessorType = typename detail::PolicyPreprocessor<Policies>::type;
+  using TrackingType = typename detail::PolicyTracking<Policies>::type;
+  using RecoveryType = typename detail::PolicyRecovery<Policies>::type;
+  using GlobalType = typename detail::PolicyGlobal<Policies>::type;
+  using ValidatorType = typename detail::PolicyValidator<Policies>::type;
+  using MapUpdaterType = typename detail::PolicyMapUpdater<Policies>::type;
+  using ObserverType = typename detail::PolicyObserver<Policies>::type;
+  using Vec = typename detail::MapVec<MapType>::type;
+  static constexpr bool kHasRecovery = !is_no_stage_v<RecoveryType>;
+  static constexpr bool kHasGlobal = !is_no_stage_v<GlobalType>;
+  static constexpr bool kHasMapUpdate = !std::is_same_v<MapUpdaterType, NoMapUpdate>;
 
+  static_assert(checkPolicies<MapType, PreprocessorType, TrackingType, RecoveryType, GlobalType,
+                              MapUpdaterType, ObserverType>());
+
+ public:
   LocalizerConfig config;
-  Preprocess preprocess;
-  Tracking tracking;
-  [[no_unique_address]] Recovery recovery;
-  [[no_unique_address]] Global global;
-  [[no_unique_address]] MapUpdater map_updater;
-  [[no_unique_address]] Observer observer;
-  [[no_unique_address]] Validator validator;
+  PreprocessorType preprocess;
+  TrackingType tracking;
+  [[no_unique_address]] RecoveryType recovery;
+  [[no_unique_address]] GlobalType global;
+  [[no_unique_address]] MapUpdaterType map_updater;
+  [[no_unique_address]] ObserverType observer;
+  [[no_unique_address]] ValidatorType validator;
 
   Localizer() = default;
-  Localizer(Map map, Preprocess p, Tracking t, Recovery r = {}, LocalizerConfig c = {})
+  Localizer(MapType map, PreprocessorType p, TrackingType t, RecoveryType r = {},
+            LocalizerConfig c = {})
       : config(c),
         preprocess(std::move(p)),
         tracking(std::move(t)),
@@ -62,7 +83,8 @@ class Localizer {
 
   /// With a global stage (paper section 2.3): it runs when there is no pose and when tracking
   /// is lost, then tracking resumes from its result.
-  Localizer(Map map, Preprocess p, Tracking t, Recovery r, Global g, LocalizerConfig c = {})
+  Localizer(MapType map, PreprocessorType p, TrackingType t, RecoveryType r, GlobalType g,
+            LocalizerConfig c = {})
       : config(c),
         preprocess(std::move(p)),
         tracking(std::move(t)),
@@ -72,17 +94,31 @@ class Localizer {
     prepareStages();
   }
 
-  void setMap(Map map) {
+  void setMap(MapType map) {
     map_ = std::move(map);
     prepareStages();
   }
-  const Map& map() const { return map_; }
+  /// A map whose points are relative to `origin` (map frame, see the file comment).
+  void setMap(MapType map, const Eigen::Vector3d& origin) {
+    setMap(std::move(map));
+    setMapOrigin(origin);
+  }
+  const MapType& map() const { return map_; }
+
+  /// Origin of the map policy's local frame in the map frame. A pose already set stays the
+  /// same pose in the map frame.
+  void setMapOrigin(const Eigen::Vector3d& origin) {
+    if (!origin.allFinite()) throw Error("localizer: map origin must be finite");
+    if (pose_) pose_->translation() += origin_ - origin;
+    origin_ = origin;
+  }
+  const Eigen::Vector3d& mapOrigin() const { return origin_; }
 
   /// Sets (or resets) the pose of the robot base in the map at `stamp`.
   void setPose(const Pose3& pose, double stamp) {
     if (!isFinite(pose) || !std::isfinite(stamp))
       throw Error("localizer: initial pose must be finite");
-    pose_ = pose;
+    pose_ = toLocal(pose);
     last_odometry_.reset();
     prev_odometry_.reset();
     last_stamp_ = stamp;
@@ -100,7 +136,11 @@ class Localizer {
     lost_ = false;
   }
   bool hasPose() const { return pose_.has_value(); }
-  const std::optional<Pose3>& pose() const { return pose_; }
+  /// The last accepted pose of the robot base in the map frame.
+  std::optional<Pose3> pose() const {
+    if (!pose_) return std::nullopt;
+    return toMap(*pose_);
+  }
   bool lost() const { return lost_; }
 
   /// One update: `cloud` in the robot base frame at `stamp`, `odometry` the base pose in the
@@ -111,14 +151,28 @@ class Localizer {
   /// Points of the last update after preprocessing (robot frame).
   const std::vector<Vec>& filteredCloud() const { return source_; }
 
-  /// Every refined hypothesis of the last global-stage run, ranked (the report keeps the
-  /// first GlobalReport::kMaxHypotheses of them).
+  /// Every refined hypothesis of the last global-stage run, ranked, poses in the map frame
+  /// (the report keeps the first GlobalReport::kMaxHypotheses of them).
   const HypothesisRanking& lastGlobalRanking() const { return ranking_; }
 
  private:
   using Clock = std::chrono::steady_clock;
   static double seconds(Clock::time_point a, Clock::time_point b) {
     return std::chrono::duration<double>(b - a).count();
+  }
+  static Pose3 moved(Pose3 p, const Eigen::Vector3d& by) {
+    p.translation() += by;
+    return p;
+  }
+  Pose3 toLocal(const Pose3& p) const { return moved(p, -origin_); }
+  Pose3 toMap(const Pose3& p) const { return moved(p, origin_); }
+  /// The report's poses from the local frame to the map frame (once, when it is returned).
+  void reportInMapFrame(UpdateReport& report) const {
+    report.pose = toMap(report.pose);
+    report.guess = toMap(report.guess);
+    report.registration.pose = toMap(report.registration.pose);
+    for (std::uint32_t k = 0; k < report.global.reported; ++k)
+      report.global.hypotheses[k].pose = toMap(report.global.hypotheses[k].pose);
   }
 
   /// Stages that precompute per-map data (NDT cells, global-search grids) do it here, once.
@@ -131,37 +185,27 @@ class Localizer {
     prepare(global);
   }
 
-  template <class Registration>
-  bool runStage(Stage stage, Registration& reg, const ValidationConfig& vc, const Pose3& guess,
-                UpdateReport& report);
-  bool runGlobal(UpdateReport& report);
-  void accept(const UpdateReport& report, const Pose3& odometry, double stamp);
-
-  /// Covariance = rmse^2 * information^-1 (Gauss-Newton approximation). Planar (x, y, yaw)
-  /// is placed in the (x, y, z, roll, pitch, yaw) layout; 6 DoF is used as it is.
-  static void fillCovariance(UpdateReport& report) {
-    const double s2 = report.registration.rmse * report.registration.rmse;
-    if constexpr (Vec::RowsAtCompileTime == 3) {
-      const Eigen::Matrix<double, 6, 6>& info6 = report.registration.information;
-      const Eigen::FullPivLU<Eigen::Matrix<double, 6, 6>> lu6(info6);
-      report.covariance = lu6.isInvertible() ? Eigen::Matrix<double, 6, 6>(s2 * lu6.inverse())
-                                             : Eigen::Matrix<double, 6, 6>::Zero();
-      return;
-    }
-    const Eigen::Matrix3d info = report.registration.information.template topLeftCorner<3, 3>();
-    const Eigen::FullPivLU<Eigen::Matrix3d> lu(info);
-    const Eigen::Matrix3d cov =
-        lu.isInvertible() ? Eigen::Matrix3d(s2 * lu.inverse()) : Eigen::Matrix3d::Zero();
-    const int idx[3] = {0, 1, 5};
-    report.covariance.setZero();
-    for (int a = 0; a < 3; ++a)
-      for (int b = 0; b < 3; ++b) report.covariance(idx[a], idx[b]) = cov(a, b);
+  template <class Stage_, class Cloud>
+  bool runStage(Stage stage, Stage_& reg, const ValidationConfig& vc, const Pose3& guess,
+                const Cloud& input, UpdateReport& report);
+  template <class Cloud>
+  bool runGlobal(const Cloud& input, UpdateReport& report);
+  void accept(const UpdateReport& report, const Pose3& odometry, double stamp) {
+    pose_ = orthonormalized(report.registration.pose);
+    last_odometry_ = odometry;
+    last_valid_stamp_ = stamp;
+    failures_ = 0;
+    lost_ = false;
+  }
+  static void fillCovariance(UpdateReport& r) {
+    r.covariance = poseCovariance<Vec::RowsAtCompileTime>(r.registration);
   }
 
-  Map map_;
-  std::optional<Pose3> pose_;           // last accepted pose
-  std::optional<Pose3> last_odometry_;  // odometry at the last accepted pose
-  std::optional<Pose3> prev_odometry_;  // odometry at the previous update
+  MapType map_;
+  Eigen::Vector3d origin_ = Eigen::Vector3d::Zero();  // of the map's local frame, map frame
+  std::optional<Pose3> pose_;                         // last accepted pose (local frame)
+  std::optional<Pose3> last_odometry_;                // odometry at the last accepted pose
+  std::optional<Pose3> prev_odometry_;                // odometry at the previous update
   double last_stamp_ = -INFINITY;
   double last_valid_stamp_ = -INFINITY;
   std::uint32_t failures_ = 0;
@@ -172,109 +216,74 @@ class Localizer {
 
 // ---------------------------------------------------------------------------------------------
 
-template <class Map, class P, class T, class R, class G, class M, class O, class V>
-template <class Registration>
-bool Localizer<Map, P, T, R, G, M, O, V>::runStage(Stage stage, Registration& reg,
-                                                   const ValidationConfig& vc, const Pose3& guess,
-                                                   UpdateReport& report) {
+template <class P>
+template <class Stage_, class Cloud>
+bool Localizer<P>::runStage(Stage stage, Stage_& reg, const ValidationConfig& vc,
+                            const Pose3& guess, const Cloud& input, UpdateReport& report) {
   const auto t0 = Clock::now();
   report.registration = reg.align(map_, source_, guess);
   const auto t1 = Clock::now();
-  report.validation = validator.validate(vc, report.registration, map_, source_, guess, pose_);
+  report.validation =
+      validateWith(validator, vc, report.registration, map_, source_, guess, pose_, input);
   const auto t2 = Clock::now();
   report.timings.registration += seconds(t0, t1);
   report.timings.validation += seconds(t1, t2);
   report.stage = stage;
   ++report.stages_run;
+  if constexpr (StageObserver<ObserverType>)
+    observer.onStage(stage, report.registration, report.validation);
   return report.validation.accepted;
 }
 
-template <class Map, class P, class T, class R, class G, class M, class O, class V>
-bool Localizer<Map, P, T, R, G, M, O, V>::runGlobal(UpdateReport& report) {
+template <class P>
+template <class Cloud>
+bool Localizer<P>::runGlobal(const Cloud& input, UpdateReport& report) {
   if constexpr (kHasGlobal) {
     const auto t0 = Clock::now();
     // A stage that searches around the last accepted pose (re-acquisition after a tracking
-    // loss) takes it as a third argument; a truly global one ignores it.
-    const std::vector<PoseHypothesis> hypotheses = [&] {
-      if constexpr (requires { global.estimate(map_, source_, pose_); }) {
-        return global.estimate(map_, source_, pose_);
-      } else {
-        return global.estimate(map_, source_);
-      }
-    }();
-    const auto t1 = Clock::now();
-    report.timings.global += seconds(t0, t1);
-    // Every hypothesis is refined and validated against its own starting pose (a global
-    // result has no prior to stay close to), then ranked against its best distinct rival.
-    std::vector<RefinedHypothesis> refined;
-    refined.reserve(hypotheses.size());
-    for (const PoseHypothesis& h : hypotheses) {
-      RefinedHypothesis r;
-      r.initial = h.pose;
-      r.search_score = h.score;
+    // loss) is given it; a truly global one ignores it.
+    const std::vector<PoseHypothesis> hypotheses = estimateHypotheses(global, map_, source_, pose_);
+    report.timings.global += seconds(t0, Clock::now());
+    // Every hypothesis is refined and validated against its own starting pose, then ranked
+    // against its best distinct rival (drl/global/hypothesis_ranking.hpp).
+    auto refine = [&](const Pose3& start) {
       const auto a = Clock::now();
+      RegistrationResult r;
       if (kHasRecovery && config.global_refinement == Stage::Recovery) {
-        if constexpr (kHasRecovery) r.registration = recovery.align(map_, source_, h.pose);
+        if constexpr (kHasRecovery) r = recovery.align(map_, source_, start);
       } else {
-        r.registration = tracking.align(map_, source_, h.pose);
+        r = tracking.align(map_, source_, start);
       }
+      report.timings.registration += seconds(a, Clock::now());
+      return r;
+    };
+    auto validate = [&](const RegistrationResult& r, const Pose3& start) {
       const auto b = Clock::now();
-      r.validation = validator.validate(config.global_validation, r.registration, map_, source_,
-                                        h.pose, std::nullopt);
-      report.timings.registration += seconds(a, b);
+      const Validation v = validateWith(validator, config.global_validation, r, map_, source_,
+                                        start, std::nullopt, input);
       report.timings.validation += seconds(b, Clock::now());
       ++report.stages_run;
-      refined.push_back(std::move(r));
-    }
-    ranking_ = rankHypotheses(std::move(refined), config.global_ranking);
-
-    GlobalReport& g = report.global;
-    g.ran = true;
-    g.searched = static_cast<std::uint32_t>(hypotheses.size());
-    g.distinct = static_cast<std::uint32_t>(ranking_.hypotheses.size());
-    g.validated = static_cast<std::uint32_t>(
-        std::count_if(ranking_.hypotheses.begin(), ranking_.hypotheses.end(),
-                      [](const RefinedHypothesis& h) { return h.validation.accepted; }));
-    g.ambiguous = ranking_.ambiguous;
-    g.best_over_rival = ranking_.best_over_rival;
-    g.reported = static_cast<std::uint32_t>(
-        std::min<std::size_t>(ranking_.hypotheses.size(), GlobalReport::kMaxHypotheses));
-    for (std::uint32_t k = 0; k < g.reported; ++k) {
-      const RefinedHypothesis& h = ranking_.hypotheses[k];
-      g.hypotheses[k] = {h.registration.pose, h.search_score, h.score, h.over_rival,
-                         h.validation.accepted};
-    }
-    report.stage = Stage::Global;
-    // The report shows the best validated hypothesis even when it is not accepted (ambiguous),
-    // so a user sees what was found; the status says whether it was accepted.
-    if (ranking_.best) {
-      report.registration = ranking_.hypotheses[*ranking_.best].registration;
-      report.validation = ranking_.hypotheses[*ranking_.best].validation;
-    } else if (!ranking_.hypotheses.empty()) {
-      report.registration = ranking_.hypotheses.front().registration;
-      report.validation = ranking_.hypotheses.front().validation;
+      if constexpr (StageObserver<ObserverType>) observer.onStage(Stage::Global, r, v);
+      return v;
+    };
+    ranking_ = refineAndRankWith(hypotheses, refine, validate, config.global_ranking);
+    reportGlobalStage(ranking_, hypotheses.size(), report);
+    for (RefinedHypothesis& h : ranking_.hypotheses) {  // kept for users: map frame
+      h.initial = toMap(h.initial);
+      h.registration.pose = toMap(h.registration.pose);
     }
     return ranking_.accepted;
   } else {
+    (void)input;
     (void)report;
     return false;
   }
 }
 
-template <class Map, class P, class T, class R, class G, class M, class O, class V>
-void Localizer<Map, P, T, R, G, M, O, V>::accept(const UpdateReport& report, const Pose3& odometry,
-                                                 double stamp) {
-  pose_ = orthonormalized(report.registration.pose);
-  last_odometry_ = odometry;
-  last_valid_stamp_ = stamp;
-  failures_ = 0;
-  lost_ = false;
-}
-
-template <class Map, class P, class T, class R, class G, class M, class O, class V>
+template <class P>
 template <class Cloud>
-UpdateReport Localizer<Map, P, T, R, G, M, O, V>::update(const Cloud& cloud, const Pose3& odometry,
-                                                         double stamp) {
+UpdateReport Localizer<P>::update(const Cloud& cloud, const Pose3& odometry, double stamp) {
+  static_assert(checkUpdateInput<Cloud, PreprocessorType, ValidatorType, MapType>());
   const auto start = Clock::now();
   UpdateReport report;
   report.stamp = stamp;
@@ -284,25 +293,21 @@ UpdateReport Localizer<Map, P, T, R, G, M, O, V>::update(const Cloud& cloud, con
     report.status = s;
     report.consecutive_failures = failures_;
     report.timings.total = seconds(start, Clock::now());
+    reportInMapFrame(report);
     observer.onUpdate(report);
     return report;
   };
 
   // Bad input is reported and ignored: the state does not change.
-  if (!std::isfinite(stamp)) {
-    report.input_flags |= kInputNonFiniteStamp;
+  const std::uint32_t bad = !std::isfinite(stamp) ? kInputNonFiniteStamp
+                            : stamp < last_stamp_ ? kInputTimeWentBackwards
+                            : !isFinite(odometry) ? kInputNonFiniteOdometry
+                                                  : kInputOk;
+  if (bad != kInputOk) {
+    report.input_flags |= bad;
     if (pose_) report.pose = report.guess = *pose_;
-    return finish(pose_ ? Status::Rejected : Status::NotInitialized);
-  }
-  if (stamp < last_stamp_) {
-    report.input_flags |= kInputTimeWentBackwards;
-    if (pose_) report.pose = report.guess = *pose_;
-    return finish(pose_ ? (lost_ ? Status::Lost : Status::Rejected) : Status::NotInitialized);
-  }
-  if (!isFinite(odometry)) {
-    report.input_flags |= kInputNonFiniteOdometry;
-    if (pose_) report.pose = report.guess = *pose_;
-    return finish(pose_ ? (lost_ ? Status::Lost : Status::Rejected) : Status::NotInitialized);
+    const bool lost = lost_ && bad != kInputNonFiniteStamp;
+    return finish(pose_ ? (lost ? Status::Lost : Status::Rejected) : Status::NotInitialized);
   }
 
   const auto t_filter = Clock::now();
@@ -342,7 +347,8 @@ UpdateReport Localizer<Map, P, T, R, G, M, O, V>::update(const Cloud& cloud, con
   // right), but a pipeline with a global stage skips recovery: its wide search from a stale
   // pose is how a kidnapped robot would lock onto a wrong place nearby.
   if (pose_) {
-    accepted = runStage(Stage::Tracking, tracking, config.tracking_validation, guess, report);
+    accepted =
+        runStage(Stage::Tracking, tracking, config.tracking_validation, guess, cloud, report);
     report.tracking_validation = report.validation;
     if (accepted) {
       report.pose = report.registration.pose;
@@ -353,7 +359,7 @@ UpdateReport Localizer<Map, P, T, R, G, M, O, V>::update(const Cloud& cloud, con
       if (!accepted && !(lost_ && kHasGlobal) && failures_ + 1 >= e.recovery_min_failures &&
           stamp - last_valid_stamp_ >= e.recovery_min_time_without_pose) {
         UpdateReport trial = report;
-        if (runStage(Stage::Recovery, recovery, config.recovery_validation, guess, trial)) {
+        if (runStage(Stage::Recovery, recovery, config.recovery_validation, guess, cloud, trial)) {
           report = trial;
           report.pose = report.registration.pose;
           accept(report, odometry, stamp);
@@ -379,7 +385,7 @@ UpdateReport Localizer<Map, P, T, R, G, M, O, V>::update(const Cloud& cloud, con
   }
   if constexpr (kHasGlobal) {
     if (!pose_ || lost_) {
-      if (runGlobal(report)) {
+      if (runGlobal(cloud, report)) {
         report.pose = report.registration.pose;
         accept(report, odometry, stamp);
         fillCovariance(report);

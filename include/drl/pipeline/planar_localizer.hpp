@@ -6,10 +6,10 @@
 #include <type_traits>
 #include <utility>
 
-#include "drl/pipeline/planar_pipeline_config.hpp"
 #include "drl/filters/grid_map_normals.hpp"
 #include "drl/global/branch_and_bound_2d.hpp"
 #include "drl/pipeline/localizer.hpp"
+#include "drl/pipeline/planar_pipeline_config.hpp"
 #include "drl/pipeline/planar_preprocessor.hpp"
 #include "drl/registration/icp_2d.hpp"
 #include "drl/search/lookup_grid.hpp"
@@ -17,10 +17,22 @@
 
 namespace drl {
 
+/// The policy bundle of the ready-made 3 DoF localizer (drl/pipeline/policies.hpp); derive
+/// from it to change one slot, e.g. struct P : PlanarPolicies<> { using Validator = V; }.
 template <class TrackingObjective = PointToLine, class RecoveryObjective = PointToPoint,
-          class Global = NoStage, class Search = LookupGrid2>
-using PlanarLocalizer = Localizer<PlanarMap<Search>, PlanarPreprocessor<>, Icp2<TrackingObjective>,
-                                  Icp2<RecoveryObjective>, Global>;
+          class GlobalStage = NoStage, class Search = LookupGrid2>
+struct PlanarPolicies : DefaultPolicies {
+  using Map = PlanarMap<Search>;
+  using Preprocessor = PlanarPreprocessor<>;
+  using Tracking = Icp2<TrackingObjective>;
+  using Recovery = Icp2<RecoveryObjective>;
+  using Global = GlobalStage;
+};
+
+template <class TrackingObjective = PointToLine, class RecoveryObjective = PointToPoint,
+          class GlobalStage = NoStage, class Search = LookupGrid2>
+using PlanarLocalizer =
+    Localizer<PlanarPolicies<TrackingObjective, RecoveryObjective, GlobalStage, Search>>;
 
 /// Builds the search map once for every distance any stage or validator will query.
 template <class Search = LookupGrid2>

@@ -4,18 +4,21 @@
 // ICP recovery (objectives chosen at compile time) over one map search structure built once
 // (default: the O(1) voxel hash, drl/search/voxel_hash.hpp). Mirrors PlanarLocalizer.
 
+#include <Eigen/Geometry>
 #include <algorithm>
 #include <type_traits>
 #include <utility>
 #include <vector>
 
-#include "drl/pipeline/spatial_pipeline_config.hpp"
+#include "drl/core/cloud_check.hpp"
+#include "drl/core/cloud_traits.hpp"
 #include "drl/core/error.hpp"
 #include "drl/core/point_cloud.hpp"
 #include "drl/filters/normal_estimation.hpp"
 #include "drl/filters/voxel_grid.hpp"
 #include "drl/global/orientation_search.hpp"
 #include "drl/pipeline/localizer.hpp"
+#include "drl/pipeline/spatial_pipeline_config.hpp"
 #include "drl/pipeline/spatial_preprocessor.hpp"
 #include "drl/registration/icp_3d.hpp"
 #include "drl/search/spatial_map.hpp"
@@ -25,32 +28,75 @@ namespace drl {
 
 /// Global = OrientationSearch re-acquires after a loss by searching orientations around the
 /// last pose; NoStage keeps tracking from the last pose only.
+/// The policy bundle of the ready-made 6 DoF localizer (drl/pipeline/policies.hpp); derive
+/// from it to change one slot, e.g. struct P : SpatialPolicies<> { using Observer = O; }.
 template <class TrackingObjective = PointToPlane, class RecoveryObjective = PointToPlane,
-          class Global = OrientationSearch, class Search = VoxelHash3>
-using SpatialLocalizer = Localizer<SpatialMap<Search>, SpatialPreprocessor, Icp3<TrackingObjective>,
-                                   Icp3<RecoveryObjective>, Global>;
+          class GlobalStage = OrientationSearch, class Search = VoxelHash3>
+struct SpatialPolicies : DefaultPolicies {
+  using Map = SpatialMap<Search>;
+  using Preprocessor = SpatialPreprocessor;
+  using Tracking = Icp3<TrackingObjective>;
+  using Recovery = Icp3<RecoveryObjective>;
+  using Global = GlobalStage;
+};
 
-/// The map ready for registration, built once: optional voxel downsampling, PCA normals when
+template <class TrackingObjective = PointToPlane, class RecoveryObjective = PointToPlane,
+          class GlobalStage = OrientationSearch, class Search = VoxelHash3>
+using SpatialLocalizer =
+    Localizer<SpatialPolicies<TrackingObjective, RecoveryObjective, GlobalStage, Search>>;
+
+/// The origin makeSpatialMap uses for a cloud: zero for float clouds (their coordinates are
+/// already local), the centre of the bounding box rounded to whole metres for double ones
+/// (maps in UTM or other large coordinates, see the Localizer's map origin).
+template <Cloud C>
+Eigen::Vector3d spatialMapOrigin(const C& cloud) {
+  if constexpr (std::is_same_v<cloud_scalar_t<C>, float>) {
+    (void)cloud;
+    return Eigen::Vector3d::Zero();
+  } else {
+    Eigen::AlignedBox3d box;
+    for (std::size_t i = 0; i < cloudSize(cloud); ++i) {
+      const Eigen::Vector3d p = cloudPosition(cloud, i).template cast<double>();
+      if (p.allFinite()) box.extend(p);
+    }
+    return box.isEmpty() ? Eigen::Vector3d::Zero() : Eigen::Vector3d(box.center().array().round());
+  }
+}
+
+/// The map ready for registration, built once: points relative to `origin` (subtracted in
+/// the cloud's precision, then stored in float), optional voxel downsampling, PCA normals when
 /// the cloud has none (point-to-plane needs them), non-finite points dropped, then the search
-/// structure for the largest distance any stage or validator will query.
-template <class Search = VoxelHash3>
-SpatialMap<Search> makeSpatialMap(const PointCloud& cloud, const SpatialPipelineConfig& c) {
+/// structure for the largest distance any stage or validator will query. Any drl cloud type
+/// (drl/core/cloud_traits.hpp); give the Localizer the same origin (setMapOrigin).
+template <class Search = VoxelHash3, class C>
+SpatialMap<Search> makeSpatialMap(const C& cloud, const SpatialPipelineConfig& c,
+                                  const Eigen::Vector3d& origin = Eigen::Vector3d::Zero()) {
+  static_assert(checkCloud<C>());
   const LocalizerConfig& l = c.localizer;
   const float reach =
       std::max({c.tracking.icp.max_correspondence_distance,
                 c.recovery.icp.max_correspondence_distance, l.tracking_validation.inlier_distance,
                 l.recovery_validation.inlier_distance, l.global_validation.inlier_distance});
   SpatialMap<Search> m;
-  const bool normals = cloud.hasNormals();
-  for (std::size_t i = 0; i < cloud.size(); ++i) {
-    if (!cloud.points[i].allFinite()) continue;
-    if (normals) {
-      const Eigen::Vector3f n = cloud.normals[i];
-      if (!n.allFinite() || !(n.norm() > 1e-6f)) continue;
-      m.normals.push_back(n.normalized());
+  const bool normals = cloudHasNormals(cloud);
+  const bool shifted = !origin.isZero(0.0);
+  using S = cloud_scalar_t<C>;
+  const Eigen::Matrix<S, 3, 1> o = origin.cast<S>();
+  for (std::size_t i = 0; i < cloudSize(cloud); ++i) {
+    const Eigen::Vector3f p =
+        shifted ? Eigen::Vector3f((cloudPosition(cloud, i) - o).template cast<float>())
+                : cloudPoint(cloud, i);
+    if (!p.allFinite()) continue;
+    if constexpr (CloudWithNormals<C>) {
+      if (normals) {
+        const Eigen::Vector3f n = CloudTraits<C>::normal(cloud, i);
+        if (!n.allFinite() || !(n.norm() > 1e-6f)) continue;
+        m.normals.push_back(n.normalized());
+      }
     }
-    m.points.push_back(cloud.points[i]);
+    m.points.push_back(p);
   }
+  (void)normals;
   if (c.map.voxel_size > 0.0f) {  // centroids lose the file's normals: re-estimate them
     std::vector<Eigen::Vector3f> down;
     VoxelGrid<3>(c.map.voxel_size).filter(m.points, down);
@@ -91,9 +137,15 @@ L makeSpatialLocalizer(SpatialMap<typename L::MapType::SearchType> map,
   return loc;
 }
 
-template <class L>
-L makeSpatialLocalizer(const PointCloud& map_cloud, const SpatialPipelineConfig& c) {
-  return makeSpatialLocalizer<L>(makeSpatialMap<typename L::MapType::SearchType>(map_cloud, c), c);
+/// From a map cloud of any drl cloud type; double-precision clouds (UTM maps) get a map origin
+/// (spatialMapOrigin), poses stay in the cloud's frame.
+template <class L, Cloud C>
+L makeSpatialLocalizer(const C& map_cloud, const SpatialPipelineConfig& c) {
+  const Eigen::Vector3d origin = spatialMapOrigin(map_cloud);
+  L loc = makeSpatialLocalizer<L>(
+      makeSpatialMap<typename L::MapType::SearchType>(map_cloud, c, origin), c);
+  loc.setMapOrigin(origin);
+  return loc;
 }
 
 }  // namespace drl

@@ -4,19 +4,13 @@
 
 #include <type_traits>
 
+#include "drl/mapping/map_updater.hpp"
+#include "drl/pipeline/observer.hpp"
+
 namespace drl {
 
 /// An empty stage (no recovery / no global estimation).
 struct NoStage {};
-
-/// No map update.
-struct NoMapUpdate {};
-
-/// Observer hooks; the default does nothing and compiles to nothing.
-struct NoObserver {
-  template <class Report>
-  void onUpdate(const Report&) {}
-};
 
 template <class T>
 inline constexpr bool is_no_stage_v = std::is_same_v<T, NoStage>;

@@ -140,7 +140,8 @@ struct TiltingLaserTrackingConfig {
 
 using TiltingLaserMap = SpatialMap<VoxelHash3>;
 using TiltingLaserLocalizer =
-    Localizer<TiltingLaserMap, SweepPreprocessor, Icp3<PointToPlane>, Icp3<PointToPlane>>;
+    Localizer<Policies<WithMap<TiltingLaserMap>, WithPreprocessor<SweepPreprocessor>,
+                       WithTracking<Icp3<PointToPlane>>, WithRecovery<Icp3<PointToPlane>>>>;
 
 /// The map with its voxel-hash search built once, reaching as far as the recovery does.
 inline TiltingLaserMap makeTiltingLaserMap(const PointCloud& cloud,
