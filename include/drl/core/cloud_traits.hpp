@@ -35,12 +35,14 @@ struct CloudTraits<std::vector<P, Alloc>, std::enable_if_t<Point3<P>>> {
   using Vec = Eigen::Matrix<Scalar, 3, 1>;
   static std::size_t size(const Cloud& c) { return c.size(); }
   static Eigen::Vector3f point(const Cloud& c, std::size_t i) {
-    return Vec(PointTraits<P>::position(c[i])).template cast<float>();
+    return PointTraits<P>::position(c[i]).template cast<float>();
   }
-  static Vec position(const Cloud& c, std::size_t i) { return PointTraits<P>::position(c[i]); }
+  static Vec position(const Cloud& c, std::size_t i) {
+    return PointTraits<P>::position(c[i]).template cast<Scalar>();
+  }
   static bool hasNormals(const Cloud&) requires PointWithNormal<P> { return true; }
   static Eigen::Vector3f normal(const Cloud& c, std::size_t i) requires PointWithNormal<P> {
-    return Vec(PointTraits<P>::normal(c[i])).template cast<float>();
+    return PointTraits<P>::normal(c[i]).template cast<float>();
   }
   static bool hasIntensity(const Cloud&) requires PointWithIntensity<P> { return true; }
   static float intensity(const Cloud& c, std::size_t i) requires PointWithIntensity<P> {

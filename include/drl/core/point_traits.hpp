@@ -37,8 +37,9 @@ concept PointType = requires(const P& p) {
   typename PointTraits<P>::Scalar;
   requires std::is_floating_point_v<typename PointTraits<P>::Scalar>;
   { PointTraits<P>::kDimension } -> std::convertible_to<int>;
+  // Any Eigen expression of the dimension (its scalar is cast where drl reads it).
   {
-    PointTraits<P>::position(p)
+    PointTraits<P>::position(p).template cast<typename PointTraits<P>::Scalar>()
     } -> std::convertible_to<
         Eigen::Matrix<typename PointTraits<P>::Scalar, PointTraits<P>::kDimension, 1>>;
 };
@@ -56,8 +57,8 @@ concept Point3 = PointType<P> && PointTraits<P>::kDimension == 3;
 template <class P>
 concept PointWithNormal = PointType<P> && requires(const P& p) {
   {
-    PointTraits<P>::normal(p)
-    } -> std::convertible_to<Eigen::Matrix<point_scalar_t<P>, point_dimension_v<P>, 1>>;
+    PointTraits<P>::normal(p).template cast<float>()
+    } -> std::convertible_to<Eigen::Matrix<float, point_dimension_v<P>, 1>>;
 };
 
 template <class P>
