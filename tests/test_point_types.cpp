@@ -212,3 +212,31 @@ TEST_CASE("intensity reaches the Validator policy through the cloud traits") {
   CHECK_FALSE(dark.accepted());
   CHECK(dark.validation.inlier_ratio > 0.9);  // the geometry alone would have passed
 }
+
+TEST_CASE("cloud traits keep each storage's precision and attributes") {
+  // Eigen 3 x N in double: cloudPosition is exact at UTM magnitudes, cloudPoint is float.
+  Eigen::Matrix<double, 3, Eigen::Dynamic> m(3, 2);
+  m << 500000.123, 1.0, 4000000.456, 2.0, 0.789, 3.0;
+  static_assert(std::is_same_v<drl::cloud_scalar_t<decltype(m)>, double>);
+  CHECK(drl::cloudSize(m) == 2);
+  CHECK(drl::cloudPosition(m, 0) == Eigen::Vector3d(500000.123, 4000000.456, 0.789));
+  CHECK(drl::cloudPoint(m, 1) == Eigen::Vector3f(1.0f, 2.0f, 3.0f));
+  // Double vectors: the same, through PointTraits of Eigen::Vector3d.
+  const std::vector<Eigen::Vector3d> v{{500000.001, 4000000.002, 0.003}};
+  CHECK(drl::cloudPosition(v, 0).x() == 500000.001);
+  CHECK_FALSE(drl::cloudHasNormals(v));
+  CHECK_FALSE(drl::cloudHasIntensity(v));
+  // drl::PointCloud: intensities when there is one per point.
+  drl::PointCloud c;
+  c.points = {Eigen::Vector3f(1, 2, 3), Eigen::Vector3f(4, 5, 6)};
+  CHECK_FALSE(drl::cloudHasIntensity(c));
+  c.intensities = {0.25f, 0.75f};
+  CHECK(drl::cloudHasIntensity(c));
+  CHECK(drl::CloudTraits<drl::PointCloud>::intensity(c, 1) == 0.75f);
+  const drl::PointCloud copy = drl::toPointCloud(c);
+  CHECK(copy.intensities == c.intensities);
+  // A user point type with normals: normals reach the cloud, in float.
+  const std::vector<UtmPoint> u{{Eigen::Vector3d(1, 2, 3), Eigen::Vector3f(0, 0, 1)}};
+  CHECK(drl::cloudHasNormals(u));
+  CHECK(drl::CloudTraits<std::vector<UtmPoint>>::normal(u, 0) == Eigen::Vector3f(0, 0, 1));
+}
