@@ -446,12 +446,10 @@ TEST_CASE("the Localizer prepares GICP / NDT stages for its map and tracks in 6 
   using Map = drl::SpatialMap<drl::KdTree3>;
   drl::Localizer<drl::Policies<drl::WithMap<Map>, drl::WithPreprocessor<PassThrough3>,
                                drl::WithTracking<drl::Gicp>, drl::WithRecovery<drl::Ndt3>>>
-      loc(
-      makeMap(s, 0.3f), PassThrough3{}, drl::Gicp(gicpConfig()), drl::Ndt3(ndtConfig()));
+      loc(makeMap(s, 0.3f), PassThrough3{}, drl::Gicp(gicpConfig()), drl::Ndt3(ndtConfig()));
   drl::Localizer<drl::Policies<drl::WithMap<Map>, drl::WithPreprocessor<PassThrough3>,
                                drl::WithTracking<drl::Icp3<drl::PointToPlane>>>>
-      icp_loc(
-      makeMap(s, 0.3f), PassThrough3{}, drl::Icp3<drl::PointToPlane>(icpConfig()));
+      icp_loc(makeMap(s, 0.3f), PassThrough3{}, drl::Icp3<drl::PointToPlane>(icpConfig()));
   const drl::Pose3 start = kSensor * kOffset;
   loc.setPose(start, 0.0);
   icp_loc.setPose(start, 0.0);

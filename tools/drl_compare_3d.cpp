@@ -77,8 +77,9 @@ Method makeMethod(const std::string& name, std::shared_ptr<L> loc) {
 }
 
 template <class Policy>
-using PclLocalizer = drl::Localizer<drl::Override<
-    drl::SpatialPolicies<>, drl::WithMap<Map>, drl::WithTracking<Policy>, drl::WithRecovery<Policy>>>;
+using PclLocalizer =
+    drl::Localizer<drl::Override<drl::SpatialPolicies<>, drl::WithMap<Map>,
+                                 drl::WithTracking<Policy>, drl::WithRecovery<Policy>>>;
 
 template <class Policy>
 std::shared_ptr<PclLocalizer<Policy>> makePcl(const Map& map, const drl::SpatialPipelineConfig& cfg,

@@ -60,7 +60,6 @@ class Localizer {
   static_assert(checkPolicies<MapType, PreprocessorType, TrackingType, RecoveryType, GlobalType,
                               MapUpdaterType, ObserverType>());
 
- public:
   LocalizerConfig config;
   PreprocessorType preprocess;
   TrackingType tracking;
