@@ -26,9 +26,9 @@
 #include "drl/filters/random_sample.hpp"
 #include "drl/filters/range_filter.hpp"
 #include "drl/filters/voxel_grid.hpp"
-#include "drl/replay/dataset.hpp"
 #include "drl/pipeline/localizer.hpp"
 #include "drl/registration/icp_3d.hpp"
+#include "drl/replay/dataset.hpp"
 #include "drl/search/spatial_map.hpp"
 #include "drl/search/voxel_hash.hpp"
 #include "drl/sensors/sweep_assembler.hpp"
@@ -140,7 +140,8 @@ struct TiltingLaserTrackingConfig {
 
 using TiltingLaserMap = SpatialMap<VoxelHash3>;
 using TiltingLaserLocalizer =
-    Localizer<TiltingLaserMap, SweepPreprocessor, Icp3<PointToPlane>, Icp3<PointToPlane>>;
+    Localizer<Policies<WithMap<TiltingLaserMap>, WithPreprocessor<SweepPreprocessor>,
+                       WithTracking<Icp3<PointToPlane>>, WithRecovery<Icp3<PointToPlane>>>>;
 
 /// The map with its voxel-hash search built once, reaching as far as the recovery does.
 inline TiltingLaserMap makeTiltingLaserMap(const PointCloud& cloud,
