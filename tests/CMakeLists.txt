@@ -12,7 +12,7 @@ target_link_libraries(drl_catch_main PUBLIC Catch2::Catch2 drl_project_options)
 # Tests that include PCL's adapters (point clouds, PCD/PLY files, filters, MLS).
 set(drl_tests_3d_sources test_depth_simulation.cpp test_filters_3d.cpp test_localize_3d.cpp
                          test_maps.cpp test_registration_3d.cpp test_ship_tilting_laser.cpp
-                         test_spatial_tracking.cpp)
+                         test_point_types.cpp test_spatial_tracking.cpp)
 # Tests of PCL's registration, keypoint and descriptor templates (16-34 s per file to compile).
 set(drl_tests_pcl_sources test_feature_global_3d.cpp test_pcl_global.cpp
                           test_pcl_registration_3d.cpp)
