@@ -6,6 +6,8 @@ foreach(source IN LISTS drl_bench_sources)
   get_filename_component(name ${source} NAME_WE)
   add_executable(${name} ${source})
   target_link_libraries(${name} PRIVATE drl_tooling drl_project_options benchmark::benchmark)
+  # Headers shared with the programs (examples/pcl_*.hpp).
+  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/examples)
   if(TARGET drl::pcl)
     target_link_libraries(${name} PRIVATE drl::pcl pcl_registration)
   endif()

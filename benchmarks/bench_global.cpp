@@ -16,13 +16,6 @@
 // without the result it bought. The map's precomputation (grids, map features, PCL's
 // descriptor kd-tree) is done before timing. Single thread, wall time, median of 3 runs.
 
-// GCC 12 reports a false -Warray-bounds inside Eigen's SSE loads once PCL's registration
-// templates are instantiated here (see bench_planar.cpp).
-#pragma GCC diagnostic ignored "-Warray-bounds"
-// The same kind of false report (-Wuse-after-free in Eigen's aligned_free, inlined from PCL's
-// SampleConsensusPrerejective) is silenced here too.
-#pragma GCC diagnostic ignored "-Wuse-after-free"
-
 #include <benchmark/benchmark.h>
 #include <pcl/registration/sample_consensus_prerejective.h>
 #include <pcl/registration/transformation_estimation_2D.h>
@@ -32,10 +25,10 @@
 #include <cstdlib>
 #include <drl/adapters/pcl_feature_global.hpp>
 #include <drl/adapters/pcl_features.hpp>
-#include <drl/pipeline/planar_pipeline_config.hpp>
 #include <drl/eval/trajectory_evaluation.hpp>
 #include <drl/global/branch_and_bound_2d.hpp>
 #include <drl/pipeline/planar_localizer.hpp>
+#include <drl/pipeline/planar_pipeline_config.hpp>
 #include <drl/replay/scan_replay.hpp>
 #include <functional>
 #include <memory>
@@ -43,6 +36,7 @@
 #include <vector>
 
 #include "bench_support.hpp"
+#include "pcl_registration_warnings.hpp"  // first: PCL's registration templates are used here
 
 namespace {
 
@@ -117,11 +111,9 @@ PclFeatures toPcl(const drl::FeatureSet& f) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  benchmark::Initialize(&argc, argv);
-  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
-  try {
+  return drl::bench::benchmarkMain("bench_global", argc, argv, [&] {
     auto scene = drl::bench::loadJarvis();
-    if (!scene) return 0;
+    if (!scene) return;
     drl::PlanarPipelineConfig cfg;
     cfg.tracking.icp.max_time = 1e9;  // the same work on every run, whatever the load
     cfg.recovery.icp.max_time = 1e9;
@@ -225,11 +217,6 @@ int main(int argc, char** argv) {
       return Outcome{true, drl::toPose3(drl::toPose2(t))};
     });
 
-    benchmark::RunSpecifiedBenchmarks();
-    benchmark::Shutdown();
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "bench_global: %s\n", e.what());
-    return 1;
-  }
-  return 0;
+    drl::bench::runRegistered();
+  });
 }

@@ -18,12 +18,6 @@
 // LD_PRELOAD=gomp_inline_shim.so (../shared/tools) to see PCL without that cost
 // (scripts/run_benchmarks.sh does both).
 
-// GCC 12 reports a false -Warray-bounds inside Eigen's SSE loads when PCL's registration
-// templates (umeyama, TransformationEstimationSVD/2D) are instantiated here; the warning is
-// raised after inlining, so the system-header exemption does not catch it. Silenced for this
-// file only.
-#pragma GCC diagnostic ignored "-Warray-bounds"
-
 #include <benchmark/benchmark.h>
 #include <pcl/filters/random_sample.h>
 #include <pcl/filters/voxel_grid.h>
@@ -38,8 +32,8 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
-#include <drl/pipeline/planar_pipeline_config.hpp>
 #include <drl/pipeline/planar_localizer.hpp>
+#include <drl/pipeline/planar_pipeline_config.hpp>
 #include <drl/search/kdtree.hpp>
 #include <drl/sensors/scan_assembler.hpp>
 #include <drl/validation/euclidean_validator.hpp>
@@ -50,6 +44,7 @@
 #include <vector>
 
 #include "bench_support.hpp"
+#include "pcl_registration_warnings.hpp"  // first: PCL's registration templates are used here
 
 namespace {
 
@@ -327,14 +322,12 @@ void registerBench(Bench b, double seconds_per_repetition) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  benchmark::Initialize(&argc, argv);
-  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
-  double seconds = 0.5;
-  if (const char* env = std::getenv("DRL_BENCH_SECONDS"); env && *env) seconds = std::atof(env);
+  return drl::bench::benchmarkMain("bench_planar", argc, argv, [&] {
+    double seconds = 0.5;
+    if (const char* env = std::getenv("DRL_BENCH_SECONDS"); env && *env) seconds = std::atof(env);
 
-  try {
     auto scene = drl::bench::loadJarvis();
-    if (!scene) return 0;
+    if (!scene) return;
     auto fixture = std::make_unique<Fixture>();
     Fixture& f = *fixture;
     g = fixture.get();
@@ -474,11 +467,6 @@ int main(int argc, char** argv) {
 
     std::fflush(stdout);
     for (auto& b : benches) registerBench(std::move(b), seconds);
-    benchmark::RunSpecifiedBenchmarks();
-    benchmark::Shutdown();
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "bench_planar: %s\n", e.what());
-    return 1;
-  }
-  return 0;
+    drl::bench::runRegistered();
+  });
 }

@@ -17,16 +17,8 @@
 // Preload ../shared/tools/gomp_inline_shim.so to see PCL without FLANN's per-query OpenMP cost.
 
 // clang-format off
-// GCC 12 reports false -Warray-bounds / -Wuse-after-free / -Wmaybe-uninitialized inside Eigen
-// and PCL once PCL's registration templates are instantiated here (raised after inlining, at the
-// end of the translation unit, so the header's own pragmas cannot cover them): silenced for
-// this file only, as in bench_planar.cpp.
-#if defined(__GNUC__) && !defined(__clang__)
-#pragma GCC diagnostic ignored "-Warray-bounds"
-#pragma GCC diagnostic ignored "-Wuse-after-free"
-#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
-#endif
-#include "drl/adapters/pcl_registration.hpp"  // first: see its note on GCC warnings
+#include "pcl_registration_warnings.hpp"  // first: PCL's registration templates are used here
+#include "drl/adapters/pcl_registration.hpp"  // next: see its note on GCC warnings
 // clang-format on
 
 #include <benchmark/benchmark.h>
@@ -43,6 +35,9 @@
 #include <memory>
 #include <string>
 #include <vector>
+
+#include "bench_support.hpp"
+#include "pcl_baseline_config.hpp"
 
 namespace {
 
@@ -162,14 +157,13 @@ void BM_WholeUpdate_drl(benchmark::State& s) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  benchmark::Initialize(&argc, argv);
-  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
-  const std::string ply = std::string(DRL_SHARED_DIR) + "/datasets/asl_arena/flying_arena_map.ply";
-  if (!std::filesystem::exists(ply)) {
-    std::printf("bench_spatial_update: %s not found, nothing to run\n", ply.c_str());
-    return 0;
-  }
-  try {
+  return drl::bench::benchmarkMain("bench_spatial_update", argc, argv, [&] {
+    const std::string ply =
+        std::string(DRL_SHARED_DIR) + "/datasets/asl_arena/flying_arena_map.ply";
+    if (!std::filesystem::exists(ply)) {
+      std::printf("bench_spatial_update: %s not found, nothing to run\n", ply.c_str());
+      return;
+    }
     auto fixture = std::make_unique<Fixture>();
     Fixture& f = *fixture;
     g = fixture.get();
@@ -178,21 +172,9 @@ int main(int argc, char** argv) {
     f.loc = std::make_unique<Localizer>(drl::makeSpatialLocalizer<Localizer>(cloud, f.cfg));
     const drl::Pose3 optical = drl::sim::opticalFromLink();
     f.loc->preprocess.setSensorPose(optical);
-    drl::PclIcpConfig ic;
     const drl::Icp3Config& t = f.cfg.tracking.icp;
-    ic.max_correspondence_distance = t.max_correspondence_distance;
-    ic.max_iterations = t.max_iterations;
-    ic.translation_epsilon = t.translation_epsilon;
-    ic.rotation_epsilon = t.rotation_epsilon;
-    ic.min_information_ratio = t.min_information_ratio;
-    f.pcl_icp = drl::PclIcpPointToPlane(ic);
-    drl::PclGicpConfig gc;
-    gc.max_correspondence_distance = t.max_correspondence_distance;
-    gc.max_iterations = t.max_iterations;
-    gc.translation_epsilon = t.translation_epsilon;
-    gc.rotation_epsilon = t.rotation_epsilon;
-    gc.min_information_ratio = t.min_information_ratio;
-    f.pcl_gicp = drl::PclGicp(gc);
+    f.pcl_icp = drl::PclIcpPointToPlane(drl::examples::pclConfigFrom<drl::PclIcpConfig>(t));
+    f.pcl_gicp = drl::PclGicp(drl::examples::pclConfigFrom<drl::PclGicpConfig>(t));
     f.pcl_icp.prepare(f.loc->map());
     f.pcl_gicp.prepare(f.loc->map());
 
@@ -234,11 +216,6 @@ int main(int argc, char** argv) {
           ->MinTime(0.5)
           ->Unit(benchmark::kMicrosecond);
     }
-    benchmark::RunSpecifiedBenchmarks();
-    benchmark::Shutdown();
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "bench_spatial_update: %s\n", e.what());
-    return 1;
-  }
-  return 0;
+    drl::bench::runRegistered();
+  });
 }

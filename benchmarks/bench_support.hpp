@@ -7,22 +7,24 @@
 //   DRL_BENCH_CACHE        folder for converted datasets (default <build>/bench_cache)
 //   DRL_ROSBAG_TO_DATASET  converter (default <source>/tools/rosbag_to_dataset)
 
+#include <benchmark/benchmark.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <cstdio>
 #include <cstdlib>
+#include <exception>
 #include <filesystem>
 #include <optional>
 #include <string>
 #include <system_error>
 #include <vector>
 
+#include "drl/adapters/yaml_occupancy_grid.hpp"
+#include "drl/core/laser_scan.hpp"
 #include "drl/core/pose.hpp"
 #include "drl/core/transform_buffer.hpp"
 #include "drl/replay/dataset.hpp"
-#include "drl/adapters/yaml_occupancy_grid.hpp"
-#include "drl/core/laser_scan.hpp"
 
 namespace drl::bench {
 
@@ -118,6 +120,28 @@ inline std::optional<JarvisScene> loadJarvis() {
   }
   s.data.fillTransformBuffer(s.tf);
   return s;
+}
+
+/// Every benchmark's main: Google Benchmark's flags, then `body`, which prepares its data,
+/// registers the benchmarks and calls runRegistered() while that data is alive (it may return
+/// early when there is nothing to run). An exception is a message on stderr and exit code 1.
+template <class Body>
+int benchmarkMain(const char* name, int argc, char** argv, Body body) {
+  benchmark::Initialize(&argc, argv);
+  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
+  try {
+    body();
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "%s: %s\n", name, e.what());
+    return 1;
+  }
+  return 0;
+}
+
+/// Runs the registered benchmarks (from benchmarkMain's body).
+inline void runRegistered() {
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
 }
 
 }  // namespace drl::bench

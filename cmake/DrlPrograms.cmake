@@ -1,12 +1,21 @@
 # drl_add_programs(): every <name>.cpp in the calling folder becomes an installed executable
-# <name>, linked with drl, drl::io and the tooling headers (and drl::pcl when available). Used by tools/ and
-# examples/ so both folders build their programs the same way.
+# <name>, linked with drl, drl::io, the tooling headers and CLI11 (and drl::pcl when available).
+# Used by tools/ and examples/ so both folders build their programs the same way.
+#
+# A program may have more translation units in a folder of its name (<name>/*.cpp): the parts
+# that instantiate heavy templates (e.g. one Localizer type per file) then compile in parallel
+# and are rebuilt alone when only one of them changes.
+find_package(CLI11 CONFIG REQUIRED)
+
 function(drl_add_programs)
   file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
   foreach(source IN LISTS sources)
     get_filename_component(name ${source} NAME_WE)
-    add_executable(${name} ${source})
-    target_link_libraries(${name} PRIVATE drl_tooling drl_project_options)
+    file(GLOB parts CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${name}/*.cpp)
+    add_executable(${name} ${source} ${parts})
+    target_link_libraries(${name} PRIVATE drl_tooling drl_project_options CLI11::CLI11)
+    # The programs' shared option and report headers (examples/program_*.hpp).
+    target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/examples)
     if(TARGET drl::pcl)
       target_link_libraries(${name} PRIVATE drl::pcl)
     endif()

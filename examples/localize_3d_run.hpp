@@ -1,6 +1,6 @@
 #pragma once
 // The 6 DoF replay of drl_localize: a dataset's depth / 3D cloud stream through the ready-made
-// SpatialLocalizer against a PCD / PLY point map. runSpatial(argc, argv) is the whole program
+// spatial pipeline against a PCD / PLY point map. runSpatial(argc, argv) is the whole program
 // (options, replay, outputs, summary), callable from another translation unit so drl_localize
 // can dispatch to it for .pcd / .ply maps; drl_localize_3d.cpp is a thin main around it.
 //
@@ -14,29 +14,40 @@
 // frame from the same transforms when the dataset has it, otherwise none (constant-position
 // prediction, as for a hand-held camera).
 //
+// The objectives (point-to-plane or point-to-point, tracking and recovery) are chosen at run
+// time (either_registration.hpp): one Localizer type for the four combinations.
+//
 // Exit codes: 0 success, 2 bad input (message on stderr). Prefix of messages: the program name
 // given in argv[0]'s base name.
 
-#include <sys/resource.h>
 #include <unistd.h>
 
 #include <algorithm>
+#include <cctype>
 #include <chrono>
-#include <cmath>
 #include <cstdio>
-#include <cstdlib>
 #include <drl/adapters/pcl_io.hpp>
 #include <drl/adapters/yaml_spatial_config.hpp>
+#include <drl/pipeline/spatial_localizer.hpp>
 #include <drl/replay/dataset.hpp>
 #include <drl/replay/tum_trajectory.hpp>
-#include <drl/pipeline/spatial_localizer.hpp>
 #include <filesystem>
 #include <map>
-#include <sstream>
+#include <optional>
 #include <string>
 #include <vector>
 
+#include "either_registration.hpp"
+#include "localize_diagnostics.hpp"
+#include "program_options.hpp"
+#include "program_report.hpp"
+
 namespace drl::examples {
+
+/// Point-to-plane or point-to-point 3D ICP, as the configuration's objective says.
+using SpatialIcp = EitherRegistration<Icp3<PointToPlane>, Icp3<PointToPoint>>;
+using SpatialReplayLocalizer = Localizer<SpatialMap<VoxelHash3>, SpatialPreprocessor, SpatialIcp,
+                                         SpatialIcp, OrientationSearch>;
 
 namespace spatial_detail {
 
@@ -45,119 +56,52 @@ struct Options {
   std::string dataset, map, config, trajectory, diagnostics, cloud_topic;
   std::string base_frame = "camera_link";
   std::string odom_frame = "odom";
-  bool have_initial_pose = false;
-  Pose3 initial = Pose3::Identity();
+  std::optional<Pose3> initial;
   bool quiet = false;
 };
 
-/// Bad input: thrown by the parser and the run, turned into exit code 2 by runSpatial.
-struct BadInput {
-  std::string message;
-};
-
-inline void usage(std::FILE* f, const std::string& program) {
-  std::fprintf(
-      f,
-      "usage: %s --dataset DIR --map MAP.pcd|.ply --initial-pose \"x y z roll pitch yaw\" "
-      "[options]\n"
-      "  --dataset DIR          dataset with a cloud stream (drl_simulate_depth, "
-      "rosbag_to_dataset)\n"
-      "  --map FILE             point map, .pcd or .ply (normals used when present)\n"
-      "  --initial-pose \"x y z roll pitch yaw\"  base pose in the map at the first cloud (m, "
-      "rad)\n"
-      "  --cloud-topic NAME     cloud stream to replay (default: the only one)\n"
-      "  --base-frame NAME      robot / camera base frame (default camera_link)\n"
-      "  --odom-frame NAME      odometry frame, used when the dataset has it (default odom)\n"
-      "  --config FILE.yaml     parameters (examples/config/spatial_default.yaml); unknown keys "
-      "are errors\n"
-      "  --trajectory OUT.tum   accepted poses of the base in the map\n"
-      "  --diagnostics OUT.csv  one row per update: status, metrics, stage times\n"
-      "  --quiet                no progress line\n",
-      program.c_str());
+inline void addOptions(CLI::App& app, Options& o) {
+  app.add_option("--dataset", o.dataset,
+                 "dataset with a cloud stream (drl_simulate_depth, rosbag_to_dataset)")
+      ->required()
+      ->type_name("DIR");
+  app.add_option("--map", o.map, "point map, .pcd or .ply (normals used when present)")
+      ->required()
+      ->type_name("FILE")
+      ->check(CLI::Validator(
+          [](std::string& s) -> std::string {
+            std::string ext = std::filesystem::path(s).extension().string();
+            std::transform(ext.begin(), ext.end(), ext.begin(),
+                           [](unsigned char c) { return std::tolower(c); });
+            return ext == ".pcd" || ext == ".ply"
+                       ? ""
+                       : "must be a .pcd or .ply point map, got '" + s + "'";
+          },
+          ""));
+  cli::addPose(app, "--initial-pose", o.initial,
+               "base pose in the map at the first cloud (m, rad); required: 6 DoF global "
+               "localization without a prior is not available yet")
+      ->required();
+  app.add_option("--cloud-topic", o.cloud_topic, "cloud stream to replay (default: the only one)")
+      ->type_name("NAME");
+  app.add_option("--base-frame", o.base_frame, "robot / camera base frame")->capture_default_str();
+  app.add_option("--odom-frame", o.odom_frame, "odometry frame, used when the dataset has it")
+      ->capture_default_str();
+  cli::addInputFile(app, "--config", o.config, "FILE.yaml",
+                    "parameters (examples/config/spatial_default.yaml); unknown keys are errors");
+  cli::addOutputFile(app, "--trajectory", o.trajectory, "OUT.tum",
+                     "accepted poses of the base in the map");
+  cli::addOutputFile(app, "--diagnostics", o.diagnostics, "OUT.csv",
+                     "one row per update: status, metrics, stage times");
+  app.add_flag("--quiet", o.quiet, "no progress line");
 }
 
-inline Options parse(int argc, char** argv) {
-  Options o;
-  if (argc > 0 && argv[0]) o.program = std::filesystem::path(argv[0]).filename().string();
-  auto value = [&](int& i) -> std::string {
-    if (i + 1 >= argc) throw BadInput{std::string("option ") + argv[i] + " needs a value"};
-    return argv[++i];
-  };
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    if (a == "--help" || a == "-h") {
-      usage(stdout, o.program);
-      std::exit(0);
-    } else if (a == "--dataset") {
-      o.dataset = value(i);
-    } else if (a == "--map") {
-      o.map = value(i);
-    } else if (a == "--config") {
-      o.config = value(i);
-    } else if (a == "--trajectory") {
-      o.trajectory = value(i);
-    } else if (a == "--diagnostics") {
-      o.diagnostics = value(i);
-    } else if (a == "--cloud-topic") {
-      o.cloud_topic = value(i);
-    } else if (a == "--base-frame") {
-      o.base_frame = value(i);
-    } else if (a == "--odom-frame") {
-      o.odom_frame = value(i);
-    } else if (a == "--quiet") {
-      o.quiet = true;
-    } else if (a == "--initial-pose") {
-      std::istringstream ss(value(i));
-      double v[6];
-      std::string extra;
-      bool ok = true;
-      for (double& x : v) ok = ok && static_cast<bool>(ss >> x) && std::isfinite(x);
-      if (!ok || (ss >> extra)) {
-        throw BadInput{"--initial-pose needs six finite numbers \"x y z roll pitch yaw\" (m, rad)"};
-      }
-      o.initial = makePose3(v[0], v[1], v[2], v[3], v[4], v[5]);
-      o.have_initial_pose = true;
-    } else {
-      usage(stderr, o.program);
-      throw BadInput{"unknown option '" + a + "'"};
-    }
-  }
-  if (o.dataset.empty()) throw BadInput{"--dataset is required (see --help)"};
-  if (o.map.empty()) throw BadInput{"--map is required (see --help)"};
-  std::string ext = std::filesystem::path(o.map).extension().string();
-  std::transform(ext.begin(), ext.end(), ext.begin(),
-                 [](unsigned char c) { return std::tolower(c); });
-  if (ext != ".pcd" && ext != ".ply")
-    throw BadInput{"--map must be a .pcd or .ply point map, got '" + o.map + "'"};
-  if (!o.have_initial_pose) {
-    throw BadInput{
-        "--initial-pose is required: 6 DoF global localization without a prior is not available "
-        "yet"};
-  }
-  return o;
-}
-
-inline double median(std::vector<double> v) {
-  if (v.empty()) return 0.0;
-  std::sort(v.begin(), v.end());
-  return v.size() % 2 ? v[v.size() / 2] : 0.5 * (v[v.size() / 2 - 1] + v[v.size() / 2]);
-}
-inline double mean(const std::vector<double>& v) {
-  double s = 0;
-  for (double x : v) s += x;
-  return v.empty() ? 0.0 : s / static_cast<double>(v.size());
-}
-inline double percentile(std::vector<double> v, double p) {
-  if (v.empty()) return 0.0;
-  std::sort(v.begin(), v.end());
-  return v[std::min(v.size() - 1,
-                    static_cast<std::size_t>(p * static_cast<double>(v.size() - 1) + 0.5))];
-}
-
-template <class L>
-int replay(const Options& o, const SpatialPipelineConfig& cfg, const PointCloud& map_cloud,
-           const Dataset& data, const std::string& topic) {
+inline int replay(const Options& o, const SpatialPipelineConfig& cfg, const PointCloud& map_cloud,
+                  const Dataset& data, const std::string& topic) {
   using Clock = std::chrono::steady_clock;
+  const auto ms = [](Clock::time_point a, Clock::time_point b) {
+    return std::chrono::duration<double, std::milli>(b - a).count();
+  };
   const std::vector<CloudFrame>& frames = data.clouds.at(topic);
   TransformBuffer tf;
   data.fillTransformBuffer(tf);
@@ -165,33 +109,22 @@ int replay(const Options& o, const SpatialPipelineConfig& cfg, const PointCloud&
     return TransformBuffer::normalize(a) == TransformBuffer::normalize(b);
   };
   if (!same(frames.front().frame_id, o.base_frame) && !tf.hasFrame(o.base_frame)) {
-    throw BadInput{"base frame '" + o.base_frame +
-                   "' is not in the dataset's transforms (clouds are in '" +
-                   frames.front().frame_id + "'; see --base-frame)"};
+    throw cli::BadInput("base frame '" + o.base_frame +
+                        "' is not in the dataset's transforms (clouds are in '" +
+                        frames.front().frame_id + "'; see --base-frame)");
   }
   const bool have_odom = tf.hasFrame(o.odom_frame);
 
   const auto t_map = Clock::now();
-  L localizer = makeSpatialLocalizer<L>(map_cloud, cfg);
-  const double map_ms = std::chrono::duration<double, std::milli>(Clock::now() - t_map).count();
-  localizer.setPose(o.initial, frames.front().stamp);
+  SpatialReplayLocalizer localizer = makeSpatialLocalizer<SpatialReplayLocalizer>(map_cloud, cfg);
+  localizer.tracking.useFirst(cfg.tracking.objective == SpatialObjective::PointToPlane);
+  localizer.recovery.useFirst(cfg.recovery.objective == SpatialObjective::PointToPlane);
+  const double map_ms = ms(t_map, Clock::now());
+  localizer.setPose(*o.initial, frames.front().stamp);
 
-  std::FILE* traj = nullptr;
-  std::FILE* diag = nullptr;
-  if (!o.trajectory.empty() && !(traj = std::fopen(o.trajectory.c_str(), "w")))
-    throw BadInput{"cannot write '" + o.trajectory + "'"};
-  if (!o.diagnostics.empty()) {
-    if (!(diag = std::fopen(o.diagnostics.c_str(), "w")))
-      throw BadInput{"cannot write '" + o.diagnostics + "'"};
-    std::fprintf(diag,
-                 "stamp,status,stage,input_flags,reject_reasons,x,y,z,roll,pitch,yaw,points_in,"
-                 "points_filtered,"
-                 "iterations,termination,correspondences,rmse,inlier_ratio,inlier_rmse,correction_"
-                 "translation,"
-                 "correction_rotation_deg,load_ms,filtering_ms,registration_ms,validation_ms,"
-                 "global_ms,total_ms,"
-                 "cloud_to_pose_ms\n");
-  }
+  const cli::OutputFile traj = cli::openOutput(o.trajectory);
+  const cli::OutputFile diag = cli::openOutput(o.diagnostics);
+  if (diag) writeSpatialDiagnosticsHeader(diag.get());
 
   std::map<Status, int> counts;
   std::vector<double> load_ms, filter_ms, reg_ms, val_ms, total_ms, full_ms;
@@ -216,115 +149,88 @@ int replay(const Options& o, const SpatialPipelineConfig& cfg, const PointCloud&
       continue;
     }
     const UpdateReport r = localizer.update(cloud.cloud, odom, cloud.stamp);
-    const double full = std::chrono::duration<double, std::milli>(Clock::now() - t1).count();
+    const double full = ms(t1, Clock::now());
     ++counts[r.status];
-    load_ms.push_back(std::chrono::duration<double, std::milli>(t1 - t0).count());
+    load_ms.push_back(ms(t0, t1));
     filter_ms.push_back(r.timings.filtering * 1e3);
     reg_ms.push_back(r.timings.registration * 1e3);
     val_ms.push_back(r.timings.validation * 1e3);
     total_ms.push_back(r.timings.total * 1e3);
     full_ms.push_back(full);
-    if (traj && r.accepted()) writeTumLine(traj, {cloud.stamp, r.pose});
-    if (diag) {
-      const auto& v = r.validation;
-      const auto& g = r.registration;
-      const Eigen::Vector3d p = r.pose.translation();
-      const Eigen::Vector3d rpy = r.pose.linear().eulerAngles(2, 1, 0);  // yaw, pitch, roll
-      std::fprintf(
-          diag,
-          "%.9f,%s,%s,%u,%s,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%u,%u,%d,%s,%u,%.6f,%.4f,%.6f,%.6f,%.4f,"
-          "%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f\n",
-          cloud.stamp, toString(r.status), toString(r.stage), r.input_flags,
-          rejectReasonsToString(v.reasons).c_str(), p.x(), p.y(), p.z(), rpy[2], rpy[1], rpy[0],
-          r.points_in, r.points_filtered, g.iterations, toString(g.termination), g.correspondences,
-          g.rmse, v.inlier_ratio, v.inlier_rmse, v.correction_translation,
-          degrees(v.correction_rotation), load_ms.back(), r.timings.filtering * 1e3,
-          r.timings.registration * 1e3, r.timings.validation * 1e3, r.timings.global * 1e3,
-          r.timings.total * 1e3, full);
-    }
+    if (traj && r.accepted()) writeTumLine(traj.get(), {cloud.stamp, r.pose});
+    if (diag) writeSpatialDiagnosticsRow(diag.get(), cloud.stamp, r, load_ms.back(), full);
     if (progress && (k % 10 == 0 || k + 1 == frames.size())) {
       std::fprintf(stderr, "\r[%zu/%zu] %-12s", k + 1, frames.size(), toString(r.status));
     }
   }
   if (progress) std::fprintf(stderr, "\n");
-  if (traj) std::fclose(traj);
-  if (diag) std::fclose(diag);
 
-  const int updates = static_cast<int>(total_ms.size());
   const int accepted =
       counts[Status::Tracking] + counts[Status::Recovered] + counts[Status::Relocalized];
-  struct rusage ru;
-  getrusage(RUSAGE_SELF, &ru);
-  std::printf("%s: %d updates from %zu clouds (%d skipped), map built in %.1f ms\n",
-              o.program.c_str(), updates, frames.size(), skipped, map_ms);
+  std::printf("%s: %zu updates from %zu clouds (%d skipped), map built in %.1f ms\n",
+              o.program.c_str(), total_ms.size(), frames.size(), skipped, map_ms);
   std::printf(
       "  status: tracking %d, recovered %d, relocalized %d, rejected %d, lost %d; pose for %.1f%% "
       "of clouds\n",
       counts[Status::Tracking], counts[Status::Recovered], counts[Status::Relocalized],
       counts[Status::Rejected], counts[Status::Lost],
       100.0 * accepted / static_cast<double>(frames.size()));
-  std::printf("  time per update (ms)       median   mean    p95\n");
-  auto row = [](const char* name, const std::vector<double>& v) {
-    std::printf("    %-22s %7.3f %7.3f %7.3f\n", name, median(v), mean(v), percentile(v, 0.95));
-  };
-  row("cloud file read", load_ms);
-  row("filtering", filter_ms);
-  row("registration", reg_ms);
-  row("validation", val_ms);
-  row("update", total_ms);
-  row("cloud -> validated pose", full_ms);
-  std::printf("  peak RSS: %.1f MiB\n", static_cast<double>(ru.ru_maxrss) / 1024.0);
+  cli::printTimeHeader();
+  cli::printTimeRow("cloud file read", load_ms);
+  cli::printTimeRow("filtering", filter_ms);
+  cli::printTimeRow("registration", reg_ms);
+  cli::printTimeRow("validation", val_ms);
+  cli::printTimeRow("update", total_ms);
+  cli::printTimeRow("cloud -> validated pose", full_ms);
+  std::printf("  peak RSS: %.1f MiB\n", cli::peakRssMiB());
   return 0;
+}
+
+/// The cloud stream to replay: --cloud-topic, or the dataset's only one.
+inline std::string cloudTopic(const Options& o, const Dataset& data) {
+  std::string topic = o.cloud_topic;
+  if (topic.empty()) {
+    if (data.clouds.size() != 1) {
+      std::string names;
+      for (const auto& [t, f] : data.clouds) names += (names.empty() ? "" : ", ") + t;
+      throw cli::BadInput(data.clouds.empty() ? "dataset '" + o.dataset + "' has no cloud stream"
+                                              : "dataset has several cloud streams (" + names +
+                                                    "): pick one with --cloud-topic");
+    }
+    topic = data.clouds.begin()->first;
+  }
+  const auto it = data.clouds.find(topic);
+  if (it == data.clouds.end() || it->second.empty()) {
+    throw cli::BadInput("cloud topic '" + topic + "' has no frames in dataset '" + o.dataset + "'");
+  }
+  return topic;
 }
 
 }  // namespace spatial_detail
 
 /// The whole drl_localize_3d program; returns the exit code (0, or 2 on bad input).
 inline int runSpatial(int argc, char** argv) {
-  std::string program = "drl_localize_3d";
-  if (argc > 0 && argv[0]) program = std::filesystem::path(argv[0]).filename().string();
+  spatial_detail::Options o;
+  o.program = cli::programName(argc, argv, o.program);
+  CLI::App app{
+      "Replays a dataset's cloud stream through the 6 DoF localization pipeline "
+      "against a point map; writes the trajectory (TUM) and per-update diagnostics (CSV).",
+      o.program};
+  spatial_detail::addOptions(app, o);
+  app.footer("Exit codes: 0 success, 2 bad input (message on stderr).");
+  if (const auto code = cli::parse(app, argc, argv)) return *code;
   try {
-    const spatial_detail::Options o = spatial_detail::parse(argc, argv);
     SpatialPipelineConfig cfg;
     if (!o.config.empty()) loadSpatialConfig(o.config, cfg);
     const PointCloud map_cloud = loadPointCloudFile(o.map);
-    if (map_cloud.empty()) throw spatial_detail::BadInput{"map '" + o.map + "' has no valid point"};
+    if (map_cloud.empty()) throw cli::BadInput("map '" + o.map + "' has no valid point");
     const Dataset data = readDataset(o.dataset);
-    std::string topic = o.cloud_topic;
-    if (topic.empty()) {
-      if (data.clouds.size() != 1) {
-        std::string names;
-        for (const auto& [t, f] : data.clouds) names += (names.empty() ? "" : ", ") + t;
-        throw spatial_detail::BadInput{data.clouds.empty()
-                                           ? "dataset '" + o.dataset + "' has no cloud stream"
-                                           : "dataset has several cloud streams (" + names +
-                                                 "): pick one with --cloud-topic"};
-      }
-      topic = data.clouds.begin()->first;
-    }
-    const auto it = data.clouds.find(topic);
-    if (it == data.clouds.end() || it->second.empty()) {
-      throw spatial_detail::BadInput{"cloud topic '" + topic + "' has no frames in dataset '" +
-                                     o.dataset + "'"};
-    }
-    const bool tp = cfg.tracking.objective == SpatialObjective::PointToPlane;
-    const bool rp = cfg.recovery.objective == SpatialObjective::PointToPlane;
-    using spatial_detail::replay;
-    if (tp && rp)
-      return replay<SpatialLocalizer<PointToPlane, PointToPlane>>(o, cfg, map_cloud, data, topic);
-    if (tp)
-      return replay<SpatialLocalizer<PointToPlane, PointToPoint>>(o, cfg, map_cloud, data, topic);
-    if (rp)
-      return replay<SpatialLocalizer<PointToPoint, PointToPlane>>(o, cfg, map_cloud, data, topic);
-    return replay<SpatialLocalizer<PointToPoint, PointToPoint>>(o, cfg, map_cloud, data, topic);
-  } catch (const spatial_detail::BadInput& e) {
-    std::fprintf(stderr, "%s: %s\n", program.c_str(), e.message.c_str());
+    return spatial_detail::replay(o, cfg, map_cloud, data, spatial_detail::cloudTopic(o, data));
   } catch (const Error& e) {
-    std::fprintf(stderr, "%s: %s\n", program.c_str(), e.what());
+    return cli::reportBadInput(o.program, e.what());
   } catch (const std::exception& e) {
-    std::fprintf(stderr, "%s: unexpected error: %s\n", program.c_str(), e.what());
+    return cli::reportBadInput(o.program, std::string("unexpected error: ") + e.what());
   }
-  return 2;
 }
 
 }  // namespace drl::examples

@@ -19,16 +19,8 @@
 // gomp_inline_shim.so to see PCL without that overhead (results are identical).
 
 // clang-format off
-// GCC 12 reports false -Warray-bounds / -Wuse-after-free / -Wmaybe-uninitialized inside Eigen
-// and PCL once PCL's registration templates are instantiated here (raised after inlining, at the
-// end of the translation unit, so the header's own pragmas cannot cover them): silenced for
-// this file only, as in bench_planar.cpp.
-#if defined(__GNUC__) && !defined(__clang__)
-#pragma GCC diagnostic ignored "-Warray-bounds"
-#pragma GCC diagnostic ignored "-Wuse-after-free"
-#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
-#endif
-#include "drl/adapters/pcl_registration.hpp"  // first: see its note on GCC warnings
+#include "pcl_registration_warnings.hpp"  // first: PCL's registration templates are used here
+#include "drl/adapters/pcl_registration.hpp"  // next: see its note on GCC warnings
 // clang-format on
 
 #include <algorithm>
@@ -48,6 +40,8 @@
 #include "drl/sim/depth_camera.hpp"
 #include "drl/sim/random.hpp"
 #include "drl/sim/surfel_map.hpp"
+#include "pcl_baseline_config.hpp"
+#include "program_options.hpp"
 
 namespace {
 
@@ -87,54 +81,42 @@ makePcl(const Map& map, const drl::SpatialPipelineConfig& cfg, Policy tracking, 
   return loc;
 }
 
-template <class C>
-C pclConfig(const drl::Icp3Config& icp) {
-  C c;
-  c.max_correspondence_distance = icp.max_correspondence_distance;
-  c.max_iterations = icp.max_iterations;
-  c.translation_epsilon = icp.translation_epsilon;
-  c.rotation_epsilon = icp.rotation_epsilon;
-  c.min_correspondences = icp.min_correspondences;
-  c.min_information_ratio = icp.min_information_ratio;
-  return c;
-}
+constexpr const char* kProgram = "drl_compare_3d";
 
-[[noreturn]] void fail(const std::string& m) {
-  std::fprintf(stderr, "drl_compare_3d: %s\n", m.c_str());
-  std::exit(2);
+struct Options {
+  std::string map = "../shared/datasets/asl_arena/flying_arena_map.ply";  // from the project root
+  std::string motions = "all";
+  std::string methods = "drl,pcl_icp_p2pl,pcl_gicp,pcl_ndt";
+  int frames = 300;
+};
+
+void addOptions(CLI::App& app, Options& o) {
+  app.add_option("--map", o.map, "point map with normals (.ply / .pcd)")
+      ->capture_default_str()
+      ->check(CLI::ExistingFile);
+  app.add_option("--motion", o.motions, "free-fly, translation, rotation or all")
+      ->capture_default_str();
+  app.add_option("--methods", o.methods, "comma-separated: drl, pcl_icp_p2pl, pcl_gicp, pcl_ndt")
+      ->capture_default_str();
+  app.add_option("--frames", o.frames, "frames per path (at 30 Hz)")
+      ->capture_default_str()
+      ->check(drl::cli::positive());
 }
 
 }  // namespace
 
 int main(int argc, char** argv) {
-  std::string map_path =
-      "../shared/datasets/asl_arena/flying_arena_map.ply";  // from the project root
-  std::string motions = "all", methods = "drl,pcl_icp_p2pl,pcl_gicp,pcl_ndt";
-  int frames = 300;
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    auto value = [&]() -> std::string {
-      if (i + 1 >= argc) fail("option " + a + " needs a value");
-      return argv[++i];
-    };
-    if (a == "--map") {
-      map_path = value();
-    } else if (a == "--motion") {
-      motions = value();
-    } else if (a == "--methods") {
-      methods = value();
-    } else if (a == "--frames") {
-      frames = std::atoi(value().c_str());
-      if (frames <= 0) fail("--frames must be positive");
-    } else if (a == "--help" || a == "-h") {
-      std::printf(
-          "usage: drl_compare_3d [--map FILE] [--motion free-fly|translation|rotation|all]\n"
-          "                      [--methods drl,pcl_icp_p2pl,pcl_gicp,pcl_ndt] [--frames N]\n");
-      return 0;
-    } else {
-      fail("unknown option '" + a + "'");
-    }
-  }
+  Options o;
+  CLI::App app{
+      "drl's 6 DoF tracking against PCL's registration on the same simulated depth "
+      "frames; prints accuracy and times per path and method.",
+      kProgram};
+  addOptions(app, o);
+  if (const auto code = drl::cli::parse(app, argc, argv)) return *code;
+  const std::string& map_path = o.map;
+  const std::string& motions = o.motions;
+  const std::string& methods = o.methods;
+  const int frames = o.frames;
   try {
     const drl::PointCloud cloud = drl::loadPointCloudFile(map_path);
     const drl::sim::SurfelMap surfels = drl::sim::SurfelMap::fromCloud(cloud);
@@ -164,31 +146,29 @@ int main(int argc, char** argv) {
         ms.push_back(makeMethod(
             "pcl_icp_p2pl",
             makePcl(map, cfg,
-                    drl::PclIcpPointToPlane(pclConfig<drl::PclIcpConfig>(cfg.tracking.icp)),
-                    drl::PclIcpPointToPlane(pclConfig<drl::PclIcpConfig>(cfg.recovery.icp)))));
+                    drl::PclIcpPointToPlane(
+                        drl::examples::pclConfigFrom<drl::PclIcpConfig>(cfg.tracking.icp)),
+                    drl::PclIcpPointToPlane(
+                        drl::examples::pclConfigFrom<drl::PclIcpConfig>(cfg.recovery.icp)))));
       }
       if (want("pcl_gicp")) {
         ms.push_back(makeMethod(
             "pcl_gicp",
-            makePcl(map, cfg, drl::PclGicp(pclConfig<drl::PclGicpConfig>(cfg.tracking.icp)),
-                    drl::PclGicp(pclConfig<drl::PclGicpConfig>(cfg.recovery.icp)))));
+            makePcl(
+                map, cfg,
+                drl::PclGicp(drl::examples::pclConfigFrom<drl::PclGicpConfig>(cfg.tracking.icp)),
+                drl::PclGicp(drl::examples::pclConfigFrom<drl::PclGicpConfig>(cfg.recovery.icp)))));
       }
       if (want("pcl_ndt")) {
         auto ndt = [&](const drl::Icp3Config& icp) {
-          drl::PclNdtConfig c;
+          auto c = drl::examples::pclConfigFrom<drl::PclNdtConfig>(icp);
           c.resolution = 0.2f;
-          c.max_iterations = icp.max_iterations;
-          c.translation_epsilon = icp.translation_epsilon;
-          c.rotation_epsilon = icp.rotation_epsilon;
-          c.max_correspondence_distance = icp.max_correspondence_distance;
-          c.min_correspondences = icp.min_correspondences;
-          c.min_information_ratio = icp.min_information_ratio;
           return drl::PclNdt(c);
         };
         ms.push_back(
             makeMethod("pcl_ndt", makePcl(map, cfg, ndt(cfg.tracking.icp), ndt(cfg.recovery.icp))));
       }
-      if (ms.empty()) fail("no known method in --methods '" + methods + "'");
+      if (ms.empty()) throw drl::cli::BadInput("no known method in --methods '" + methods + "'");
 
       drl::sim::CameraTrajectoryOptions o;
       o.motion = motion;
@@ -232,7 +212,7 @@ int main(int argc, char** argv) {
       }
     }
   } catch (const std::exception& e) {
-    fail(e.what());
+    return drl::cli::reportBadInput(kProgram, e.what());
   }
   return 0;
 }

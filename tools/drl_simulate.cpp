@@ -2,113 +2,29 @@
 // robot driving a path, noisy wheel odometry, 2D lasers ray-cast into the map with every beam
 // at its own time, and exact ground truth. See docs/simulation.md.
 
-#include <charconv>
 #include <chrono>
-#include <cstdio>
-#include <cstdlib>
+#include <cstdint>
 #include <filesystem>
-#include <fstream>
 #include <iostream>
 #include <optional>
 #include <sstream>
 #include <string>
 #include <vector>
 
+#include "drl/adapters/yaml_occupancy_grid.hpp"
 #include "drl/core/error.hpp"
 #include "drl/core/pose.hpp"
 #include "drl/replay/dataset.hpp"
-#include "drl/adapters/yaml_occupancy_grid.hpp"
 #include "drl/sim/dataset_simulator.hpp"
 #include "drl/sim/free_space.hpp"
 #include "drl/sim/synthetic_map.hpp"
 #include "drl/sim/trajectory_generator.hpp"
+#include "program_options.hpp"
+#include "program_report.hpp"
 
 namespace {
 
-constexpr const char* kUsage = R"(usage: drl_simulate OUTDIR [options]
-
-Writes a simulated drl dataset into OUTDIR: /tf (odom -> base_footprint at the odometry rate,
-static base_footprint -> laser), /odom, /scan (and /scan_back), exact ground truth in the map
-frame, and OUTDIR/simulation.txt with the parameters used.
-
-Map (default: --synthetic-map):
-  --map FILE.yaml          a ROS map_server map
-  --synthetic-map          the built-in 12 x 8 m room; also writes OUTDIR/map.yaml + map.pgm
-  --map-resolution M       cell size of the synthetic map (default 0.05)
-Path (must stay in free space):
-  --path circle|figure8|waypoints   (default circle)
-  --radius R               circle radius; figure8: lobes 4R x 2R in all; waypoints: loop of
-                           5 x 3.5 m scaled by R/2 (defaults 2, 1.5, 2)
-  --center "X Y"           centre of the path in the map frame
-  --initial-pose "X Y YAW" start pose of base_footprint instead (circle: turning left)
-  --waypoints "X Y; X Y; ..."  explicit waypoints (map frame), implies --path waypoints
-  --turn-radius R          waypoint corner radius (default 0.5)
-  --no-loop                waypoints: stop at the last waypoint instead of looping
-  Without --center/--initial-pose: the synthetic room's centre (6, 4); for --map files, the
-  largest free area is searched (0.3 m clearance, radius 2 down to 0.5 m unless --radius).
-Motion:
-  --speed V                cruise speed, m/s (default 0.5)
-  --angular-speed-max W    rad/s (default 0.8); the robot slows down in tighter turns
-  --acceleration A         m/s^2 (default 0.5); the robot starts from rest
-  --duration T             seconds of data (default 25)
-  --start-time T0          stamp of the first sample (default 100)
-Sensors:
-  --range-noise S          laser range noise sigma, m (default 0.01)
-  --odom-noise L           odometry noise level (default 0.02, see docs/simulation.md)
-  --odom-rate HZ           odometry and /tf rate (default 25)
-  --second-laser           add a rear 270 deg laser on /scan_back (base_laser_back_link)
-  --seed N                 random seed (default 1); equal seeds give identical datasets
-  --help
-Exit status: 0 on success, 2 on bad options, unreadable maps or a path leaving free space.
-)";
-
-struct UsageError : drl::Error {
-  using drl::Error::Error;
-};
-
-double parseNumber(const std::string& option, const std::string& text) {
-  double v = 0.0;
-  const char* b = text.data();
-  const char* e = b + text.size();
-  const auto r = std::from_chars(b, e, v);
-  if (r.ec != std::errc() || r.ptr != e || !std::isfinite(v)) {
-    throw UsageError(option + ": expected a number, got '" + text + "'");
-  }
-  return v;
-}
-
-// "x y", "x,y" or "x, y" -> numbers.
-std::vector<double> parseNumbers(const std::string& option, std::string text, std::size_t count) {
-  for (char& c : text) {
-    if (c == ',') c = ' ';
-  }
-  std::istringstream ss(text);
-  std::vector<double> out;
-  std::string tok;
-  while (ss >> tok) out.push_back(parseNumber(option, tok));
-  if (out.size() != count) {
-    throw UsageError(option + ": expected " + std::to_string(count) + " numbers, got '" + text +
-                     "'");
-  }
-  return out;
-}
-
-std::vector<Eigen::Vector2d> parseWaypoints(const std::string& text) {
-  std::vector<Eigen::Vector2d> out;
-  std::istringstream ss(text);
-  std::string item;
-  while (std::getline(ss, item, ';')) {
-    if (item.find_first_not_of(" \t") == std::string::npos) continue;
-    const auto v = parseNumbers("--waypoints", item, 2);
-    out.emplace_back(v[0], v[1]);
-  }
-  if (out.size() < 2) throw UsageError("--waypoints: need at least 2 points 'x y; x y; ...'");
-  return out;
-}
-
-std::string quoteArg(const std::string& a) {
-  return a.find_first_of(" \t;\"'") == std::string::npos ? a : "\"" + a + "\"";
-}
+constexpr const char* kProgram = "drl_simulate";
 
 struct Options {
   std::string outdir;
@@ -127,100 +43,102 @@ struct Options {
   double range_noise = 0.01, odom_noise = 0.02, odom_rate = 25.0;
   bool second_laser = false;
   std::uint64_t seed = 1;
-  bool path_given = false;
 };
 
-Options parseOptions(int argc, char** argv) {
-  Options o;
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    auto value = [&]() -> std::string {
-      if (i + 1 >= argc) throw UsageError(a + " needs a value");
-      return argv[++i];
-    };
-    auto positive = [&](double v) {
-      if (!(v > 0.0)) throw UsageError(a + " must be > 0");
-      return v;
-    };
-    auto nonNegative = [&](double v) {
-      if (!(v >= 0.0)) throw UsageError(a + " must be >= 0");
-      return v;
-    };
-    if (a == "--map") {
-      o.map = value();
-    } else if (a == "--synthetic-map") {
-      o.synthetic = true;
-    } else if (a == "--map-resolution") {
-      o.map_resolution = positive(parseNumber(a, value()));
-    } else if (a == "--path") {
-      o.path = value();
-      o.path_given = true;
-      if (o.path != "circle" && o.path != "figure8" && o.path != "waypoints") {
-        throw UsageError("--path: expected circle, figure8 or waypoints, got '" + o.path + "'");
-      }
-    } else if (a == "--radius") {
-      o.radius = positive(parseNumber(a, value()));
-    } else if (a == "--center") {
-      const auto v = parseNumbers(a, value(), 2);
-      o.center = Eigen::Vector2d(v[0], v[1]);
-    } else if (a == "--initial-pose") {
-      const auto v = parseNumbers(a, value(), 3);
-      o.initial_pose = drl::makePose2(v[0], v[1], v[2]);
-    } else if (a == "--waypoints") {
-      o.waypoints = parseWaypoints(value());
-    } else if (a == "--turn-radius") {
-      o.turn_radius = nonNegative(parseNumber(a, value()));
-    } else if (a == "--no-loop") {
-      o.loop = false;
-    } else if (a == "--speed") {
-      o.speed = nonNegative(parseNumber(a, value()));
-    } else if (a == "--angular-speed-max") {
-      o.angular_max = positive(parseNumber(a, value()));
-    } else if (a == "--acceleration") {
-      o.acceleration = positive(parseNumber(a, value()));
-    } else if (a == "--duration") {
-      o.duration = positive(parseNumber(a, value()));
-    } else if (a == "--start-time") {
-      o.start_time = nonNegative(parseNumber(a, value()));
-    } else if (a == "--range-noise") {
-      o.range_noise = nonNegative(parseNumber(a, value()));
-    } else if (a == "--odom-noise") {
-      o.odom_noise = nonNegative(parseNumber(a, value()));
-    } else if (a == "--odom-rate") {
-      o.odom_rate = positive(parseNumber(a, value()));
-    } else if (a == "--second-laser") {
-      o.second_laser = true;
-    } else if (a == "--seed") {
-      const std::string s = value();
-      const auto r = std::from_chars(s.data(), s.data() + s.size(), o.seed);
-      if (r.ec != std::errc() || r.ptr != s.data() + s.size()) {
-        throw UsageError("--seed: expected a non-negative integer, got '" + s + "'");
-      }
-    } else if (!a.empty() && a[0] == '-') {
-      throw UsageError("unknown option '" + a + "' (see --help)");
-    } else if (o.outdir.empty()) {
-      o.outdir = a;
-    } else {
-      throw UsageError("unexpected argument '" + a + "' (OUTDIR is already '" + o.outdir + "')");
-    }
+/// "X Y; X Y; ..." -> at least 2 waypoints (map frame).
+std::vector<Eigen::Vector2d> parseWaypoints(const std::string& text) {
+  std::vector<Eigen::Vector2d> out;
+  std::istringstream ss(text);
+  std::string item;
+  while (std::getline(ss, item, ';')) {
+    if (item.find_first_not_of(" \t") == std::string::npos) continue;
+    const auto v = drl::cli::numbers("--waypoints", item, 2);
+    out.emplace_back(v[0], v[1]);
   }
-  if (o.outdir.empty()) throw UsageError("missing OUTDIR (see --help)");
-  if (o.map && o.synthetic) throw UsageError("give either --map or --synthetic-map, not both");
+  if (out.size() < 2) {
+    throw CLI::ValidationError("--waypoints", "need at least 2 points 'x y; x y; ...'");
+  }
+  return out;
+}
+
+void addOptions(CLI::App& app, Options& o) {
+  using drl::cli::nonNegative;
+  using drl::cli::positive;
+  app.option_defaults()->always_capture_default();
+  app.add_option("OUTDIR", o.outdir, "folder the dataset is written to")->required();
+
+  app.option_defaults()->group("Map (default: --synthetic-map)");
+  auto* map = app.add_option_function<std::string>(
+                     "--map", [&o](const std::string& s) { o.map = s; }, "a ROS map_server map")
+                  ->type_name("FILE.yaml");
+  app.add_flag("--synthetic-map", o.synthetic,
+               "the built-in 12 x 8 m room; also writes OUTDIR/map.yaml + map.pgm")
+      ->excludes(map);
+  app.add_option("--map-resolution", o.map_resolution, "cell size of the synthetic map (m)")
+      ->check(positive());
+
+  app.option_defaults()->group("Path (must stay in free space)");
+  app.add_option("--path", o.path, "circle, figure8 or waypoints")
+      ->check(CLI::IsMember({"circle", "figure8", "waypoints"}));
+  app.add_option_function<double>(
+         "--radius", [&o](double r) { o.radius = r; },
+         "circle radius; figure8: lobes 4R x 2R in all; waypoints: loop of 5 x 3.5 m scaled by "
+         "R/2 (defaults 2, 1.5, 2)")
+      ->check(positive());
+  drl::cli::addNumbers(
+      app, "--center", 2,
+      [&o](const std::vector<double>& v) { o.center = Eigen::Vector2d(v[0], v[1]); },
+      "centre of the path in the map frame")
+      ->type_name("\"X Y\"");
+  drl::cli::addPose(app, "--initial-pose", o.initial_pose,
+                    "start pose of base_footprint instead (circle: turning left)");
+  app.add_option_function<std::string>(
+         "--waypoints", [&o](const std::string& s) { o.waypoints = parseWaypoints(s); },
+         "explicit waypoints (map frame), implies --path waypoints")
+      ->type_name("\"X Y; X Y; ...\"");
+  app.add_option("--turn-radius", o.turn_radius, "waypoint corner radius (m)")
+      ->check(nonNegative());
+  app.add_flag_function(
+      "--no-loop", [&o](std::int64_t) { o.loop = false; },
+      "waypoints: stop at the last waypoint instead of looping");
+
+  app.option_defaults()->group("Motion");
+  app.add_option("--speed", o.speed, "cruise speed, m/s")->check(nonNegative());
+  app.add_option("--angular-speed-max", o.angular_max,
+                 "rad/s; the robot slows down in tighter turns")
+      ->check(positive());
+  app.add_option("--acceleration", o.acceleration, "m/s^2; the robot starts from rest")
+      ->check(positive());
+  app.add_option("--duration", o.duration, "seconds of data")->check(positive());
+  app.add_option("--start-time", o.start_time, "stamp of the first sample")->check(nonNegative());
+
+  app.option_defaults()->group("Sensors");
+  app.add_option("--range-noise", o.range_noise, "laser range noise sigma, m")
+      ->check(nonNegative());
+  app.add_option("--odom-noise", o.odom_noise, "odometry noise level (see docs/simulation.md)")
+      ->check(nonNegative());
+  app.add_option("--odom-rate", o.odom_rate, "odometry and /tf rate, Hz")->check(positive());
+  app.add_flag("--second-laser", o.second_laser,
+               "add a rear 270 deg laser on /scan_back (base_laser_back_link)");
+  app.add_option("--seed", o.seed, "random seed; equal seeds give identical datasets");
+}
+
+/// The checks between options that CLI11 cannot express; throws drl::cli::BadInput.
+void checkOptions(Options& o, bool path_given) {
   if (!o.map) o.synthetic = true;
   if (o.waypoints) {
-    if (o.path_given && o.path != "waypoints")
-      throw UsageError("--waypoints needs --path waypoints");
+    if (path_given && o.path != "waypoints")
+      throw drl::cli::BadInput("--waypoints needs --path waypoints");
     o.path = "waypoints";
     if (o.center || o.initial_pose || o.radius) {
-      throw UsageError(
+      throw drl::cli::BadInput(
           "--waypoints are map coordinates: --center, --radius and --initial-pose do not apply");
     }
   }
   if (o.center && o.initial_pose)
-    throw UsageError("give either --center or --initial-pose, not both");
+    throw drl::cli::BadInput("give either --center or --initial-pose, not both");
   if (!o.loop && o.path != "waypoints")
-    throw UsageError("--no-loop only applies to --path waypoints");
-  return o;
+    throw drl::cli::BadInput("--no-loop only applies to --path waypoints");
 }
 
 double defaultRadius(const std::string& path) { return path == "figure8" ? 1.5 : 2.0; }
@@ -228,21 +146,27 @@ double defaultRadius(const std::string& path) { return path == "figure8" ? 1.5 :
 }  // namespace
 
 int main(int argc, char** argv) {
-  for (int i = 1; i < argc; ++i) {
-    if (std::string(argv[i]) == "--help" || std::string(argv[i]) == "-h") {
-      std::cout << kUsage;
-      return 0;
-    }
-  }
-  const auto wall_start = std::chrono::steady_clock::now();
   Options opt;
+  CLI::App app{
+      "Writes a simulated drl dataset into OUTDIR: /tf (odom -> base_footprint at the odometry "
+      "rate, static base_footprint -> laser), /odom, /scan (and /scan_back), exact ground truth "
+      "in the map frame, and OUTDIR/simulation.txt with the parameters used.",
+      kProgram};
+  addOptions(app, opt);
+  app.footer(
+      "Without --center/--initial-pose: the synthetic room's centre (6, 4); for --map files, the "
+      "largest free area is searched (0.3 m clearance, radius 2 down to 0.5 m unless --radius).\n"
+      "Exit status: 0 on success, 2 on bad options, unreadable maps or a path leaving free "
+      "space, 1 on a write error.");
+  if (const auto code = drl::cli::parse(app, argc, argv)) return *code;
+  const auto wall_start = std::chrono::steady_clock::now();
   std::string map_path;
   drl::OccupancyGrid grid;
   std::optional<drl::sim::TrajectoryGenerator> motion;
   double radius = 0.0;
   std::optional<Eigen::Vector2d> center;
   try {
-    opt = parseOptions(argc, argv);
+    checkOptions(opt, app.count("--path") > 0);
     if (opt.synthetic) {
       // Written to OUTDIR only once the simulation succeeded, so a refused path leaves nothing.
       map_path = std::filesystem::absolute(std::filesystem::path(opt.outdir) / "map.yaml")
@@ -287,7 +211,7 @@ int main(int argc, char** argv) {
               msg << "0.5 to " << radius;
             }
             msg << " m with 0.3 m clearance; give --center and --radius (or --initial-pose)";
-            throw UsageError(msg.str());
+            throw drl::cli::BadInput(msg.str());
           }
           center = found->center;
           radius = found->radius;
@@ -301,12 +225,8 @@ int main(int argc, char** argv) {
     limits.angular = opt.angular_max;
     limits.acceleration = opt.acceleration;
     motion.emplace(std::move(curve), placement, limits, opt.duration);
-  } catch (const drl::Error& e) {
-    std::cerr << "drl_simulate: " << e.what() << "\n";
-    return 2;
   } catch (const std::exception& e) {
-    std::cerr << "drl_simulate: " << e.what() << "\n";
-    return 2;
+    return drl::cli::reportBadInput(kProgram, e.what());
   }
 
   drl::sim::SimulationConfig config;
@@ -318,8 +238,7 @@ int main(int argc, char** argv) {
   config.lasers = {drl::sim::frontLaser()};
   if (opt.second_laser) config.lasers.push_back(drl::sim::rearLaser());
   for (auto& l : config.lasers) l.model.range_noise_sigma = opt.range_noise;
-  config.source = "drl_simulate";
-  for (int i = 1; i < argc; ++i) config.source += " " + quoteArg(argv[i]);
+  config.source = drl::cli::commandLine(kProgram, argc, argv);
 
   drl::Dataset dataset;
   try {
@@ -330,8 +249,7 @@ int main(int argc, char** argv) {
                  "shorter --duration\n";
     return 2;
   } catch (const drl::Error& e) {
-    std::cerr << "drl_simulate: " << e.what() << "\n";
-    return 2;
+    return drl::cli::reportBadInput(kProgram, e.what());
   }
   const double sim_seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
@@ -351,29 +269,26 @@ int main(int argc, char** argv) {
     drl::writeDataset(dataset, opt.outdir);
     const drl::Pose2 start = motion->pose(0.0);
     const std::string info_path = (std::filesystem::path(opt.outdir) / "simulation.txt").string();
-    std::ofstream info(info_path);
-    info.precision(10);
-    info << "# drl_simulate parameters, one 'key value...' per line\n"
-         << "initial_pose " << start.translation().x() << " " << start.translation().y() << " "
-         << drl::yawOf(start) << "\n"
-         << "map " << map_path << "\n"
-         << "seed " << opt.seed << "\n"
-         << "path " << opt.path << (opt.waypoints ? " (explicit waypoints)" : "") << "\n";
-    if (center) info << "center " << center->x() << " " << center->y() << "\n";
-    if (!opt.waypoints) info << "radius " << radius << "\n";
-    info << "speed " << opt.speed << "\n"
-         << "angular_speed_max " << opt.angular_max << "\n"
-         << "acceleration " << opt.acceleration << "\n"
-         << "duration " << opt.duration << "\n"
-         << "start_time " << opt.start_time << "\n"
-         << "odometry_rate " << opt.odom_rate << "\n"
-         << "range_noise " << opt.range_noise << "\n"
-         << "odom_noise " << opt.odom_noise << "\n"
-         << "lasers";
-    for (const auto& l : config.lasers) info << " " << l.topic;
-    info << "\n";
-    info.close();
-    if (!info) throw drl::Error("error writing " + info_path);
+    drl::cli::writeParameterFile(info_path, kProgram, [&](std::ostream& info) {
+      info << "initial_pose " << start.translation().x() << " " << start.translation().y() << " "
+           << drl::yawOf(start) << "\n"
+           << "map " << map_path << "\n"
+           << "seed " << opt.seed << "\n"
+           << "path " << opt.path << (opt.waypoints ? " (explicit waypoints)" : "") << "\n";
+      if (center) info << "center " << center->x() << " " << center->y() << "\n";
+      if (!opt.waypoints) info << "radius " << radius << "\n";
+      info << "speed " << opt.speed << "\n"
+           << "angular_speed_max " << opt.angular_max << "\n"
+           << "acceleration " << opt.acceleration << "\n"
+           << "duration " << opt.duration << "\n"
+           << "start_time " << opt.start_time << "\n"
+           << "odometry_rate " << opt.odom_rate << "\n"
+           << "range_noise " << opt.range_noise << "\n"
+           << "odom_noise " << opt.odom_noise << "\n"
+           << "lasers";
+      for (const auto& l : config.lasers) info << " " << l.topic;
+      info << "\n";
+    });
   } catch (const std::exception& e) {
     std::cerr << "drl_simulate: " << e.what() << "\n";
     return 1;

@@ -24,84 +24,17 @@
 #include "drl/sim/depth_image.hpp"
 #include "drl/sim/surfel_map.hpp"
 #include "drl/sim/synthetic_scene.hpp"
+#include "program_options.hpp"
+#include "program_report.hpp"
 
 namespace {
 
-constexpr const char* kUsage = R"(usage: drl_simulate_depth OUTDIR [options]
+constexpr const char* kProgram = "drl_simulate_depth";
 
-Writes a simulated depth-camera dataset into OUTDIR: the cloud stream /camera/depth/points
-(frame camera_depth_optical_frame: z forward, x right, y down), /tf_static camera_link ->
-camera_depth_optical_frame, exact ground truth map -> camera_link at every frame, and
-OUTDIR/simulation.txt with the parameters and the initial pose.
-
-Map (default: --synthetic-map):
-  --map FILE               a .ply or .pcd point map, with normals or without (then estimated)
-  --synthetic-map          the built-in 4 x 5 m floor with boxes
-  --surfel-scale S         surfel radius = S x mean 4-neighbour spacing (default 1.0)
-Motion:
-  --motion free-fly|translation|rotation   (default free-fly)
-  --frames N               number of frames (default 300)
-  --rate HZ                frame rate (default 30)
-  --speed V                mean speed, m/s (default 0.3; free-fly and translation)
-  --angular-speed-max W    peak angular speed, deg/s (default 30)
-  --start-time T0          stamp of the first frame (default 100)
-  --clearance C            height kept above the highest map point, m (default 0.9)
-Camera (Kinect defaults):
-  --resolution WxH         image size (default 640x480); the field of view stays
-  --fov "H V"              field of view, deg (default "57 43")
-  --range "MIN MAX"        valid depths, m (default "0.8 4")
-  --noise K                depth noise sigma = K z^2, 1/m (default 0.0019)
-Odometry (none by default: a handheld camera has none):
-  --odometry               also write odom -> camera_link on /tf and /odom, with noise
-  --odom-noise S           its relative noise (default 0.02)
-Output:
-  --png-every N            write OUTDIR/preview/frame_<k>.png for every N-th frame
-  --seed N                 random seed (default 1); equal seeds give identical datasets
-  --help
-Exit status: 0 on success, 2 on bad options or an unreadable map, 1 on a write error.
-)";
-
-struct UsageError : drl::Error {
-  using drl::Error::Error;
-};
-
-double parseNumber(const std::string& option, const std::string& text) {
-  double v = 0.0;
-  const char* b = text.data();
-  const char* e = b + text.size();
-  const auto r = std::from_chars(b, e, v);
-  if (r.ec != std::errc() || r.ptr != e || !std::isfinite(v)) {
-    throw UsageError(option + ": expected a number, got '" + text + "'");
-  }
-  return v;
-}
-
-std::vector<double> parseNumbers(const std::string& option, std::string text, std::size_t count,
-                                 char extra_separator = ',') {
-  for (char& c : text) {
-    if (c == ',' || c == extra_separator) c = ' ';
-  }
-  std::istringstream ss(text);
-  std::vector<double> out;
-  for (std::string tok; ss >> tok;) out.push_back(parseNumber(option, tok));
-  if (out.size() != count) {
-    throw UsageError(option + ": expected " + std::to_string(count) + " numbers, got '" + text +
-                     "'");
-  }
-  return out;
-}
-
-std::uint64_t parseCount(const std::string& option, const std::string& s) {
-  std::uint64_t v = 0;
-  const auto r = std::from_chars(s.data(), s.data() + s.size(), v);
-  if (r.ec != std::errc() || r.ptr != s.data() + s.size()) {
-    throw UsageError(option + ": expected a non-negative integer, got '" + s + "'");
-  }
-  return v;
-}
-
-std::string quoteArg(const std::string& a) {
-  return a.find_first_of(" \t;\"'") == std::string::npos ? a : "\"" + a + "\"";
+drl::sim::DepthSimulationConfig defaultSimulation() {
+  drl::sim::DepthSimulationConfig c;
+  c.odometry_noise.sigma = 0.02;
+  return c;
 }
 
 struct Options {
@@ -110,117 +43,124 @@ struct Options {
   bool synthetic = false;
   float surfel_scale = 1.0f;
   drl::sim::CameraTrajectoryOptions trajectory;
-  std::size_t frames = 300;
-  double rate = 30.0;
-  double start_time = 100.0;
-  drl::sim::DepthCameraModel camera = drl::sim::DepthCameraModel::kinect();
-  bool odometry = false;
-  double odom_noise = 0.02;
+  drl::sim::DepthSimulationConfig sim = defaultSimulation();  // options write into it
   std::size_t png_every = 0;
-  std::uint64_t seed = 1;
 };
 
-Options parseOptions(int argc, char** argv) {
-  Options o;
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    auto value = [&]() -> std::string {
-      if (i + 1 >= argc) throw UsageError(a + " needs a value");
-      return argv[++i];
-    };
-    auto positive = [&](double v) {
-      if (!(v > 0.0)) throw UsageError(a + " must be > 0");
-      return v;
-    };
-    if (a == "--map") {
-      o.map = value();
-    } else if (a == "--synthetic-map") {
-      o.synthetic = true;
-    } else if (a == "--surfel-scale") {
-      o.surfel_scale = static_cast<float>(positive(parseNumber(a, value())));
-    } else if (a == "--motion") {
-      try {
-        o.trajectory.motion = drl::sim::parseCameraMotion(value());
-      } catch (const drl::Error& e) {
-        throw UsageError(std::string("--motion: ") + e.what());
-      }
-    } else if (a == "--frames") {
-      o.frames = parseCount(a, value());
-      if (o.frames == 0) throw UsageError("--frames must be >= 1");
-    } else if (a == "--rate") {
-      o.rate = positive(parseNumber(a, value()));
-    } else if (a == "--speed") {
-      o.trajectory.speed = positive(parseNumber(a, value()));
-    } else if (a == "--angular-speed-max") {
-      o.trajectory.max_angular_speed = drl::radians(positive(parseNumber(a, value())));
-    } else if (a == "--start-time") {
-      o.start_time = parseNumber(a, value());
-      if (o.start_time < 0.0) throw UsageError("--start-time must be >= 0");
-    } else if (a == "--clearance") {
-      o.trajectory.clearance = parseNumber(a, value());
-      if (o.trajectory.clearance < 0.0) throw UsageError("--clearance must be >= 0");
-    } else if (a == "--resolution") {
-      const auto v = parseNumbers(a, value(), 2, 'x');
-      if (v[0] < 1 || v[1] < 1 || v[0] != std::floor(v[0]) || v[1] != std::floor(v[1])) {
-        throw UsageError("--resolution: expected WxH in whole pixels");
-      }
-      o.camera.width = static_cast<int>(v[0]);
-      o.camera.height = static_cast<int>(v[1]);
-    } else if (a == "--fov") {
-      const auto v = parseNumbers(a, value(), 2);
-      o.camera.hfov = drl::radians(v[0]);
-      o.camera.vfov = drl::radians(v[1]);
-    } else if (a == "--range") {
-      const auto v = parseNumbers(a, value(), 2);
-      o.camera.min_range = static_cast<float>(v[0]);
-      o.camera.max_range = static_cast<float>(v[1]);
-    } else if (a == "--noise") {
-      o.camera.noise_k = static_cast<float>(parseNumber(a, value()));
-    } else if (a == "--odometry") {
-      o.odometry = true;
-    } else if (a == "--odom-noise") {
-      o.odom_noise = parseNumber(a, value());
-      if (o.odom_noise < 0.0) throw UsageError("--odom-noise must be >= 0");
-    } else if (a == "--png-every") {
-      o.png_every = parseCount(a, value());
-    } else if (a == "--seed") {
-      o.seed = parseCount(a, value());
-    } else if (!a.empty() && a[0] == '-') {
-      throw UsageError("unknown option '" + a + "' (see --help)");
-    } else if (o.outdir.empty()) {
-      o.outdir = a;
-    } else {
-      throw UsageError("unexpected argument '" + a + "' (OUTDIR is already '" + o.outdir + "')");
-    }
-  }
-  if (o.outdir.empty()) throw UsageError("missing OUTDIR (see --help)");
-  if (o.map && o.synthetic) throw UsageError("give either --map or --synthetic-map, not both");
+void addOptions(CLI::App& app, Options& o) {
+  using drl::cli::nonNegative;
+  using drl::cli::positive;
+  drl::sim::DepthCameraModel& camera = o.sim.camera;
+  app.option_defaults()->always_capture_default();
+  app.add_option("OUTDIR", o.outdir, "folder the dataset is written to")->required();
+
+  app.option_defaults()->group("Map (default: --synthetic-map)");
+  auto* map = app.add_option_function<std::string>(
+                     "--map", [&o](const std::string& s) { o.map = s; },
+                     "a .ply or .pcd point map, with normals or without (then estimated)")
+                  ->type_name("FILE");
+  app.add_flag("--synthetic-map", o.synthetic, "the built-in 4 x 5 m floor with boxes")
+      ->excludes(map);
+  app.add_option("--surfel-scale", o.surfel_scale, "surfel radius = S x mean 4-neighbour spacing")
+      ->check(positive());
+
+  app.option_defaults()->group("Motion");
+  app.add_option_function<std::string>(
+      "--motion",
+      [&o](const std::string& s) {
+        try {
+          o.trajectory.motion = drl::sim::parseCameraMotion(s);
+        } catch (const drl::Error& e) {
+          throw CLI::ValidationError("--motion", e.what());
+        }
+      },
+      "free-fly, translation or rotation (default free-fly)");
+  app.add_option("--frames", o.sim.frames, "number of frames")->check(positive());
+  app.add_option("--rate", o.sim.rate, "frame rate, Hz")->check(positive());
+  app.add_option("--speed", o.trajectory.speed, "mean speed, m/s (free-fly and translation)")
+      ->check(positive());
+  app.add_option_function<double>(
+         "--angular-speed-max",
+         [&o](double w) { o.trajectory.max_angular_speed = drl::radians(w); },
+         "peak angular speed, deg/s (default 30)")
+      ->check(positive());
+  app.add_option("--start-time", o.sim.start_time, "stamp of the first frame")
+      ->check(nonNegative());
+  app.add_option("--clearance", o.trajectory.clearance,
+                 "height kept above the highest map point, m")
+      ->check(nonNegative());
+
+  app.option_defaults()->group("Camera (Kinect defaults)");
+  drl::cli::addNumbers(
+      app, "--resolution", 2,
+      [&camera](const std::vector<double>& v) {
+        if (v[0] < 1 || v[1] < 1 || v[0] != std::floor(v[0]) || v[1] != std::floor(v[1])) {
+          throw CLI::ValidationError("--resolution", "expected WxH in whole pixels");
+        }
+        camera.width = static_cast<int>(v[0]);
+        camera.height = static_cast<int>(v[1]);
+      },
+      "image size (default 640x480); the field of view stays", 'x')
+      ->type_name("WxH");
+  drl::cli::addNumbers(
+      app, "--fov", 2,
+      [&camera](const std::vector<double>& v) {
+        camera.hfov = drl::radians(v[0]);
+        camera.vfov = drl::radians(v[1]);
+      },
+      "field of view, deg (default \"57 43\")")
+      ->type_name("\"H V\"");
+  drl::cli::addNumbers(
+      app, "--range", 2,
+      [&camera](const std::vector<double>& v) {
+        camera.min_range = static_cast<float>(v[0]);
+        camera.max_range = static_cast<float>(v[1]);
+      },
+      "valid depths, m (default \"0.8 4\")")
+      ->type_name("\"MIN MAX\"");
+  app.add_option("--noise", camera.noise_k, "depth noise sigma = K z^2, 1/m")
+      ->check(drl::cli::finite());
+
+  app.option_defaults()->group("Odometry (none by default: a handheld camera has none)");
+  app.add_flag("--odometry", o.sim.odometry,
+               "also write odom -> camera_link on /tf and /odom, with noise");
+  app.add_option("--odom-noise", o.sim.odometry_noise.sigma, "its relative noise")
+      ->check(nonNegative());
+
+  app.option_defaults()->group("Output");
+  app.add_option("--png-every", o.png_every,
+                 "write OUTDIR/preview/frame_<k>.png for every N-th frame");
+  app.add_option("--seed", o.sim.seed, "random seed; equal seeds give identical datasets");
+}
+
+/// What CLI11 cannot check: the camera model as a whole; then the derived settings.
+void checkOptions(Options& o) {
   if (!o.map) o.synthetic = true;
-  try {
-    o.camera.validate();
-  } catch (const drl::Error& e) {
-    throw UsageError(e.what());
-  }
-  o.trajectory.duration = static_cast<double>(o.frames) / o.rate;
-  o.trajectory.seed = o.seed;
-  return o;
+  o.sim.camera.validate();  // throws drl::Error
+  o.trajectory.duration = static_cast<double>(o.sim.frames) / o.sim.rate;
+  o.trajectory.seed = o.sim.seed;
 }
 
 }  // namespace
 
 int main(int argc, char** argv) {
-  for (int i = 1; i < argc; ++i) {
-    if (std::string(argv[i]) == "--help" || std::string(argv[i]) == "-h") {
-      std::cout << kUsage;
-      return 0;
-    }
-  }
-  const auto wall_start = std::chrono::steady_clock::now();
   Options opt;
+  CLI::App app{
+      "Writes a simulated depth-camera dataset into OUTDIR: the cloud stream "
+      "/camera/depth/points (frame camera_depth_optical_frame: z forward, x right, y down), "
+      "/tf_static camera_link -> camera_depth_optical_frame, exact ground truth map -> "
+      "camera_link at every frame, and OUTDIR/simulation.txt with the parameters and the "
+      "initial pose.",
+      kProgram};
+  addOptions(app, opt);
+  app.footer(
+      "Exit status: 0 on success, 2 on bad options or an unreadable map, 1 on a write error.");
+  if (const auto code = drl::cli::parse(app, argc, argv)) return *code;
+  const auto wall_start = std::chrono::steady_clock::now();
   drl::sim::SurfelMap map;
   std::string map_name;
   try {
-    opt = parseOptions(argc, argv);
+    checkOptions(opt);
     drl::PointCloud cloud;
     if (opt.synthetic) {
       cloud = drl::sim::makeSyntheticScene();
@@ -233,24 +173,15 @@ int main(int argc, char** argv) {
     surfels.radius_scale = opt.surfel_scale;
     map = drl::sim::SurfelMap::fromCloud(cloud, surfels);
   } catch (const std::exception& e) {
-    std::cerr << "drl_simulate_depth: " << e.what() << "\n";
-    return 2;
+    return drl::cli::reportBadInput(kProgram, e.what());
   }
   const double load_seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
 
   const drl::sim::CameraTrajectory trajectory(opt.trajectory, map.min.cast<double>(),
                                               map.max.cast<double>());
-  drl::sim::DepthSimulationConfig config;
-  config.start_time = opt.start_time;
-  config.rate = opt.rate;
-  config.frames = opt.frames;
-  config.camera = opt.camera;
-  config.seed = opt.seed;
-  config.odometry = opt.odometry;
-  config.odometry_noise.sigma = opt.odom_noise;
-  config.source = "drl_simulate_depth";
-  for (int i = 1; i < argc; ++i) config.source += " " + quoteArg(argv[i]);
+  drl::sim::DepthSimulationConfig& config = opt.sim;
+  config.source = drl::cli::commandLine(kProgram, argc, argv);
 
   drl::sim::DepthSimulationStats stats;
   try {
@@ -262,47 +193,42 @@ int main(int argc, char** argv) {
       if (opt.png_every == 0 || k % opt.png_every != 0) return;
       char name[32];
       std::snprintf(name, sizeof(name), "frame_%06zu.png", k);
-      drl::sim::writeDepthPng((preview / name).string(), opt.camera.width, opt.camera.height,
-                              camera.measuredDepth(), opt.camera.min_range, opt.camera.max_range);
+      drl::sim::writeDepthPng((preview / name).string(), opt.sim.camera.width,
+                              opt.sim.camera.height, camera.measuredDepth(),
+                              opt.sim.camera.min_range, opt.sim.camera.max_range);
     };
     drl::sim::simulateDepthDataset(
         map, [&](double t) { return trajectory.pose(t); }, config, opt.outdir, &stats, on_frame);
 
     const drl::Pose3 start = trajectory.pose(0.0);
-    // ZYX as drl::makePose3 composes them (Eigen's eulerAngles() folds angles differently).
-    const Eigen::Matrix3d& r = start.linear();
-    const double yaw = std::atan2(r(1, 0), r(0, 0));
-    const double pitch = std::asin(std::clamp(-r(2, 0), -1.0, 1.0));
-    const double roll = std::atan2(r(2, 1), r(2, 2));
+    const Eigen::Vector3d rpy = drl::cli::rollPitchYaw(start.linear());
     double mean_speed = 0.0, peak_rate = 0.0;
     trajectory.measure(mean_speed, peak_rate);
     const std::string info_path = (std::filesystem::path(opt.outdir) / "simulation.txt").string();
-    std::ofstream info(info_path);
-    info.precision(10);
-    info << "# drl_simulate_depth parameters, one 'key value...' per line\n"
-         << "# initial_pose: camera_link in the map frame, x y z roll pitch yaw (rad, ZYX)\n"
-         << "initial_pose " << start.translation().x() << " " << start.translation().y() << " "
-         << start.translation().z() << " " << roll << " " << pitch << " " << yaw << "\n"
-         << "map " << map_name << "\n"
-         << "motion " << drl::sim::cameraMotionName(opt.trajectory.motion) << "\n"
-         << "frames " << opt.frames << "\n"
-         << "rate " << opt.rate << "\n"
-         << "start_time " << opt.start_time << "\n"
-         << "seed " << opt.seed << "\n"
-         << "clearance " << opt.trajectory.clearance << "\n"
-         << "mean_speed " << mean_speed << "\n"
-         << "peak_angular_speed " << peak_rate << "\n"
-         << "resolution " << opt.camera.width << " " << opt.camera.height << "\n"
-         << "fov " << drl::degrees(opt.camera.hfov) << " " << drl::degrees(opt.camera.vfov) << "\n"
-         << "range " << opt.camera.min_range << " " << opt.camera.max_range << "\n"
-         << "noise_k " << opt.camera.noise_k << "\n"
-         << "surfel_scale " << opt.surfel_scale << "\n"
-         << "odometry " << (opt.odometry ? 1 : 0) << "\n";
-    if (opt.odometry) info << "odom_noise " << opt.odom_noise << "\n";
-    info << "points_per_frame " << stats.min_points << " " << stats.mean_points << " "
-         << stats.max_points << "  (min mean max)\n";
-    info.close();
-    if (!info) throw drl::Error("error writing " + info_path);
+    drl::cli::writeParameterFile(info_path, kProgram, [&](std::ostream& info) {
+      const drl::sim::DepthCameraModel& c = opt.sim.camera;
+      info << "# initial_pose: camera_link in the map frame, x y z roll pitch yaw (rad, ZYX)\n"
+           << "initial_pose " << start.translation().x() << " " << start.translation().y() << " "
+           << start.translation().z() << " " << rpy.x() << " " << rpy.y() << " " << rpy.z() << "\n"
+           << "map " << map_name << "\n"
+           << "motion " << drl::sim::cameraMotionName(opt.trajectory.motion) << "\n"
+           << "frames " << opt.sim.frames << "\n"
+           << "rate " << opt.sim.rate << "\n"
+           << "start_time " << opt.sim.start_time << "\n"
+           << "seed " << opt.sim.seed << "\n"
+           << "clearance " << opt.trajectory.clearance << "\n"
+           << "mean_speed " << mean_speed << "\n"
+           << "peak_angular_speed " << peak_rate << "\n"
+           << "resolution " << c.width << " " << c.height << "\n"
+           << "fov " << drl::degrees(c.hfov) << " " << drl::degrees(c.vfov) << "\n"
+           << "range " << c.min_range << " " << c.max_range << "\n"
+           << "noise_k " << c.noise_k << "\n"
+           << "surfel_scale " << opt.surfel_scale << "\n"
+           << "odometry " << (opt.sim.odometry ? 1 : 0) << "\n";
+      if (opt.sim.odometry) info << "odom_noise " << opt.sim.odometry_noise.sigma << "\n";
+      info << "points_per_frame " << stats.min_points << " " << stats.mean_points << " "
+           << stats.max_points << "  (min mean max)\n";
+    });
   } catch (const std::exception& e) {
     std::cerr << "drl_simulate_depth: " << e.what() << "\n";
     return 1;
@@ -311,7 +237,7 @@ int main(int argc, char** argv) {
       std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
   double mean_speed = 0.0, peak_rate = 0.0;
   trajectory.measure(mean_speed, peak_rate);
-  std::cout << "drl_simulate_depth: " << opt.frames << " frames of "
+  std::cout << "drl_simulate_depth: " << opt.sim.frames << " frames of "
             << drl::sim::cameraMotionName(opt.trajectory.motion) << " over " << map_name << " ("
             << map.size() << " surfels, median radius " << map.medianRadius() * 1000.0f
             << " mm)\n  mean speed " << mean_speed << " m/s, peak angular speed "

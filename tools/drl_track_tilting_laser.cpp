@@ -3,160 +3,140 @@
 // drl/replay/tilting_laser_tracking.hpp and docs/tilting_laser.md). Writes the accepted poses
 // as a TUM trajectory and prints a summary: status counts, whether tracking was ever lost, time
 // per update and per sweep assembly.
-#include <algorithm>
-#include <cmath>
+#include <cstdint>
 #include <cstdio>
-#include <cstdlib>
 #include <drl/adapters/pcl_io.hpp>
 #include <drl/eval/hand_eye_alignment.hpp>
+#include <drl/eval/statistics.hpp>
 #include <drl/eval/trajectory_evaluation.hpp>
 #include <drl/replay/dataset.hpp>
+#include <drl/replay/tilting_laser_tracking.hpp>
 #include <drl/replay/tracker_trajectory.hpp>
 #include <drl/replay/tum_trajectory.hpp>
-#include <drl/replay/tilting_laser_tracking.hpp>
-#include <iostream>
-#include <sstream>
+#include <optional>
 #include <string>
 #include <vector>
 
+#include "program_options.hpp"
+#include "program_report.hpp"
+
 namespace {
 
-const char* kUsage = R"(usage: drl_track_tilting_laser [options] DATASET_DIR MAP_CLOUD
-  DATASET_DIR            a dataset directory written by tools/rosbag_to_dataset
-  MAP_CLOUD              the 3D map (.pcd / .ply with normals)
-options:
-  --output FILE.tum      accepted poses of the base in the map (TUM: t x y z qx qy qz qw)
-  --csv FILE             one line per update: stamp, status, stage, points, inliers, rmse, times
-  --initial "x y z roll pitch yaw"   base pose in the map at the first sweep (m, rad)
-                         (default "2.6 -1.0 0 0 0 0", the ship_interior_corner start)
-  --scan-topic T         default /guardian/laser_tilt_front
-  --sweep half|full|window   one update per tilt stroke (default), per up-and-down period,
-                         or per time window
-  --window S             time-window length (s) for --sweep window (default 2)
-  --voxel M              sensor-cloud voxel leaf (m, default 0.05)
-  --max-points N         sensor points per update after the voxel grid (default 1500)
-  --ground-truth FILE.traj   also score against a tracker .traj ground truth (microseconds,
-                         mm, degrees; drl/replay/tracker_trajectory.hpp): drl_evaluate's 6 DoF
-                         rigid alignment with a +-20 s time-offset search, then the same
-                         offset with a fitted marker-to-base offset (drl/eval/hand_eye_alignment.hpp)
-  --no-deskew            place every scan with the sensor pose at its stamp (comparison)
-  --help
-)";
+constexpr const char* kProgram = "drl_track_tilting_laser";
 
 struct Args {
   std::string dataset, map, output, csv, ground_truth;
-  drl::Pose3 initial = drl::makePose3(2.6, -1.0, 0.0, 0.0, 0.0, 0.0);
+  std::optional<drl::Pose3> initial;  // default: the ship_interior_corner start
   drl::TiltingLaserTrackingConfig config;
 };
 
-[[noreturn]] void usage(const std::string& error) {
-  std::cerr << "drl_track_tilting_laser: " << error << "\n" << kUsage;
-  std::exit(2);
+void addOptions(CLI::App& app, Args& a) {
+  app.add_option("DATASET_DIR", a.dataset, "a dataset directory written by tools/rosbag_to_dataset")
+      ->required()
+      ->check(CLI::ExistingDirectory);
+  app.add_option("MAP_CLOUD", a.map, "the 3D map (.pcd / .ply with normals)")
+      ->required()
+      ->check(CLI::ExistingFile);
+  drl::cli::addOutputFile(app, "--output", a.output, "FILE.tum",
+                          "accepted poses of the base in the map (TUM: t x y z qx qy qz qw)");
+  drl::cli::addOutputFile(app, "--csv", a.csv, "FILE",
+                          "one line per update: stamp, status, stage, points, inliers, rmse, "
+                          "times");
+  drl::cli::addPose(app, "--initial", a.initial,
+                    "base pose in the map at the first sweep (m, rad) (default \"2.6 -1.0 0 0 "
+                    "0 0\", the ship_interior_corner start)");
+  app.add_option("--scan-topic", a.config.scan_topic)->capture_default_str()->type_name("T");
+  app.add_option_function<std::string>(
+         "--sweep",
+         [&a](const std::string& m) {
+           drl::SweepAssemblyConfig& s = a.config.sweep;
+           if (m == "half") {
+             s.mode = drl::SweepMode::HalfSweep;
+           } else if (m == "full") {
+             s.mode = drl::SweepMode::FullSweep;
+             s.window = 16.0;
+           } else {
+             s.mode = drl::SweepMode::TimeWindow;
+             s.window = 2.0;
+           }
+         },
+         "one update per tilt stroke (half, default), per up-and-down period (full), or per "
+         "time window (window)")
+      ->check(CLI::IsMember({"half", "full", "window"}));
+  // After --sweep, whatever the order on the command line: --sweep sets its own window.
+  app.add_option("--window", a.config.sweep.window,
+                 "time-window length (s) for --sweep window (default 2)")
+      ->check(drl::cli::positive());
+  app.add_option("--voxel", a.config.voxel, "sensor-cloud voxel leaf (m)")
+      ->check(drl::cli::finite())
+      ->capture_default_str();
+  app.add_option("--max-points", a.config.max_points,
+                 "sensor points per update after the voxel grid")
+      ->check(drl::cli::positive())
+      ->capture_default_str();
+  drl::cli::addInputFile(
+      app, "--ground-truth", a.ground_truth, "FILE.traj",
+      "also score against a tracker .traj ground truth (microseconds, mm, degrees; "
+      "drl/replay/tracker_trajectory.hpp): drl_evaluate's 6 DoF rigid alignment with "
+      "a +-20 s time-offset search, then the same offset with a fitted marker-to-base "
+      "offset (drl/eval/hand_eye_alignment.hpp)");
+  app.add_flag_function(
+      "--no-deskew", [&a](std::int64_t) { a.config.sweep.scan.deskew = false; },
+      "place every scan with the sensor pose at its stamp (comparison)");
 }
 
-double parseNumber(const std::string& s, const std::string& what) {
-  char* end = nullptr;
-  const double v = std::strtod(s.c_str(), &end);
-  if (end == s.c_str() || *end != '\0' || !std::isfinite(v))
-    usage(what + ": '" + s + "' is not a number");
-  return v;
-}
-
-Args parse(int argc, char** argv) {
-  Args a;
-  std::vector<std::string> positional;
-  for (int i = 1; i < argc; ++i) {
-    const std::string arg = argv[i];
-    auto value = [&]() -> std::string {
-      if (i + 1 >= argc) usage(arg + " needs a value");
-      return argv[++i];
-    };
-    if (arg == "--help" || arg == "-h") {
-      std::cout << kUsage;
-      std::exit(0);
-    } else if (arg == "--output") {
-      a.output = value();
-    } else if (arg == "--csv") {
-      a.csv = value();
-    } else if (arg == "--initial") {
-      std::istringstream ss(value());
-      double v[6];
-      for (double& x : v) {
-        if (!(ss >> x) || !std::isfinite(x))
-          usage("--initial needs six numbers \"x y z roll pitch yaw\"");
-      }
-      a.initial = drl::makePose3(v[0], v[1], v[2], v[3], v[4], v[5]);
-    } else if (arg == "--scan-topic") {
-      a.config.scan_topic = value();
-    } else if (arg == "--sweep") {
-      const std::string m = value();
-      if (m == "half") {
-        a.config.sweep.mode = drl::SweepMode::HalfSweep;
-      } else if (m == "full") {
-        a.config.sweep.mode = drl::SweepMode::FullSweep;
-        a.config.sweep.window = 16.0;
-      } else if (m == "window") {
-        a.config.sweep.mode = drl::SweepMode::TimeWindow;
-        a.config.sweep.window = 2.0;
-      } else {
-        usage("--sweep: '" + m + "' is not half, full or window");
-      }
-    } else if (arg == "--window") {
-      a.config.sweep.window = parseNumber(value(), "--window");
-    } else if (arg == "--voxel") {
-      a.config.voxel = static_cast<float>(parseNumber(value(), "--voxel"));
-    } else if (arg == "--max-points") {
-      const double n = parseNumber(value(), "--max-points");
-      if (!(n >= 1)) usage("--max-points must be positive");
-      a.config.max_points = static_cast<std::size_t>(n);
-    } else if (arg == "--ground-truth") {
-      a.ground_truth = value();
-    } else if (arg == "--no-deskew") {
-      a.config.sweep.scan.deskew = false;
-    } else if (arg.rfind("--", 0) == 0) {
-      usage("unknown option " + arg);
-    } else {
-      positional.push_back(arg);
-    }
-  }
-  if (positional.size() != 2) usage("expected DATASET_DIR and MAP_CLOUD");
-  a.dataset = positional[0];
-  a.map = positional[1];
-  return a;
-}
-
-/// ZYX Euler angles (roll, pitch, yaw) of a rotation, makePose3's convention.
-Eigen::Vector3d rollPitchYaw(const Eigen::Matrix3d& r) {
-  return {std::atan2(r(2, 1), r(2, 2)), std::asin(std::clamp(-r(2, 0), -1.0, 1.0)),
-          std::atan2(r(1, 0), r(0, 0))};
-}
-
-void printStats(const char* name, std::vector<double> v, double scale, const char* unit) {
+/// "name  mean .. median .. max .. unit (n = ..)" of `v` scaled by `scale`; nothing when empty.
+void printStats(const char* name, const std::vector<double>& v, double scale, const char* unit) {
   if (v.empty()) return;
-  std::sort(v.begin(), v.end());
-  double sum = 0;
-  for (double x : v) sum += x;
-  std::printf("  %-26s mean %8.2f  median %8.2f  max %8.2f %s (n = %zu)\n", name,
-              scale * sum / static_cast<double>(v.size()), scale * v[v.size() / 2],
-              scale * v.back(), unit, v.size());
+  const drl::eval::ErrorStatistics s = drl::eval::statistics(v);
+  std::printf("  %-26s mean %8.2f  median %8.2f  max %8.2f %s (n = %zu)\n", name, scale * s.mean,
+              scale * s.median, scale * s.max, unit, v.size());
+}
+
+/// One line of pose errors against the ground truth (mm, degrees).
+void printErrors(const char* label, const drl::eval::ErrorStatistics& t,
+                 const drl::eval::ErrorStatistics& r) {
+  std::printf(
+      "  %-18s translation mean %.1f std %.1f median %.1f max %.1f mm; rotation mean %.2f std "
+      "%.2f median %.2f max %.2f deg\n",
+      label, 1e3 * t.mean, 1e3 * t.std_dev, 1e3 * t.median, 1e3 * t.max, drl::degrees(r.mean),
+      drl::degrees(r.std_dev), drl::degrees(r.median), drl::degrees(r.max));
 }
 
 }  // namespace
 
 int main(int argc, char** argv) {
-  const Args a = parse(argc, argv);
+  Args a;
+  CLI::App app{
+      "Replays a dataset's tilting-laser scans against a 3D map in 6 DoF: sweeps "
+      "assembled with per-beam de-skew, one update per sweep; writes the accepted poses "
+      "(TUM) and prints a summary.",
+      kProgram};
+  addOptions(app, a);
+  app.footer(
+      "Exit status: 0 on success, 3 when tracking was lost at least once, 2 on bad "
+      "options or missing inputs, 1 on other errors.");
+  if (const auto code = drl::cli::parse(app, argc, argv)) return *code;
+  a.initial = a.initial.value_or(drl::makePose3(2.6, -1.0, 0.0, 0.0, 0.0, 0.0));
+  drl::Dataset data;
+  drl::PointCloud map;
+  drl::cli::OutputFile csv;
+  try {  // unreadable inputs and unwritable outputs are bad input
+    data = drl::readDataset(a.dataset);
+    map = drl::loadPointCloudFile(a.map);
+    if (!data.scans.count(a.config.scan_topic))
+      throw drl::cli::BadInput("dataset has no scan topic '" + a.config.scan_topic + "'");
+    csv = drl::cli::openOutput(a.csv);
+  } catch (const std::exception& e) {
+    return drl::cli::reportBadInput(kProgram, e.what());
+  }
   try {
-    const drl::Dataset data = drl::readDataset(a.dataset);
     drl::TransformBuffer tf;
     data.fillTransformBuffer(tf);
-    const drl::PointCloud map = drl::loadPointCloudFile(a.map);
     drl::TiltingLaserLocalizer loc = drl::makeTiltingLaserLocalizer(map, a.config);
 
-    std::FILE* csv = nullptr;
-    if (!a.csv.empty()) {
-      csv = std::fopen(a.csv.c_str(), "w");
-      if (!csv) throw drl::Error("cannot write '" + a.csv + "'");
-      std::fprintf(csv,
+    if (csv) {
+      std::fprintf(csv.get(),
                    "stamp,status,stage,sweep_scans,sweep_points,points,inlier_ratio,inlier_rmse,"
                    "correction_m,correction_deg,iterations,assembly_ms,update_ms,x,y,z,roll_deg,"
                    "pitch_deg,yaw_deg\n");
@@ -164,7 +144,7 @@ int main(int argc, char** argv) {
     drl::Trajectory estimate;
     std::vector<double> update_times, assembly_times, inlier_ratios;
     const auto summary = drl::replayTiltingLaser(
-        data, tf, loc, a.config, a.initial, [&](const drl::TiltingLaserUpdate& u) {
+        data, tf, loc, a.config, *a.initial, [&](const drl::TiltingLaserUpdate& u) {
           const drl::UpdateReport& r = u.report;
           update_times.push_back(r.timings.total);
           assembly_times.push_back(u.assembly_seconds);
@@ -173,8 +153,8 @@ int main(int argc, char** argv) {
             inlier_ratios.push_back(r.validation.inlier_ratio);
           }
           if (csv) {
-            const Eigen::Vector3d rpy = rollPitchYaw(r.pose.linear());
-            std::fprintf(csv,
+            const Eigen::Vector3d rpy = drl::cli::rollPitchYaw(r.pose.linear());
+            std::fprintf(csv.get(),
                          "%.6f,%s,%s,%zu,%zu,%u,%.4f,%.5f,%.4f,%.3f,%d,%.3f,%.3f,%.4f,%.4f,%.4f,%."
                          "3f,%.3f,%.3f\n",
                          r.stamp, drl::toString(r.status), drl::toString(r.stage), u.sweep_scans,
@@ -186,7 +166,7 @@ int main(int argc, char** argv) {
                          drl::degrees(rpy.y()), drl::degrees(rpy.z()));
           }
         });
-    if (csv) std::fclose(csv);
+    csv.reset();  // complete before the summary
     if (!a.output.empty()) drl::writeTumTrajectory(a.output, estimate);
 
     std::printf("drl_track_tilting_laser: %s against %s (%zu map points)\n", a.dataset.c_str(),
@@ -221,12 +201,7 @@ int main(int argc, char** argv) {
       const auto e = drl::eval::evaluate(estimate, gt, opt);
       std::printf("  ground truth: %zu scored, time offset %.3f s after the first scan\n", e.scored,
                   e.time_offset);
-      std::printf(
-          "  rigid alignment:   translation mean %.1f std %.1f median %.1f max %.1f mm; "
-          "rotation mean %.2f std %.2f median %.2f max %.2f deg\n",
-          1e3 * e.translation.mean, 1e3 * e.translation.std_dev, 1e3 * e.translation.median,
-          1e3 * e.translation.max, drl::degrees(e.rotation.mean), drl::degrees(e.rotation.std_dev),
-          drl::degrees(e.rotation.median), drl::degrees(e.rotation.max));
+      printErrors("rigid alignment:", e.translation, e.rotation);
       std::vector<drl::Pose3> est, ref;
       const auto assoc = drl::eval::detail::associate(estimate, drl::eval::sortedByStamp(gt),
                                                       e.time_offset, opt.max_gt_gap);
@@ -235,13 +210,8 @@ int main(int argc, char** argv) {
         ref.push_back(assoc.ground_truth[k]);
       }
       const auto h = drl::eval::alignHandEye(est, ref);
-      const Eigen::Vector3d rpy = rollPitchYaw(h.body.linear());
-      std::printf(
-          "  + marker offset:   translation mean %.1f std %.1f median %.1f max %.1f mm; "
-          "rotation mean %.2f std %.2f median %.2f max %.2f deg\n",
-          1e3 * h.translation.mean, 1e3 * h.translation.std_dev, 1e3 * h.translation.median,
-          1e3 * h.translation.max, drl::degrees(h.rotation.mean), drl::degrees(h.rotation.std_dev),
-          drl::degrees(h.rotation.median), drl::degrees(h.rotation.max));
+      const Eigen::Vector3d rpy = drl::cli::rollPitchYaw(h.body.linear());
+      printErrors("+ marker offset:", h.translation, h.rotation);
       std::printf(
           "    (marker -> base: x %.3f y %.3f z %.3f m, roll %.1f pitch %.1f yaw %.1f deg; %d "
           "lever axes observable)\n",
@@ -250,7 +220,7 @@ int main(int argc, char** argv) {
     }
     return summary.ever_lost ? 3 : 0;
   } catch (const std::exception& e) {
-    std::cerr << "drl_track_tilting_laser: " << e.what() << "\n";
+    std::fprintf(stderr, "%s: %s\n", kProgram, e.what());
     return 1;
   }
 }

@@ -8,79 +8,70 @@
 // (format, units and conventions: drl/replay/tracker_trajectory.hpp).
 #include <cmath>
 #include <cstdio>
-#include <cstdlib>
 #include <drl/core/pose.hpp>
 #include <drl/replay/tracker_trajectory.hpp>
 #include <drl/replay/tum_trajectory.hpp>
-#include <iostream>
+#include <optional>
 #include <string>
+
+#include "program_options.hpp"
 
 namespace {
 
-const char* kUsage = R"(usage: drl_traj_to_tum [options] INPUT.traj OUTPUT.tum
-  --time-scale S     seconds per time unit of the input (default 1e-6: microseconds)
-  --time-origin T    seconds added to every scaled stamp (default 0)
-  --start-at T       shift the stamps so the first sample is at T seconds (instead of
-                     --time-origin; e.g. the bag's first scan stamp)
-  --help
-)";
+constexpr const char* kProgram = "drl_traj_to_tum";
 
-[[noreturn]] void usage(const std::string& error) {
-  std::cerr << "drl_traj_to_tum: " << error << "\n" << kUsage;
-  std::exit(2);
-}
+struct Options {
+  std::string input, output;
+  double time_scale = 1e-6;  // microseconds
+  double time_origin = 0.0;
+  std::optional<double> start_at;
+};
 
-double number(const std::string& s, const std::string& what) {
-  char* end = nullptr;
-  const double v = std::strtod(s.c_str(), &end);
-  if (end == s.c_str() || *end != '\0' || !std::isfinite(v))
-    usage(what + ": '" + s + "' is not a number");
-  return v;
+void addOptions(CLI::App& app, Options& o) {
+  app.add_option("INPUT.traj", o.input, "the tracker's trajectory")
+      ->required()
+      ->check(CLI::ExistingFile);
+  app.add_option("OUTPUT.tum", o.output, "the TUM trajectory written")->required();
+  app.add_option("--time-scale", o.time_scale,
+                 "seconds per time unit of the input (default 1e-6: microseconds)")
+      ->check(drl::cli::positive());
+  app.add_option("--time-origin", o.time_origin, "seconds added to every scaled stamp (default 0)")
+      ->check(drl::cli::finite());
+  app.add_option_function<double>(
+         "--start-at", [&o](double t) { o.start_at = t; },
+         "shift the stamps so the first sample is at T seconds (instead of --time-origin; e.g. "
+         "the bag's first scan stamp)")
+      ->check(drl::cli::finite());
 }
 
 }  // namespace
 
 int main(int argc, char** argv) {
-  double scale = 1e-6, origin = 0.0, start_at = NAN;
-  std::string in_path, out_path;
-  for (int i = 1; i < argc; ++i) {
-    const std::string arg = argv[i];
-    auto value = [&]() -> std::string {
-      if (i + 1 >= argc) usage(arg + " needs a value");
-      return argv[++i];
-    };
-    if (arg == "--help" || arg == "-h") {
-      std::cout << kUsage;
-      return 0;
-    } else if (arg == "--time-scale") {
-      scale = number(value(), arg);
-      if (!(scale > 0.0)) usage("--time-scale must be positive");
-    } else if (arg == "--time-origin") {
-      origin = number(value(), arg);
-    } else if (arg == "--start-at") {
-      start_at = number(value(), arg);
-    } else if (arg.rfind("--", 0) == 0) {
-      usage("unknown option " + arg);
-    } else if (in_path.empty()) {
-      in_path = arg;
-    } else if (out_path.empty()) {
-      out_path = arg;
-    } else {
-      usage("too many arguments");
-    }
-  }
-  if (out_path.empty()) usage("expected INPUT.traj and OUTPUT.tum");
+  Options o;
+  CLI::App app{"Converts an external tracker's .traj ground truth into a TUM trajectory.",
+               kProgram};
+  addOptions(app, o);
+  app.footer(
+      "Exit status: 0 on success, 2 on bad options or an unreadable input, 1 on a write "
+      "error.");
+  if (const auto code = drl::cli::parse(app, argc, argv)) return *code;
+  drl::Trajectory out;
   try {
-    drl::Trajectory out = drl::readTrackerTrajectory(in_path, scale);
-    const double shift = std::isfinite(start_at) ? start_at - out.front().stamp : origin;
+    out = drl::readTrackerTrajectory(o.input, o.time_scale);
+    if (out.empty()) throw drl::cli::BadInput("'" + o.input + "' has no sample");
+  } catch (const std::exception& e) {
+    return drl::cli::reportBadInput(kProgram, e.what());
+  }
+  try {
+    const double shift = o.start_at ? *o.start_at - out.front().stamp : o.time_origin;
     for (auto& p : out) p.stamp += shift;
-    drl::writeTumTrajectory(out_path, out);
-    std::printf("drl_traj_to_tum: %zu samples, %.3f s, stamps %.6f .. %.6f -> %s\n", out.size(),
+    drl::writeTumTrajectory(o.output, out);
+    std::printf("%s: %zu samples, %.3f s, stamps %.6f .. %.6f -> %s\n", kProgram, out.size(),
                 out.back().stamp - out.front().stamp, out.front().stamp, out.back().stamp,
-                out_path.c_str());
+                o.output.c_str());
     return 0;
   } catch (const std::exception& e) {
-    std::cerr << "drl_traj_to_tum: " << e.what() << "\n";
+    std::fprintf(stderr, "%s: %s\n", kProgram, e.what());
     return 1;
   }
 }
