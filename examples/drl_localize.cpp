@@ -15,6 +15,9 @@
 //
 // Exit codes: 0 success, 2 bad input (message on stderr).
 
+// clang-format off
+#include "localize_planar.hpp"  // first: see its note on EIGEN_MALLOC_ALREADY_ALIGNED
+// clang-format on
 #include <algorithm>
 #include <cctype>
 #include <exception>
@@ -23,7 +26,6 @@
 
 #include "drl/adapters/yaml_config.hpp"
 #include "drl/adapters/yaml_occupancy_grid.hpp"
-#include "localize_planar.hpp"  // first: see its note on EIGEN_MALLOC_ALREADY_ALIGNED
 #include "program_options.hpp"
 
 namespace {

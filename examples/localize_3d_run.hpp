@@ -20,8 +20,6 @@
 // Exit codes: 0 success, 2 bad input (message on stderr). Prefix of messages: the program name
 // given in argv[0]'s base name.
 
-#include <unistd.h>
-
 #include <algorithm>
 #include <cctype>
 #include <chrono>
@@ -32,13 +30,12 @@
 #include <drl/replay/dataset.hpp>
 #include <drl/replay/tum_trajectory.hpp>
 #include <filesystem>
-#include <map>
 #include <optional>
 #include <string>
 #include <vector>
 
 #include "either_registration.hpp"
-#include "localize_diagnostics.hpp"
+#include "localize_recorder.hpp"
 #include "program_options.hpp"
 #include "program_report.hpp"
 
@@ -122,15 +119,10 @@ inline int replay(const Options& o, const SpatialPipelineConfig& cfg, const Poin
   const double map_ms = ms(t_map, Clock::now());
   localizer.setPose(*o.initial, frames.front().stamp);
 
-  const cli::OutputFile traj = cli::openOutput(o.trajectory);
-  const cli::OutputFile diag = cli::openOutput(o.diagnostics);
-  if (diag) writeSpatialDiagnosticsHeader(diag.get());
-
-  std::map<Status, int> counts;
-  std::vector<double> load_ms, filter_ms, reg_ms, val_ms, total_ms, full_ms;
+  ReplayRecorder rec({o.program, "clouds", "cloud file read", "update", "cloud -> validated pose",
+                      Diagnostics::Spatial},
+                     frames.size(), o.quiet, o.trajectory, o.diagnostics);
   StampedCloud cloud;
-  int skipped = 0;
-  const bool progress = !o.quiet && isatty(fileno(stderr));
   for (std::size_t k = 0; k < frames.size(); ++k) {
     const auto t0 = Clock::now();
     data.loadCloud(topic, k, cloud);
@@ -143,46 +135,15 @@ inline int replay(const Options& o, const SpatialPipelineConfig& cfg, const Poin
               : tf.lookup(o.base_frame, cloud.frame_id, cloud.stamp));
       if (have_odom) odom = tf.lookup(o.odom_frame, o.base_frame, cloud.stamp);
     } catch (const TransformError& e) {
-      ++skipped;  // clouds at the very ends of a recording may lie outside the tf range
-      if (!o.quiet)
-        std::fprintf(stderr, "\n%s: cloud %zu skipped: %s\n", o.program.c_str(), k, e.what());
+      rec.skip(k, e.what());  // clouds at the very ends of a recording may lie outside the tf range
       continue;
     }
     const UpdateReport r = localizer.update(cloud.cloud, odom, cloud.stamp);
-    const double full = ms(t1, Clock::now());
-    ++counts[r.status];
-    load_ms.push_back(ms(t0, t1));
-    filter_ms.push_back(r.timings.filtering * 1e3);
-    reg_ms.push_back(r.timings.registration * 1e3);
-    val_ms.push_back(r.timings.validation * 1e3);
-    total_ms.push_back(r.timings.total * 1e3);
-    full_ms.push_back(full);
-    if (traj && r.accepted()) writeTumLine(traj.get(), {cloud.stamp, r.pose});
-    if (diag) writeSpatialDiagnosticsRow(diag.get(), cloud.stamp, r, load_ms.back(), full);
-    if (progress && (k % 10 == 0 || k + 1 == frames.size())) {
-      std::fprintf(stderr, "\r[%zu/%zu] %-12s", k + 1, frames.size(), toString(r.status));
-    }
+    rec.update(k, cloud.stamp, r, ms(t0, t1), ms(t1, Clock::now()));
   }
-  if (progress) std::fprintf(stderr, "\n");
-
-  const int accepted =
-      counts[Status::Tracking] + counts[Status::Recovered] + counts[Status::Relocalized];
-  std::printf("%s: %zu updates from %zu clouds (%d skipped), map built in %.1f ms\n",
-              o.program.c_str(), total_ms.size(), frames.size(), skipped, map_ms);
-  std::printf(
-      "  status: tracking %d, recovered %d, relocalized %d, rejected %d, lost %d; pose for %.1f%% "
-      "of clouds\n",
-      counts[Status::Tracking], counts[Status::Recovered], counts[Status::Relocalized],
-      counts[Status::Rejected], counts[Status::Lost],
-      100.0 * accepted / static_cast<double>(frames.size()));
-  cli::printTimeHeader();
-  cli::printTimeRow("cloud file read", load_ms);
-  cli::printTimeRow("filtering", filter_ms);
-  cli::printTimeRow("registration", reg_ms);
-  cli::printTimeRow("validation", val_ms);
-  cli::printTimeRow("update", total_ms);
-  cli::printTimeRow("cloud -> validated pose", full_ms);
-  std::printf("  peak RSS: %.1f MiB\n", cli::peakRssMiB());
+  rec.finish();
+  rec.printCounts(map_ms);
+  rec.printTimes();
   return 0;
 }
 

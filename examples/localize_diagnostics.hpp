@@ -35,54 +35,50 @@ constexpr const char* kRegistration =
 
 }  // namespace diagnostics_detail
 
-inline void writePlanarDiagnosticsHeader(std::FILE* f) {
+/// Which replay writes: the 3 DoF one (x, y, yaw; angular coverage, normals and global-stage
+/// columns) or the 6 DoF one (x, y, z, roll, pitch, yaw).
+enum class Diagnostics { Planar, Spatial };
+
+inline void writeDiagnosticsHeader(std::FILE* f, Diagnostics kind) {
   using namespace diagnostics_detail;
-  std::fprintf(f, "%sx,y,yaw,%s%s\n", kHead, kRegistration,
-               "inlier_angular_coverage,outlier_angular_dominance,correction_translation,"
-               "correction_rotation_deg,assembly_ms,filtering_ms,normals_ms,registration_ms,"
-               "validation_ms,total_ms,update_with_assembly_ms,global_ms,global_hypotheses,"
-               "global_validated,ambiguous,best_over_rival");
+  const bool planar = kind == Diagnostics::Planar;
+  std::fprintf(f, "%s%s%s%s\n", kHead, planar ? "x,y,yaw," : "x,y,z,roll,pitch,yaw,", kRegistration,
+               planar ? "inlier_angular_coverage,outlier_angular_dominance,correction_translation,"
+                        "correction_rotation_deg,assembly_ms,filtering_ms,normals_ms,"
+                        "registration_ms,validation_ms,total_ms,update_with_assembly_ms,global_ms,"
+                        "global_hypotheses,global_validated,ambiguous,best_over_rival"
+                      : "correction_translation,correction_rotation_deg,load_ms,filtering_ms,"
+                        "registration_ms,validation_ms,global_ms,total_ms,cloud_to_pose_ms");
 }
 
-/// `assembly_ms`: scan assembly (de-skew); `full_ms`: scan to validated pose.
-inline void writePlanarDiagnosticsRow(std::FILE* f, double stamp, const UpdateReport& r,
-                                      double assembly_ms, double full_ms) {
-  using namespace diagnostics_detail;
-  const auto& v = r.validation;
-  const auto& t = r.timings;
-  writeHead(f, stamp, r);
-  std::fprintf(f, "%.6f,%.6f,%.6f,", r.pose.translation().x(), r.pose.translation().y(),
-               yawOf(r.pose));
-  writeRegistration(f, r);
-  std::fprintf(f, "%.4f,%.4f,%.6f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%u,%u,%d,%.4f\n",
-               v.inlier_angular_coverage, v.outlier_angular_dominance, v.correction_translation,
-               degrees(v.correction_rotation), assembly_ms, t.filtering * 1e3, t.normals * 1e3,
-               t.registration * 1e3, t.validation * 1e3, t.total * 1e3, full_ms, t.global * 1e3,
-               r.global.distinct, r.global.validated, r.ambiguous() ? 1 : 0,
-               std::isfinite(r.global.best_over_rival) ? r.global.best_over_rival : -1.0);
-}
-
-inline void writeSpatialDiagnosticsHeader(std::FILE* f) {
-  using namespace diagnostics_detail;
-  std::fprintf(f, "%sx,y,z,roll,pitch,yaw,%s%s\n", kHead, kRegistration,
-               "correction_translation,correction_rotation_deg,load_ms,filtering_ms,"
-               "registration_ms,validation_ms,global_ms,total_ms,cloud_to_pose_ms");
-}
-
-/// `load_ms`: cloud file read; `full_ms`: cloud to validated pose.
-inline void writeSpatialDiagnosticsRow(std::FILE* f, double stamp, const UpdateReport& r,
-                                       double load_ms, double full_ms) {
+/// One update. `input_ms`: scan assembly (3 DoF) or cloud file read (6 DoF); `full_ms`: from
+/// the raw input to the validated pose.
+inline void writeDiagnosticsRow(std::FILE* f, Diagnostics kind, double stamp, const UpdateReport& r,
+                                double input_ms, double full_ms) {
   using namespace diagnostics_detail;
   const auto& v = r.validation;
   const auto& t = r.timings;
   const Eigen::Vector3d p = r.pose.translation();
-  const Eigen::Vector3d ypr = r.pose.linear().eulerAngles(2, 1, 0);  // yaw, pitch, roll
   writeHead(f, stamp, r);
-  std::fprintf(f, "%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,", p.x(), p.y(), p.z(), ypr[2], ypr[1], ypr[0]);
+  if (kind == Diagnostics::Planar) {
+    std::fprintf(f, "%.6f,%.6f,%.6f,", p.x(), p.y(), yawOf(r.pose));
+  } else {
+    const Eigen::Vector3d ypr = r.pose.linear().eulerAngles(2, 1, 0);  // yaw, pitch, roll
+    std::fprintf(f, "%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,", p.x(), p.y(), p.z(), ypr[2], ypr[1], ypr[0]);
+  }
   writeRegistration(f, r);
-  std::fprintf(f, "%.6f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f\n", v.correction_translation,
-               degrees(v.correction_rotation), load_ms, t.filtering * 1e3, t.registration * 1e3,
-               t.validation * 1e3, t.global * 1e3, t.total * 1e3, full_ms);
+  if (kind == Diagnostics::Planar) {
+    std::fprintf(f, "%.4f,%.4f,%.6f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%u,%u,%d,%.4f\n",
+                 v.inlier_angular_coverage, v.outlier_angular_dominance, v.correction_translation,
+                 degrees(v.correction_rotation), input_ms, t.filtering * 1e3, t.normals * 1e3,
+                 t.registration * 1e3, t.validation * 1e3, t.total * 1e3, full_ms, t.global * 1e3,
+                 r.global.distinct, r.global.validated, r.ambiguous() ? 1 : 0,
+                 std::isfinite(r.global.best_over_rival) ? r.global.best_over_rival : -1.0);
+  } else {
+    std::fprintf(f, "%.6f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f\n", v.correction_translation,
+                 degrees(v.correction_rotation), input_ms, t.filtering * 1e3, t.registration * 1e3,
+                 t.validation * 1e3, t.global * 1e3, t.total * 1e3, full_ms);
+  }
 }
 
 }  // namespace drl::examples

@@ -5,12 +5,12 @@
 // own file (examples/drl_localize/global_*.cpp); the objectives (point-to-line or
 // point-to-point, tracking and recovery) are chosen at run time (either_registration.hpp).
 
-#include <unistd.h>
-
+// clang-format off
+#include "localize_planar.hpp"  // first: see its note on EIGEN_MALLOC_ALREADY_ALIGNED
+// clang-format on
 #include <chrono>
 #include <cmath>
 #include <cstdio>
-#include <map>
 #include <optional>
 #include <string>
 #include <utility>
@@ -20,9 +20,7 @@
 #include "drl/replay/scan_replay.hpp"
 #include "drl/replay/tum_trajectory.hpp"
 #include "either_registration.hpp"
-#include "localize_diagnostics.hpp"
-#include "localize_planar.hpp"  // first: see its note on EIGEN_MALLOC_ALREADY_ALIGNED
-#include "program_report.hpp"
+#include "localize_recorder.hpp"
 
 namespace drl::examples {
 
@@ -57,65 +55,38 @@ int replayPlanar(const PlanarOptions& o, const PlanarPipelineConfig& cfg, const 
   const double map_ms = ms(t_map, Clock::now());
   if (o.initial_pose) localizer.setPose(toPose3(*o.initial_pose), replay.scan(0).stamp);
 
-  const cli::OutputFile traj = cli::openOutput(o.trajectory);
-  const cli::OutputFile diag = cli::openOutput(o.diagnostics);
-  if (diag) writePlanarDiagnosticsHeader(diag.get());
-
-  std::map<Status, int> counts;
+  ReplayRecorder rec({"drl_localize", "scans", "assembly (de-skew)", "update (no assembly)",
+                      "scan -> validated pose", Diagnostics::Planar},
+                     replay.size(), o.quiet, o.trajectory, o.diagnostics);
   std::optional<Pose3> odom_origin;  // map <- odom for --odometry-only
-  std::vector<double> total_ms, assembly_ms, filter_ms, reg_ms, val_ms, full_ms, global_ms;
-  int skipped = 0, ambiguous = 0;
+  std::vector<double> global_ms;
+  int ambiguous = 0;
   std::optional<std::size_t> first_pose;  // scan index of the first accepted pose
-  const bool progress = !o.quiet && isatty(fileno(stderr));
   for (std::size_t k = 0; k < replay.size(); ++k) {
     const auto t0 = Clock::now();
     ReplayInput in;
     try {
       in = replay.input(k);
     } catch (const TransformError& e) {
-      // Scans at the very ends of a recording may lie outside the odometry's time range.
-      ++skipped;
-      if (!o.quiet) std::fprintf(stderr, "\ndrl_localize: scan %zu skipped: %s\n", k, e.what());
+      rec.skip(k, e.what());  // scans at the very ends of a recording may lie outside the odometry
       continue;
     }
     const double assembly = ms(t0, Clock::now());
     if (o.odometry_only) {
       if (!odom_origin)
         odom_origin = toPose3(*o.initial_pose) * in.odometry.inverse(Eigen::Isometry);
-      if (traj) writeTumLine(traj.get(), {in.stamp, *odom_origin * in.odometry});
-      ++counts[Status::Tracking];
+      rec.pose(in.stamp, *odom_origin * in.odometry);
       continue;
     }
     const UpdateReport r = localizer.update(*in.cloud, in.odometry, in.stamp);
-    const double full = ms(t0, Clock::now());
-    ++counts[r.status];
     if (r.ambiguous()) ++ambiguous;
     if (r.accepted() && !first_pose) first_pose = k;
     if (r.global.ran) global_ms.push_back(r.timings.total * 1e3);
-    total_ms.push_back(r.timings.total * 1e3);
-    assembly_ms.push_back(assembly);
-    full_ms.push_back(full);
-    filter_ms.push_back(r.timings.filtering * 1e3);
-    reg_ms.push_back(r.timings.registration * 1e3);
-    val_ms.push_back(r.timings.validation * 1e3);
-    if (traj && r.accepted()) writeTumLine(traj.get(), {in.stamp, r.pose});
-    if (diag) writePlanarDiagnosticsRow(diag.get(), in.stamp, r, assembly, full);
-    if (progress && (k % 10 == 0 || k + 1 == replay.size())) {
-      std::fprintf(stderr, "\r[%zu/%zu] %-10s", k + 1, replay.size(), toString(r.status));
-    }
+    rec.update(k, in.stamp, r, assembly, ms(t0, Clock::now()));
   }
-  if (progress) std::fprintf(stderr, "\n");
+  rec.finish();
 
-  const int accepted =
-      counts[Status::Tracking] + counts[Status::Recovered] + counts[Status::Relocalized];
-  std::printf("drl_localize: %zu updates from %zu scans (%d skipped), map built in %.1f ms\n",
-              total_ms.size(), replay.size(), skipped, map_ms);
-  std::printf(
-      "  status: tracking %d, recovered %d, relocalized %d, rejected %d, lost %d, "
-      "not initialized %d; pose for %.1f%% of scans\n",
-      counts[Status::Tracking], counts[Status::Recovered], counts[Status::Relocalized],
-      counts[Status::Rejected], counts[Status::Lost], counts[Status::NotInitialized],
-      100.0 * accepted / static_cast<double>(replay.size()));
+  rec.printCounts(map_ms);
   if (!o.initial_pose) {
     if (first_pose) {
       std::printf("  global start: first pose at scan %zu\n", *first_pose);
@@ -128,14 +99,7 @@ int replayPlanar(const PlanarOptions& o, const PlanarPipelineConfig& cfg, const 
                 global_ms.size(), global_ms.empty() ? 0.0 : eval::statistics(global_ms).median,
                 ambiguous);
   }
-  cli::printTimeHeader();
-  cli::printTimeRow("assembly (de-skew)", assembly_ms);
-  cli::printTimeRow("filtering", filter_ms);
-  cli::printTimeRow("registration", reg_ms);
-  cli::printTimeRow("validation", val_ms);
-  cli::printTimeRow("update (no assembly)", total_ms);
-  cli::printTimeRow("scan -> validated pose", full_ms);
-  std::printf("  peak RSS: %.1f MiB\n", cli::peakRssMiB());
+  rec.printTimes();
   return 0;
 }
 

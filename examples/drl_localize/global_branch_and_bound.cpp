@@ -1,7 +1,9 @@
 // drl_localize's 3 DoF replay with the branch-and-bound global stage (global.method:
 // branch_and_bound, the default), compiled on its own: see examples/localize_planar.hpp.
-#include "drl/global/branch_and_bound_2d.hpp"
+// clang-format off
 #include "localize_planar_replay.hpp"  // first: see localize_planar.hpp
+// clang-format on
+#include "drl/global/branch_and_bound_2d.hpp"
 
 namespace drl::examples {
 

@@ -1,10 +1,12 @@
 // drl_localize's 3 DoF replay with the feature-based global stage (global.method: features,
 // FPFH through PCL, the paper's descriptor for 2D scans), compiled on its own: PCL's feature
 // headers are the heaviest part of drl_localize. See examples/localize_planar.hpp.
+// clang-format off
+#include "localize_planar_replay.hpp"  // first: see localize_planar.hpp
+// clang-format on
 #include <filesystem>
 
 #include "drl/adapters/pcl_feature_global.hpp"
-#include "localize_planar_replay.hpp"  // first: see localize_planar.hpp
 
 namespace drl::examples {
 

@@ -1,0 +1,121 @@
+#pragma once
+// What drl_localize's two replays (3 DoF laser scans, 6 DoF clouds) do with each update
+// besides running it: the trajectory line of an accepted pose (TUM), the diagnostics row
+// (CSV), the status count and stage times, the progress line, and at the end the summary.
+
+#include <unistd.h>
+
+#include <cstdio>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "drl/core/pose.hpp"
+#include "drl/pipeline/update_report.hpp"
+#include "drl/replay/tum_trajectory.hpp"
+#include "localize_diagnostics.hpp"
+#include "program_report.hpp"
+
+namespace drl::examples {
+
+/// What a replay feeds, for its messages and its summary.
+struct ReplayLabels {
+  std::string program;      // message prefix
+  const char* inputs;       // "scans" / "clouds"
+  const char* input_stage;  // first timing row: "assembly (de-skew)" / "cloud file read"
+  const char* update;       // "update (no assembly)" / "update"
+  const char* full;         // "scan -> validated pose" / "cloud -> validated pose"
+  Diagnostics diagnostics;
+};
+
+class ReplayRecorder {
+ public:
+  /// Opens the outputs (empty path: none); throws cli::BadInput when one cannot be written.
+  ReplayRecorder(ReplayLabels labels, std::size_t inputs, bool quiet, const std::string& trajectory,
+                 const std::string& diagnostics)
+      : labels_(std::move(labels)),
+        inputs_(inputs),
+        quiet_(quiet),
+        progress_(!quiet && isatty(fileno(stderr))),
+        traj_(cli::openOutput(trajectory)),
+        diag_(cli::openOutput(diagnostics)) {
+    if (diag_) writeDiagnosticsHeader(diag_.get(), labels_.diagnostics);
+  }
+
+  /// Input k could not be used (e.g. outside the transforms' time range).
+  void skip(std::size_t k, const char* why) {
+    ++skipped_;
+    if (!quiet_) {
+      std::fprintf(stderr, "\n%s: %s %zu skipped: %s\n", labels_.program.c_str(),
+                   labels_.diagnostics == Diagnostics::Planar ? "scan" : "cloud", k, why);
+    }
+  }
+
+  /// A pose that did not come from an update (the odometry-only baseline): trajectory only.
+  void pose(double stamp, const Pose3& pose) {
+    ++counts_[Status::Tracking];
+    if (traj_) writeTumLine(traj_.get(), {stamp, pose});
+  }
+
+  /// Update of input k; `input_ms`: assembly or file read, `full_ms`: raw input to pose.
+  void update(std::size_t k, double stamp, const UpdateReport& r, double input_ms, double full_ms) {
+    ++counts_[r.status];
+    input_ms_.push_back(input_ms);
+    filter_ms_.push_back(r.timings.filtering * 1e3);
+    reg_ms_.push_back(r.timings.registration * 1e3);
+    val_ms_.push_back(r.timings.validation * 1e3);
+    total_ms_.push_back(r.timings.total * 1e3);
+    full_ms_.push_back(full_ms);
+    if (traj_ && r.accepted()) writeTumLine(traj_.get(), {stamp, r.pose});
+    if (diag_) writeDiagnosticsRow(diag_.get(), labels_.diagnostics, stamp, r, input_ms, full_ms);
+    if (progress_ && (k % 10 == 0 || k + 1 == inputs_)) {
+      std::fprintf(stderr, "\r[%zu/%zu] %-12s", k + 1, inputs_, toString(r.status));
+    }
+  }
+
+  /// Ends the progress line and completes the output files.
+  void finish() {
+    if (progress_) std::fprintf(stderr, "\n");
+    traj_.reset();
+    diag_.reset();
+  }
+
+  /// The summary's first lines: updates, skipped inputs, map time, status counts.
+  void printCounts(double map_ms) {
+    const int accepted =
+        counts_[Status::Tracking] + counts_[Status::Recovered] + counts_[Status::Relocalized];
+    const bool planar = labels_.diagnostics == Diagnostics::Planar;
+    std::printf("%s: %zu updates from %zu %s (%d skipped), map built in %.1f ms\n",
+                labels_.program.c_str(), total_ms_.size(), inputs_, labels_.inputs, skipped_,
+                map_ms);
+    std::printf("  status: tracking %d, recovered %d, relocalized %d, rejected %d, lost %d",
+                counts_[Status::Tracking], counts_[Status::Recovered], counts_[Status::Relocalized],
+                counts_[Status::Rejected], counts_[Status::Lost]);
+    if (planar) std::printf(", not initialized %d", counts_[Status::NotInitialized]);
+    std::printf("; pose for %.1f%% of %s\n", 100.0 * accepted / static_cast<double>(inputs_),
+                labels_.inputs);
+  }
+
+  /// The summary's time table and peak memory.
+  void printTimes() const {
+    cli::printTimeHeader();
+    cli::printTimeRow(labels_.input_stage, input_ms_);
+    cli::printTimeRow("filtering", filter_ms_);
+    cli::printTimeRow("registration", reg_ms_);
+    cli::printTimeRow("validation", val_ms_);
+    cli::printTimeRow(labels_.update, total_ms_);
+    cli::printTimeRow(labels_.full, full_ms_);
+    std::printf("  peak RSS: %.1f MiB\n", cli::peakRssMiB());
+  }
+
+ private:
+  ReplayLabels labels_;
+  std::size_t inputs_;
+  bool quiet_, progress_;
+  cli::OutputFile traj_, diag_;
+  std::map<Status, int> counts_;
+  int skipped_ = 0;
+  std::vector<double> input_ms_, filter_ms_, reg_ms_, val_ms_, total_ms_, full_ms_;
+};
+
+}  // namespace drl::examples
