@@ -16,6 +16,9 @@
 // without the result it bought. The map's precomputation (grids, map features, PCL's
 // descriptor kd-tree) is done before timing. Single thread, wall time, median of 3 runs.
 
+// clang-format off
+#include "pcl_registration_warnings.hpp"  // first: PCL's registration templates are used here
+// clang-format on
 #include <benchmark/benchmark.h>
 #include <pcl/registration/sample_consensus_prerejective.h>
 #include <pcl/registration/transformation_estimation_2D.h>
@@ -36,7 +39,6 @@
 #include <vector>
 
 #include "bench_support.hpp"
-#include "pcl_registration_warnings.hpp"  // first: PCL's registration templates are used here
 
 namespace {
 

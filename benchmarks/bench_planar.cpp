@@ -18,6 +18,9 @@
 // LD_PRELOAD=gomp_inline_shim.so (../shared/tools) to see PCL without that cost
 // (scripts/run_benchmarks.sh does both).
 
+// clang-format off
+#include "pcl_registration_warnings.hpp"  // first: PCL's registration templates are used here
+// clang-format on
 #include <benchmark/benchmark.h>
 #include <pcl/filters/random_sample.h>
 #include <pcl/filters/voxel_grid.h>
@@ -44,7 +47,6 @@
 #include <vector>
 
 #include "bench_support.hpp"
-#include "pcl_registration_warnings.hpp"  // first: PCL's registration templates are used here
 
 namespace {
 
