@@ -1,5 +1,7 @@
 #pragma once
-// Include first in a program that instantiates PCL's registration templates (ICP, GICP, NDT,
+// Include first (before any Eigen or PCL header, inside "clang-format off" so that include
+// sorting cannot move it: GCC applies a diagnostic pragma only to source lines after it) in a
+// program that instantiates PCL's registration templates (ICP, GICP, NDT,
 // SampleConsensusPrerejective): GCC 12 reports false -Warray-bounds / -Wuse-after-free /
 // -Wmaybe-uninitialized inside Eigen and PCL there, raised after inlining at the end of the
 // translation unit, so neither the system-header exemption nor pragmas pushed and popped
