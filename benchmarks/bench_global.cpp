@@ -16,13 +16,9 @@
 // without the result it bought. The map's precomputation (grids, map features, PCL's
 // descriptor kd-tree) is done before timing. Single thread, wall time, median of 3 runs.
 
-// GCC 12 reports a false -Warray-bounds inside Eigen's SSE loads once PCL's registration
-// templates are instantiated here (see bench_planar.cpp).
-#pragma GCC diagnostic ignored "-Warray-bounds"
-// The same kind of false report (-Wuse-after-free in Eigen's aligned_free, inlined from PCL's
-// SampleConsensusPrerejective) is silenced here too.
-#pragma GCC diagnostic ignored "-Wuse-after-free"
-
+// clang-format off
+#include "pcl_registration_warnings.hpp"  // first: PCL's registration templates are used here
+// clang-format on
 #include <benchmark/benchmark.h>
 #include <pcl/registration/sample_consensus_prerejective.h>
 #include <pcl/registration/transformation_estimation_2D.h>
@@ -35,6 +31,7 @@
 #include <drl/eval/trajectory_evaluation.hpp>
 #include <drl/global/branch_and_bound_2d.hpp>
 #include <drl/pipeline/planar_localizer.hpp>
+#include <drl/pipeline/planar_pipeline_config.hpp>
 #include <drl/replay/scan_replay.hpp>
 #include <functional>
 #include <memory>
@@ -116,11 +113,9 @@ PclFeatures toPcl(const drl::FeatureSet& f) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  benchmark::Initialize(&argc, argv);
-  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
-  try {
+  return drl::bench::benchmarkMain("bench_global", argc, argv, [&] {
     auto scene = drl::bench::loadJarvis();
-    if (!scene) return 0;
+    if (!scene) return;
     drl::PlanarPipelineConfig cfg;
     cfg.tracking.icp.max_time = 1e9;  // the same work on every run, whatever the load
     cfg.recovery.icp.max_time = 1e9;
@@ -224,11 +219,6 @@ int main(int argc, char** argv) {
       return Outcome{true, drl::toPose3(drl::toPose2(t))};
     });
 
-    benchmark::RunSpecifiedBenchmarks();
-    benchmark::Shutdown();
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "bench_global: %s\n", e.what());
-    return 1;
-  }
-  return 0;
+    drl::bench::runRegistered();
+  });
 }

@@ -1,0 +1,106 @@
+#pragma once
+// drl_localize's 3 DoF replay: the dataset's laser scans through the planar Localizer with a
+// given global stage, the trajectory (TUM) and diagnostics (CSV) written as it goes, a summary
+// printed at the end. replayPlanar<Global> is instantiated once per global stage, each in its
+// own file (examples/drl_localize/global_*.cpp); the objectives (point-to-line or
+// point-to-point, tracking and recovery) are chosen at run time (either_registration.hpp).
+
+// clang-format off
+#include "localize_planar.hpp"  // first: see its note on EIGEN_MALLOC_ALREADY_ALIGNED
+// clang-format on
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <optional>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "drl/pipeline/planar_localizer.hpp"
+#include "drl/replay/scan_replay.hpp"
+#include "drl/replay/tum_trajectory.hpp"
+#include "either_registration.hpp"
+#include "localize_recorder.hpp"
+
+namespace drl::examples {
+
+/// Point-to-line or point-to-point ICP, as the configuration's objective says.
+using PlanarIcp = EitherRegistration<Icp2<PointToLine>, Icp2<PointToPoint>>;
+
+template <class Global>
+using PlanarReplayLocalizer =
+    Localizer<PlanarMap<LookupGrid2>, PlanarPreprocessor<>, PlanarIcp, PlanarIcp, Global>;
+
+/// The whole replay with global stage `global` (moved into the localizer); returns 0.
+template <class Global>
+int replayPlanar(const PlanarOptions& o, const PlanarPipelineConfig& cfg, const OccupancyGrid& grid,
+                 const Dataset& data, Global global) {
+  using Clock = std::chrono::steady_clock;
+  using L = PlanarReplayLocalizer<Global>;
+  const auto ms = [](Clock::time_point a, Clock::time_point b) {
+    return std::chrono::duration<double, std::milli>(b - a).count();
+  };
+  ScanAssemblyConfig ac = cfg.assembly;
+  ac.target_frame = o.base_frame;
+  ac.fixed_frame = o.odom_frame;
+  ScanReplay replay(data, o.scan_topics, ac);
+  replay.merge_window = o.merge_window;
+  if (replay.size() == 0)
+    throw cli::BadInput("scan topic '" + o.scan_topics.front() + "' has no scans");
+
+  const auto t_map = Clock::now();
+  L localizer = makePlanarLocalizer<L>(grid, cfg, std::move(global));
+  localizer.tracking.useFirst(cfg.tracking.objective == PlanarObjective::PointToLine);
+  localizer.recovery.useFirst(cfg.recovery.objective == PlanarObjective::PointToLine);
+  const double map_ms = ms(t_map, Clock::now());
+  if (o.initial_pose) localizer.setPose(toPose3(*o.initial_pose), replay.scan(0).stamp);
+
+  ReplayRecorder rec({"drl_localize", "scans", "assembly (de-skew)", "update (no assembly)",
+                      "scan -> validated pose", Diagnostics::Planar},
+                     replay.size(), o.quiet, o.trajectory, o.diagnostics);
+  std::optional<Pose3> odom_origin;  // map <- odom for --odometry-only
+  std::vector<double> global_ms;
+  int ambiguous = 0;
+  std::optional<std::size_t> first_pose;  // scan index of the first accepted pose
+  for (std::size_t k = 0; k < replay.size(); ++k) {
+    const auto t0 = Clock::now();
+    ReplayInput in;
+    try {
+      in = replay.input(k);
+    } catch (const TransformError& e) {
+      rec.skip(k, e.what());  // scans at the very ends of a recording may lie outside the odometry
+      continue;
+    }
+    const double assembly = ms(t0, Clock::now());
+    if (o.odometry_only) {
+      if (!odom_origin)
+        odom_origin = toPose3(*o.initial_pose) * in.odometry.inverse(Eigen::Isometry);
+      rec.pose(in.stamp, *odom_origin * in.odometry);
+      continue;
+    }
+    const UpdateReport r = localizer.update(*in.cloud, in.odometry, in.stamp);
+    if (r.ambiguous()) ++ambiguous;
+    if (r.accepted() && !first_pose) first_pose = k;
+    if (r.global.ran) global_ms.push_back(r.timings.total * 1e3);
+    rec.update(k, in.stamp, r, assembly, ms(t0, Clock::now()));
+  }
+  rec.finish();
+
+  rec.printCounts(map_ms);
+  if (!o.initial_pose) {
+    if (first_pose) {
+      std::printf("  global start: first pose at scan %zu\n", *first_pose);
+    } else {
+      std::printf("  global start: no pose found\n");
+    }
+  }
+  if (!global_ms.empty() || ambiguous > 0) {
+    std::printf("  global stage: ran in %zu updates (median %.3f ms per update), ambiguous %d\n",
+                global_ms.size(), global_ms.empty() ? 0.0 : eval::statistics(global_ms).median,
+                ambiguous);
+  }
+  rec.printTimes();
+  return 0;
+}
+
+}  // namespace drl::examples
