@@ -10,6 +10,7 @@
 #include <drl/global/branch_and_bound_2d.hpp>
 #include <drl/global/hypothesis_ranking.hpp>
 #include <drl/replay/dataset.hpp>
+#include <drl/adapters/yaml_occupancy_grid.hpp>
 #include <drl/pipeline/planar_localizer.hpp>
 #include <drl/replay/scan_replay.hpp>
 #include <drl/sim/ray_caster.hpp>

@@ -5,6 +5,7 @@
 #include <cstdlib>
 #include <drl/eval/trajectory_evaluation.hpp>
 #include <drl/replay/dataset.hpp>
+#include <drl/adapters/yaml_occupancy_grid.hpp>
 #include <drl/pipeline/planar_localizer.hpp>
 #include <drl/replay/scan_replay.hpp>
 #include <drl/search/kdtree.hpp>

@@ -1,21 +1,23 @@
 #pragma once
-// Loads a SpatialPipelineConfig (6 DoF) from a YAML parameter file, with the same rules as the
-// planar loader (drl/adapters/yaml_config.hpp): every key must be known, an unknown or misspelt
-// key is an error naming the file, the key path and the valid keys; keys present override the
-// defaults. examples/config/spatial_default.yaml lists every key with its default.
+// Loads a SpatialPipelineConfig (6 DoF) from a YAML parameter file: the sections only the 6 DoF
+// pipeline has (preprocessing, map, re-acquisition); the shared ones come from
+// yaml_localizer_sections.hpp and the key rules from yaml_section.hpp (every key must be
+// known, keys present override the defaults). examples/config/spatial_default.yaml lists every
+// key with its default.
 
 #include <map>
 #include <string>
 #include <vector>
 
-#include "drl/adapters/yaml_config.hpp"
+#include "drl/adapters/yaml_localizer_sections.hpp"
+#include "drl/adapters/yaml_section.hpp"
 #include "drl/pipeline/spatial_pipeline_config.hpp"
 
 namespace drl {
 
 namespace detail {
 
-inline void readIcp3(YamlSection s, SpatialStageConfig& c) {
+inline void readSpatialStage(YamlSection s, SpatialStageConfig& c) {
   s.enumField(
       "objective", c.objective,
       std::map<std::string, SpatialObjective>{{"point_to_plane", SpatialObjective::PointToPlane},
@@ -24,27 +26,16 @@ inline void readIcp3(YamlSection s, SpatialStageConfig& c) {
   s.checkNoUnknownKeys();
 }
 
-/// A 3-vector written as [x, y, z].
-inline void readVector3(YamlSection& s, const std::string& key, Eigen::Vector3f& v,
-                        const std::string& file) {
+/// A 3-vector written as [x, y, z] in the preprocessing section.
+inline void readVector3(YamlSection& s, const std::string& key, Eigen::Vector3f& v) {
   std::vector<double> xyz{v.x(), v.y(), v.z()};
   s.field(key, xyz);
-  if (xyz.size() != 3) {
-    throw Error("parameter file '" + file + "': preprocessing." + key + " must be [x, y, z]");
-  }
+  s.require(xyz.size() == 3, key + " must be [x, y, z]");
   v = Eigen::Vector3f(static_cast<float>(xyz[0]), static_cast<float>(xyz[1]),
                       static_cast<float>(xyz[2]));
 }
 
-}  // namespace detail
-
-/// Overrides `config` with the keys present in `file`; throws drl::Error on a missing or
-/// malformed file, on any unknown key and on invalid values.
-inline void loadSpatialConfig(const std::string& file, SpatialPipelineConfig& config) {
-  const YAML::Node root = detail::loadYamlFile(file);
-  if (root.IsNull()) return;  // empty file: all defaults
-  detail::YamlSection top(root, "", file);
-
+inline void readSpatialSections(YamlSection& top, SpatialPipelineConfig& config) {
   auto p = top.section("preprocessing");
   SpatialPreprocessConfig& pc = config.preprocessing;
   p.field("min_range", pc.min_range)
@@ -52,8 +43,8 @@ inline void loadSpatialConfig(const std::string& file, SpatialPipelineConfig& co
       .field("stride", pc.stride)
       .field("crop", pc.crop)
       .field("crop_negative", pc.crop_negative);
-  detail::readVector3(p, "crop_min", pc.crop_min, file);
-  detail::readVector3(p, "crop_max", pc.crop_max, file);
+  readVector3(p, "crop_min", pc.crop_min);
+  readVector3(p, "crop_max", pc.crop_max);
   p.field("voxel_size", pc.voxel_size).field("max_points", pc.max_points).field("seed", pc.seed);
   p.checkNoUnknownKeys();
 
@@ -63,10 +54,7 @@ inline void loadSpatialConfig(const std::string& file, SpatialPipelineConfig& co
       .field("search_resolution", config.map.search_resolution);
   m.checkNoUnknownKeys();
 
-  detail::readIcp3(top.section("tracking"), config.tracking);
-  detail::readIcp3(top.section("recovery"), config.recovery);
-  detail::readValidation(top.section("tracking_validation"), config.localizer.tracking_validation);
-  detail::readValidation(top.section("recovery_validation"), config.localizer.recovery_validation);
+  readTrackingAndRecovery(top, config, readSpatialStage);
 
   auto r = top.section("reacquisition");
   OrientationSearchConfig& rc = config.reacquisition;
@@ -80,26 +68,26 @@ inline void loadSpatialConfig(const std::string& file, SpatialPipelineConfig& co
       .field("max_hypotheses", rc.max_hypotheses)
       .degreesField("min_separation_deg", rc.min_separation);
   r.checkNoUnknownKeys();
-  detail::readValidation(top.section("reacquisition_validation"),
-                         config.localizer.global_validation);
+  readValidation(top.section("reacquisition_validation"), config.localizer.global_validation);
 
-  detail::readEscalation(top.section("escalation"), config.localizer.escalation);
-  top.checkNoUnknownKeys();
+  readEscalation(top.section("escalation"), config.localizer.escalation);
+}
 
-  try {
-    pc.validate();
-  } catch (const Error& err) {
-    throw Error("parameter file '" + file + "': " + err.what());
-  }
-  try {
-    config.reacquisition.validate();
-  } catch (const Error& err) {
-    throw Error("parameter file '" + file + "': " + err.what());
-  }
-  if (!(config.map.search_resolution > 0.0f))
-    throw Error("parameter file '" + file + "': map.search_resolution must be positive");
-  if (!(config.map.voxel_size >= 0.0f))
-    throw Error("parameter file '" + file + "': map.voxel_size must be >= 0");
+/// Values no key rule catches; errors name the file.
+inline void checkSpatialValues(const YamlSection& top, const SpatialPipelineConfig& config) {
+  top.validated([&] { config.preprocessing.validate(); });
+  top.validated([&] { config.reacquisition.validate(); });
+  top.require(config.map.search_resolution > 0.0f, "map.search_resolution must be positive");
+  top.require(config.map.voxel_size >= 0.0f, "map.voxel_size must be >= 0");
+}
+
+}  // namespace detail
+
+/// Overrides `config` with the keys present in `file`; throws drl::Error on a missing or
+/// malformed file, on any unknown key and on invalid values, and then leaves `config`
+/// unchanged.
+inline void loadSpatialConfig(const std::string& file, SpatialPipelineConfig& config) {
+  detail::loadYamlConfig(file, config, detail::readSpatialSections, detail::checkSpatialValues);
 }
 
 }  // namespace drl

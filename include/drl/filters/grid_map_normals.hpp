@@ -1,15 +1,18 @@
 #pragma once
 // Reference cloud with line normals for a 2D occupancy-grid map. The normal of each occupied
-// cell comes from PCA over the occupied cells within a radius (the eigenvector of the smallest
-// eigenvalue), oriented towards free space: the side whose neighbourhood holds more free
+// cell comes from PCA (pcaNormal) over the occupied cells within a radius (the eigenvector of the
+// smallest eigenvalue), oriented towards free space: the side whose neighbourhood holds more free
 // cells. Point-to-line ICP only needs the line, but a consistent orientation lets validation
 // reject matches against the back of a wall.
 
-#include <Eigen/Eigenvalues>
+#include <Eigen/Core>
+#include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <vector>
 
 #include "drl/core/occupancy_grid.hpp"
+#include "drl/filters/pca_normal.hpp"
 
 namespace drl {
 
@@ -27,30 +30,23 @@ inline PlanarMapCloud planarMapFromGrid(const OccupancyGrid& grid, double normal
   for (int j = 0; j < grid.height; ++j) {
     for (int i = 0; i < grid.width; ++i) {
       if (grid.at(i, j) < occupied_threshold) continue;
-      Eigen::Vector2d mean = Eigen::Vector2d::Zero();
-      Eigen::Matrix2d cov = Eigen::Matrix2d::Zero();
+      PcaAccumulator<2> acc;  // offsets from the cell, in cells
       Eigen::Vector2d free_dir = Eigen::Vector2d::Zero();
-      int n = 0;
       for (int dj = -k; dj <= k; ++dj) {
         for (int di = -k; di <= k; ++di) {
           if (di * di + dj * dj > r2 || !grid.inside(i + di, j + dj)) continue;
           const std::int8_t v = grid.at(i + di, j + dj);
           const Eigen::Vector2d d(di, dj);
           if (v >= occupied_threshold) {
-            mean += d;
-            cov += d * d.transpose();
-            ++n;
+            acc.add(d);
           } else if (v == OccupancyGrid::kFree) {
             free_dir += d;
           }
         }
       }
       Eigen::Vector2d normal = Eigen::Vector2d::Zero();
-      if (n >= 2) {
-        mean /= n;
-        cov = cov / n - mean * mean.transpose();
-        Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> es(cov);
-        normal = es.eigenvectors().col(0);  // smallest eigenvalue first
+      if (acc.count() >= 2) {
+        normal = pcaNormal<2>(acc.covariance()).normal;
         // Oriented towards the free side (grid frame), then rotated into the map frame.
         if (normal.dot(free_dir) < 0.0) normal = -normal;
         normal = grid.origin.linear() * normal;

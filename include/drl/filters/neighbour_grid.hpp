@@ -1,7 +1,7 @@
 #pragma once
 // Neighbour search for the 3D filters (outlier removal, normal estimation) and the surfel map:
-// points bucketed in a uniform grid of cubic cells, cells found through an open-addressing hash
-// table and stored contiguously (counting sort), so a query scans a few short runs of memory.
+// points bucketed in a uniform grid of cubic cells, cells found through the open-addressing
+// VoxelTable and stored contiguously (counting sort), so a query scans a few short runs of memory.
 //
 // Why not drl::KdTree3: it answers the single nearest neighbour only, and these filters need
 // k nearest and radius queries on 200 000-point depth frames where a grid sized to the point
@@ -18,6 +18,8 @@
 #include <vector>
 
 #include "drl/core/error.hpp"
+#include "drl/core/finite_bounds.hpp"
+#include "drl/core/voxel_table.hpp"
 
 namespace drl {
 
@@ -37,11 +39,8 @@ class NeighbourGrid {
     cell_ = cell;
     inv_cell_ = 1.0f / cell;
     const std::size_t n = points.size();
-    std::size_t cap = 16;
-    while (cap < 2 * n) cap <<= 1;
-    if (slots_.size() < cap) slots_.resize(cap);
-    mask_ = cap - 1;
-    nextGeneration();
+    table_.clear();
+    table_.reserve(n);
     cell_count_.clear();
     cell_keys_.clear();
     point_cell_.resize(n);
@@ -85,20 +84,13 @@ class NeighbourGrid {
   /// (their median), so surfaces, thick noisy surfaces and volumes all get the right size.
   /// Leaves the grid built with the returned size.
   float suggestCellSize(const std::vector<Vec>& points, std::size_t k) {
-    Vec lo = Vec::Constant(std::numeric_limits<float>::max());
-    Vec hi = Vec::Constant(std::numeric_limits<float>::lowest());
-    std::size_t n = 0;
-    for (const Vec& p : points) {
-      if (!p.allFinite()) continue;
-      lo = lo.cwiseMin(p);
-      hi = hi.cwiseMax(p);
-      ++n;
-    }
+    const FiniteBounds<Vec> box = finiteBounds(points);
+    const std::size_t n = box.finite;
     if (n < 2 || k == 0) {
       build(points, 1.0f);
       return 1.0f;
     }
-    const Vec ext = (hi - lo).cwiseMax(Vec::Constant(1e-6f));
+    const Vec ext = (box.hi - box.lo).cwiseMax(Vec::Constant(1e-6f));
     // Trial: the spacing of the points spread over the largest face of the bounding box,
     // scaled to hold about k per cell.
     std::array<float, 3> e = {ext.x(), ext.y(), ext.z()};
@@ -244,12 +236,7 @@ class NeighbourGrid {
 
  private:
   using Key = Eigen::Matrix<std::int32_t, 3, 1>;
-  static constexpr std::uint32_t kNone = std::numeric_limits<std::uint32_t>::max();
-  struct Slot {
-    std::uint32_t generation = 0;
-    std::uint32_t cell = 0;
-    Key key = Key::Zero();
-  };
+  static constexpr std::uint32_t kNone = VoxelTable<Key>::kNone;
 
   /// Insertion into the sorted list of the k best: k is small (tens), so this beats a heap.
   static void insertSorted(std::vector<Neighbour>& out, std::size_t k, float d2,
@@ -273,53 +260,18 @@ class NeighbourGrid {
     return true;
   }
 
-  std::size_t hashOf(const Key& k) const {
-    // Each coordinate times a large odd constant, then a 64-bit finaliser: linear probing
-    // needs the low bits well mixed, and neighbouring cells (keys differing by 1) must not
-    // land in neighbouring slots.
-    std::uint64_t h =
-        static_cast<std::uint64_t>(static_cast<std::uint32_t>(k[0])) * 0x9E3779B97F4A7C15ull ^
-        static_cast<std::uint64_t>(static_cast<std::uint32_t>(k[1])) * 0xC2B2AE3D27D4EB4Full ^
-        static_cast<std::uint64_t>(static_cast<std::uint32_t>(k[2])) * 0x165667B19E3779F9ull;
-    h ^= h >> 32;
-    h *= 0xD6E8FEB86659FD93ull;
-    h ^= h >> 32;
-    return static_cast<std::size_t>(h) & mask_;
-  }
-
-  void nextGeneration() {
-    ++generation_;
-    if (generation_ == 0) {  // wrapped: clear the stamps once every 2^32 builds
-      for (auto& s : slots_) s.generation = 0;
-      generation_ = 1;
-    }
-  }
-
   std::uint32_t insert(const Key& k) {
-    for (std::size_t s = hashOf(k);; s = (s + 1) & mask_) {
-      Slot& slot = slots_[s];
-      if (slot.generation != generation_) {
-        slot.generation = generation_;
-        slot.key = k;
-        slot.cell = static_cast<std::uint32_t>(cell_count_.size());
-        cell_count_.push_back(1);
-        cell_keys_.push_back(k);
-        return slot.cell;
-      }
-      if (slot.key == k) {
-        ++cell_count_[slot.cell];
-        return slot.cell;
-      }
+    const auto [cell, inserted] = table_.insert(k, static_cast<std::uint32_t>(cell_count_.size()));
+    if (inserted) {
+      cell_count_.push_back(1);
+      cell_keys_.push_back(k);
+    } else {
+      ++cell_count_[cell];
     }
+    return cell;
   }
 
-  std::uint32_t find(const Key& k) const {
-    for (std::size_t s = hashOf(k);; s = (s + 1) & mask_) {
-      const Slot& slot = slots_[s];
-      if (slot.generation != generation_) return kNone;
-      if (slot.key == k) return slot.cell;
-    }
-  }
+  std::uint32_t find(const Key& k) const { return table_.find(k); }
 
   /// Visits the occupied cells whose Chebyshev distance from c is exactly `ring`.
   template <class F>
@@ -345,10 +297,8 @@ class NeighbourGrid {
 
   float cell_ = 1.0f;
   float inv_cell_ = 1.0f;
-  std::size_t mask_ = 0;
-  std::uint32_t generation_ = 0;
   Key lo_ = Key::Zero(), hi_ = Key::Zero();
-  std::vector<Slot> slots_;
+  VoxelTable<Key> table_;  // cell -> cell number (first-seen order)
   std::vector<std::uint32_t> cell_count_;
   std::vector<Key> cell_keys_;
   std::vector<std::uint32_t> cell_begin_;

@@ -1,6 +1,6 @@
 #pragma once
-// PCA normals: the normal of a point is the eigenvector of the smallest eigenvalue of the
-// covariance of its neighbours (k nearest, or all within a radius), turned to face a
+// PCA normals (pcaNormal): the normal of a point is the eigenvector of the smallest eigenvalue
+// of the covariance of its neighbours (k nearest, or all within a radius), turned to face a
 // viewpoint (the sensor origin for a sensor cloud, so normals point back at the sensor);
 // curvature is lambda_min / (lambda_0 + lambda_1 + lambda_2), 0 on a plane and 1/3 for
 // isotropic scatter (as PCL's NormalEstimation defines "surface variation").
@@ -10,7 +10,6 @@
 // output point; compute() gives one normal per input point instead (NaN where none).
 
 #include <Eigen/Core>
-#include <Eigen/Eigenvalues>
 #include <cmath>
 #include <cstdint>
 #include <limits>
@@ -19,6 +18,7 @@
 #include "drl/core/error.hpp"
 #include "drl/core/point_cloud.hpp"
 #include "drl/filters/neighbour_grid.hpp"
+#include "drl/filters/pca_normal.hpp"
 
 namespace drl {
 
@@ -56,26 +56,14 @@ class NormalEstimation {
     const float max_r = radius_ > 0.0f ? radius_ : std::numeric_limits<float>::infinity();
     const auto estimate = [&](std::size_t i, const auto& for_each_neighbour) {
       const Eigen::Vector3f& p = points[i];
-      // Accumulated relative to p: a depth frame is metres from the origin and float sums
-      // of squares would lose the millimetre structure otherwise.
-      Eigen::Vector3d s = Eigen::Vector3d::Zero();
-      Eigen::Matrix3d ss = Eigen::Matrix3d::Zero();
-      std::size_t n = 0;
-      for_each_neighbour([&](std::uint32_t j) {
-        const Eigen::Vector3d d = (points[j] - p).cast<double>();
-        s += d;
-        ss += d * d.transpose();
-        ++n;
-      });
-      if (n < 3) return;
-      const Eigen::Vector3d mean = s / static_cast<double>(n);
-      const Eigen::Matrix3d cov = ss / static_cast<double>(n) - mean * mean.transpose();
-      Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig;
-      eig.computeDirect(cov);
-      const Eigen::Vector3d ev = eig.eigenvalues();  // ascending
+      PcaAccumulator<3> acc;  // offsets from p (see pca_normal.hpp)
+      for_each_neighbour([&](std::uint32_t j) { acc.add((points[j] - p).cast<double>()); });
+      if (acc.count() < 3) return;
+      const PcaNormal<3> pca = pcaNormal<3>(acc.covariance());
+      const Eigen::Vector3d& ev = pca.eigenvalues;  // ascending
       const double total = ev.sum();
       if (!(total > 0.0) || !(ev(1) > 1e-6 * total)) return;  // a line or a single point
-      Eigen::Vector3f nrm = eig.eigenvectors().col(0).cast<float>().normalized();
+      Eigen::Vector3f nrm = pca.normal.cast<float>().normalized();
       if (nrm.dot(viewpoint_ - p) < 0.0f) nrm = -nrm;
       normals[i] = nrm;
       curvatures[i] = static_cast<float>(std::max(0.0, ev(0)) / total);

@@ -1,7 +1,8 @@
 #pragma once
 // Voxel grid downsampling (paper section 2.2): one point per occupied voxel, the centroid of
 // the points that fell in it. Works in 2D or 3D on drl's point vectors. Uses sort-free hashing
-// into a reusable open-addressing table, so filtering a scan does not allocate once warm.
+// into a reusable open-addressing table (VoxelTable), so filtering a scan does not allocate
+// once warm.
 
 #include <Eigen/Core>
 #include <cmath>
@@ -9,6 +10,7 @@
 #include <vector>
 
 #include "drl/core/error.hpp"
+#include "drl/core/voxel_table.hpp"
 
 namespace drl {
 
@@ -26,41 +28,22 @@ class VoxelGrid {
   /// are skipped. `out` must not alias `in`.
   void filter(const std::vector<Vec>& in, std::vector<Vec>& out) {
     out.clear();
-    std::size_t cap = 16;
-    while (cap < 2 * in.size()) cap <<= 1;
-    if (slots_.size() < cap) slots_.resize(cap);
-    ++generation_;
-    if (generation_ == 0) {  // wrapped: clear stamps once every 2^32 calls
-      for (auto& s : slots_) s.generation = 0;
-      generation_ = 1;
-    }
+    table_.clear();
+    table_.reserve(in.size());
     sums_.clear();
     counts_.clear();
-    const std::size_t mask = cap - 1;
     const float inv = 1.0f / leaf_;
     for (const Vec& p : in) {
       if (!p.allFinite()) continue;
-      Eigen::Matrix<std::int64_t, Dim, 1> key;
+      Key key;
       for (int d = 0; d < Dim; ++d) key[d] = static_cast<std::int64_t>(std::floor(p[d] * inv));
-      std::uint64_t h = 1469598103934665603ull;
-      for (int d = 0; d < Dim; ++d) h = (h ^ static_cast<std::uint64_t>(key[d])) * 1099511628211ull;
-      std::size_t s = static_cast<std::size_t>(h ^ (h >> 29)) & mask;
-      while (true) {
-        Slot& slot = slots_[s];
-        if (slot.generation != generation_) {
-          slot.generation = generation_;
-          slot.key = key;
-          slot.index = static_cast<std::uint32_t>(sums_.size());
-          sums_.push_back(p.template cast<double>());
-          counts_.push_back(1);
-          break;
-        }
-        if (slot.key == key) {
-          sums_[slot.index] += p.template cast<double>();
-          ++counts_[slot.index];
-          break;
-        }
-        s = (s + 1) & mask;
+      const auto [index, inserted] = table_.insert(key, static_cast<std::uint32_t>(sums_.size()));
+      if (inserted) {
+        sums_.push_back(p.template cast<double>());
+        counts_.push_back(1);
+      } else {
+        sums_[index] += p.template cast<double>();
+        ++counts_[index];
       }
     }
     out.reserve(sums_.size());
@@ -70,14 +53,9 @@ class VoxelGrid {
   }
 
  private:
-  struct Slot {
-    std::uint32_t generation = 0;
-    std::uint32_t index = 0;
-    Eigen::Matrix<std::int64_t, Dim, 1> key;
-  };
+  using Key = Eigen::Matrix<std::int64_t, Dim, 1>;
   float leaf_;
-  std::uint32_t generation_ = 0;
-  std::vector<Slot> slots_;
+  VoxelTable<Key> table_;  // voxel -> index into sums_ / counts_ (first-seen order)
   std::vector<Eigen::Matrix<double, Dim, 1>> sums_;
   std::vector<std::uint32_t> counts_;
 };

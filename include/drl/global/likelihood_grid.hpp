@@ -23,6 +23,7 @@
 #include <vector>
 
 #include "drl/core/error.hpp"
+#include "drl/core/finite_bounds.hpp"
 #include "drl/global/likelihood_grid_config.hpp"
 
 namespace drl {
@@ -43,16 +44,10 @@ class LikelihoodGrid {
     const float reach = std::max(config_.truncation_sigmas, 0.0f) * sigma;
     cells_.clear();
     width_ = height_ = 0;
-    Eigen::Vector2f lo = Eigen::Vector2f::Constant(std::numeric_limits<float>::infinity());
-    Eigen::Vector2f hi = -lo;
-    std::size_t finite = 0;
-    for (const auto& p : points) {
-      if (!p.allFinite()) continue;
-      lo = lo.cwiseMin(p);
-      hi = hi.cwiseMax(p);
-      ++finite;
-    }
-    if (finite == 0) return;
+    const FiniteBounds<Eigen::Vector2f> box = finiteBounds(points);
+    if (box.finite == 0) return;
+    const Eigen::Vector2f& lo = box.lo;
+    const Eigen::Vector2f& hi = box.hi;
     const float pad = std::max(margin, 0.0f) + reach + r;
     origin_x_ = static_cast<std::int32_t>(std::floor((lo.x() - pad) / r));
     origin_y_ = static_cast<std::int32_t>(std::floor((lo.y() - pad) / r));

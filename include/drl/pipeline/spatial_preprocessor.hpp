@@ -7,8 +7,8 @@
 // centroid needs, so a stride on the raw (row-major pixel order) cloud first divides the work
 // by `stride` while still leaving tens of points per voxel (the centroid still averages the
 // z^2 depth noise); only the kept points are read, tested and transformed. The voxel grid is a
-// fixed-capacity open-addressing table reused across frames (generation stamps instead of
-// clearing) sized for the voxels, not the points: a few thousand occupied voxels per frame fit
+// VoxelTable reused across frames (generation stamps instead of clearing) sized for the
+// voxels, not the points: a few thousand occupied voxels per frame fit
 // a table that stays in cache, instead of a 200 000-point hash map rebuilt each frame.
 // Once warm nothing allocates.
 //
@@ -25,6 +25,7 @@
 #include "drl/core/cloud_traits.hpp"
 #include "drl/core/error.hpp"
 #include "drl/core/pose.hpp"
+#include "drl/core/voxel_table.hpp"
 #include "drl/filters/crop_box.hpp"
 #include "drl/filters/random_sample.hpp"
 #include "drl/pipeline/spatial_preprocess_config.hpp"
@@ -41,7 +42,7 @@ class SpatialPreprocessor {
     c.validate();
     if (c.crop) crop_ = CropBox(c.crop_min, c.crop_max, c.crop_negative);
     inv_leaf_ = 1.0f / c.voxel_size;
-    resize(kInitialSlots);
+    table_.reserve(kInitialVoxels);
   }
 
   const SpatialPreprocessConfig& config() const { return config_; }
@@ -64,24 +65,13 @@ class SpatialPreprocessor {
   void apply(const C& in, std::vector<Vec>& out);
 
  private:
-  static constexpr std::size_t kInitialSlots = 1u << 14;
+  // A few thousand occupied voxels per frame: the table starts with room for 8192 and grows
+  // (warm-up only) when a frame has more.
+  static constexpr std::size_t kInitialVoxels = 1u << 13;
 
-  struct Slot {
-    std::uint32_t generation = 0;
-    std::uint32_t index = 0;
-    std::int32_t key[3] = {0, 0, 0};
-  };
-
-  void resize(std::size_t slots) {
-    slots_.assign(slots, Slot{});
-    mask_ = slots - 1;
-    generation_ = 0;
-  }
-
-  /// Voxel accumulation of the kept points; returns false when the table got too full (more
-  /// than half the slots), so apply() grows it once and starts over (warm-up only).
+  /// Voxel accumulation of the kept points into sums_.
   template <Cloud C>
-  bool accumulate(const C& in);
+  void accumulate(const C& in);
 
   SpatialPreprocessConfig config_;
   CropBox crop_;
@@ -89,9 +79,7 @@ class SpatialPreprocessor {
   Eigen::Matrix3f R_ = Eigen::Matrix3f::Identity();
   Eigen::Vector3f t_ = Eigen::Vector3f::Zero();
   float inv_leaf_ = 25.0f;
-  std::vector<Slot> slots_;
-  std::size_t mask_ = 0;
-  std::uint32_t generation_ = 0;
+  VoxelTable<Eigen::Vector3i> table_;  // voxel -> index into sums_ (first-seen order)
   std::vector<Eigen::Vector4f> sums_;  // x, y, z, count per voxel
   std::vector<Vec> centroids_;
   std::size_t kept_ = 0;
@@ -100,15 +88,11 @@ class SpatialPreprocessor {
 // ---------------------------------------------------------------------------------------------
 
 template <Cloud C>
-bool SpatialPreprocessor::accumulate(const C& in) {
-  if (++generation_ == 0) {  // wrapped: clear the stamps once every 2^32 frames
-    for (auto& s : slots_) s.generation = 0;
-    generation_ = 1;
-  }
+void SpatialPreprocessor::accumulate(const C& in) {
+  table_.clear();
   sums_.clear();
   kept_ = 0;
   const std::size_t n = cloudSize(in);
-  const std::size_t limit = slots_.size() / 2;
   const float lo2 = config_.min_range * config_.min_range;
   const float hi2 = config_.max_range * config_.max_range;
   // Voxel keys beyond +-2^30 cannot be represented; such points are dropped.
@@ -121,39 +105,20 @@ bool SpatialPreprocessor::accumulate(const C& in) {
     if (config_.crop && !crop_.keeps(p)) continue;
     const Vec f = (p * inv_leaf_).array().floor();
     if (!(f.cwiseAbs().maxCoeff() < kKeyLimit)) continue;
-    const std::int32_t k[3] = {static_cast<std::int32_t>(f.x()), static_cast<std::int32_t>(f.y()),
-                               static_cast<std::int32_t>(f.z())};
-    // Multiplicative hash of the three keys (Teschner et al. 2003 primes).
-    std::size_t h = (static_cast<std::uint32_t>(k[0]) * 73856093u) ^
-                    (static_cast<std::uint32_t>(k[1]) * 19349669u) ^
-                    (static_cast<std::uint32_t>(k[2]) * 83492791u);
-    h = (h ^ (h >> 13)) & mask_;
     ++kept_;
-    while (true) {
-      Slot& slot = slots_[h];
-      if (slot.generation != generation_) {
-        if (sums_.size() >= limit) return false;
-        slot.generation = generation_;
-        slot.key[0] = k[0];
-        slot.key[1] = k[1];
-        slot.key[2] = k[2];
-        slot.index = static_cast<std::uint32_t>(sums_.size());
-        sums_.emplace_back(p.x(), p.y(), p.z(), 1.0f);
-        break;
-      }
-      if (slot.key[0] == k[0] && slot.key[1] == k[1] && slot.key[2] == k[2]) {
-        sums_[slot.index] += Eigen::Vector4f(p.x(), p.y(), p.z(), 1.0f);
-        break;
-      }
-      h = (h + 1) & mask_;
+    const auto [index, inserted] =
+        table_.insert(f.cast<std::int32_t>(), static_cast<std::uint32_t>(sums_.size()));
+    if (inserted) {
+      sums_.emplace_back(p.x(), p.y(), p.z(), 1.0f);
+    } else {
+      sums_[index] += Eigen::Vector4f(p.x(), p.y(), p.z(), 1.0f);
     }
   }
-  return true;
 }
 
 template <Cloud C>
 void SpatialPreprocessor::apply(const C& in, std::vector<Vec>& out) {
-  while (!accumulate(in)) resize(2 * slots_.size());
+  accumulate(in);
   centroids_.clear();
   for (const Eigen::Vector4f& s : sums_) centroids_.push_back(s.head<3>() / s.w());
   sample_.filter(centroids_, out);

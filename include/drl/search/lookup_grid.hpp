@@ -43,7 +43,9 @@ class LookupGrid2 {
     const double w = std::ceil((hi.x() - lo.x() + 2 * margin) / resolution) + 1;
     const double h = std::ceil((hi.y() - lo.y() + 2 * margin) / resolution) + 1;
     if (w * h > 4.0e8) {
-      throw Error("lookup grid: map extent / resolution needs more than 400 M cells; use a kd-tree or a coarser grid");
+      throw Error(
+          "lookup grid: map extent / resolution needs more than 400 M cells; use a kd-tree or a "
+          "coarser grid");
     }
     width_ = static_cast<std::int32_t>(w);
     height_ = static_cast<std::int32_t>(h);
@@ -96,28 +98,27 @@ class LookupGrid2 {
     const float fi = std::floor((q.x() - origin_.x()) / resolution);
     const float fj = std::floor((q.y() - origin_.y()) / resolution);
     // Written so that NaN queries fail the test too.
-    if (!(fi >= 0.0f && fj >= 0.0f && fi < static_cast<float>(width_) && fj < static_cast<float>(height_))) {
+    if (!(fi >= 0.0f && fj >= 0.0f && fi < static_cast<float>(width_) &&
+          fj < static_cast<float>(height_))) {
       return out;
     }
-    const std::int32_t k = cells_[index(static_cast<std::int32_t>(fi), static_cast<std::int32_t>(fj))];
-    if (k < 0) return out;
-    const float d = (points_[static_cast<std::size_t>(k)] - q).squaredNorm();
-    if (d > max_distance_ * max_distance_) return out;
-    out.index = k;
-    out.squared_distance = d;
-    return out;
+    const std::int32_t k =
+        cells_[index(static_cast<std::int32_t>(fi), static_cast<std::int32_t>(fj))];
+    return storedNearest(points_, k, q, max_distance_);
   }
 
  private:
   std::size_t index(std::int32_t i, std::int32_t j) const {
-    return static_cast<std::size_t>(j) * static_cast<std::size_t>(width_) + static_cast<std::size_t>(i);
+    return static_cast<std::size_t>(j) * static_cast<std::size_t>(width_) +
+           static_cast<std::size_t>(i);
   }
   void cellOf(const Vec& p, std::int32_t& i, std::int32_t& j) const {
     i = static_cast<std::int32_t>(std::floor((p.x() - origin_.x()) / resolution));
     j = static_cast<std::int32_t>(std::floor((p.y() - origin_.y()) / resolution));
   }
   Vec center(std::int32_t i, std::int32_t j) const {
-    return origin_ + Vec((static_cast<float>(i) + 0.5f) * resolution, (static_cast<float>(j) + 0.5f) * resolution);
+    return origin_ + Vec((static_cast<float>(i) + 0.5f) * resolution,
+                         (static_cast<float>(j) + 0.5f) * resolution);
   }
 
   std::vector<Vec> points_;

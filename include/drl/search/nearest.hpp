@@ -17,6 +17,21 @@ struct Nearest {
   bool found() const { return index >= 0; }
 };
 
+/// The answer of a precomputed search (LookupGrid2, VoxelHash3) whose cell for the query
+/// stores map point k (k < 0: none): found, with the exact squared distance, when that point
+/// is within max_distance of the query.
+template <class Vec>
+Nearest storedNearest(const std::vector<Vec>& points, std::int32_t k, const Vec& query,
+                      float max_distance) {
+  Nearest out;
+  if (k < 0) return out;
+  const float d = (points[static_cast<std::size_t>(k)] - query).squaredNorm();
+  if (d > max_distance * max_distance) return out;
+  out.index = k;
+  out.squared_distance = d;
+  return out;
+}
+
 template <class S, class Vec>
 concept NearestSearch = requires(S s, const S cs, const std::vector<Vec>& pts, const Vec& q) {
   s.build(pts, 1.0f);

@@ -21,13 +21,13 @@
 // site that is not its nearest.
 
 #include <Eigen/Core>
-#include <bit>
 #include <cmath>
 #include <cstdint>
 #include <limits>
 #include <vector>
 
 #include "drl/core/error.hpp"
+#include "drl/core/voxel_table.hpp"
 #include "drl/search/kdtree.hpp"
 #include "drl/search/nearest.hpp"
 
@@ -48,78 +48,28 @@ struct VoxelKey {
   }
 };
 
-/// Open-addressing hash table (linear probing, power-of-two capacity, load <= 1/2) from a
-/// packed voxel key to a dense index. Insert-only: maps are static.
+/// Packed voxel key -> dense index (int32, -1 = absent): the interface VoxelHash3 and NDT's
+/// cell table use, over the shared VoxelTable.
 class VoxelKeyTable {
  public:
-  static constexpr std::uint64_t kEmpty = std::numeric_limits<std::uint64_t>::max();
-
-  void clear() {
-    keys_.clear();
-    values_.clear();
-    size_ = 0;
-    shift_ = 64;
-  }
-
-  void reserve(std::size_t n) {
-    std::size_t capacity = 16;
-    while (capacity < 2 * n) capacity *= 2;
-    if (capacity > keys_.size()) rehash(capacity);
-  }
+  void clear() { table_.clear(); }
+  void reserve(std::size_t n) { table_.reserve(n); }
 
   /// Index stored for `key`, or -1.
   std::int32_t find(std::uint64_t key) const {
-    if (keys_.empty()) return -1;
-    const std::size_t mask = keys_.size() - 1;
-    for (std::size_t i = slot(key);; i = (i + 1) & mask) {
-      if (keys_[i] == key) return values_[i];
-      if (keys_[i] == kEmpty) return -1;
-    }
+    return static_cast<std::int32_t>(table_.find(key));  // kNone is -1 as int32
   }
 
   /// Index for `key`, inserting `next` (returned) when the key is new.
   std::int32_t insert(std::uint64_t key, std::int32_t next) {
-    if (2 * (size_ + 1) > keys_.size()) rehash(keys_.empty() ? 16 : 2 * keys_.size());
-    const std::size_t mask = keys_.size() - 1;
-    for (std::size_t i = slot(key);; i = (i + 1) & mask) {
-      if (keys_[i] == key) return values_[i];
-      if (keys_[i] == kEmpty) {
-        keys_[i] = key;
-        values_[i] = next;
-        ++size_;
-        return next;
-      }
-    }
+    return static_cast<std::int32_t>(table_.insert(key, static_cast<std::uint32_t>(next)).first);
   }
 
-  std::size_t size() const { return size_; }
-  std::size_t memoryBytes() const {
-    return keys_.size() * (sizeof(std::uint64_t) + sizeof(std::int32_t));
-  }
+  std::size_t size() const { return table_.size(); }
+  std::size_t memoryBytes() const { return table_.memoryBytes(); }
 
  private:
-  // Fibonacci hashing (Knuth, TAOCP vol. 3, 6.4): the top bits of key * 2^64/phi spread the
-  // regular lattice of voxel keys evenly over the table.
-  std::size_t slot(std::uint64_t key) const {
-    return static_cast<std::size_t>((key * 0x9E3779B97F4A7C15ull) >> shift_);
-  }
-
-  void rehash(std::size_t capacity) {
-    std::vector<std::uint64_t> old_keys(capacity, kEmpty);
-    std::vector<std::int32_t> old_values(capacity, -1);
-    old_keys.swap(keys_);
-    old_values.swap(values_);
-    shift_ = 64 - std::countr_zero(capacity);
-    size_ = 0;
-    for (std::size_t i = 0; i < old_keys.size(); ++i) {
-      if (old_keys[i] != kEmpty) insert(old_keys[i], old_values[i]);
-    }
-  }
-
-  std::vector<std::uint64_t> keys_;
-  std::vector<std::int32_t> values_;
-  std::size_t size_ = 0;
-  int shift_ = 64;
+  VoxelTable<std::uint64_t> table_;
 };
 
 }  // namespace detail
@@ -199,12 +149,7 @@ class VoxelHash3 {
                                ((v[2] & (kBlockSide - 1)) << (2 * kBlockBits));
     const std::int32_t k =
         cells_[static_cast<std::size_t>(block) * kBlockVoxels + static_cast<std::size_t>(local)];
-    if (k < 0) return out;
-    const float d = (points_[static_cast<std::size_t>(k)] - q).squaredNorm();
-    if (d > max_distance_ * max_distance_) return out;
-    out.index = k;
-    out.squared_distance = d;
-    return out;
+    return storedNearest(points_, k, q, max_distance_);
   }
 
   std::size_t blockCount() const { return blocks_.size(); }

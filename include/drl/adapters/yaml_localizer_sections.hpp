@@ -1,0 +1,70 @@
+#pragma once
+// Readers for the parameter-file sections both pipelines (3 and 6 DoF) share: the ICP fields
+// every stage has, each stage's validation and DRL's escalation rules (paper section 2.5).
+// The planar (yaml_config.hpp) and spatial (yaml_spatial_config.hpp) loaders add their own.
+
+#include <map>
+#include <string>
+
+#include "drl/adapters/yaml_section.hpp"
+#include "drl/pipeline/localizer_config.hpp"
+#include "drl/registration/robust_kernel.hpp"
+#include "drl/validation/validation_config.hpp"
+
+namespace drl::detail {
+
+/// The fields every ICP configuration has (Icp2Config, Icp3Config).
+template <class IcpConfig>
+YamlSection& readIcpCommon(YamlSection& s, IcpConfig& i) {
+  return s.field("max_correspondence_distance", i.max_correspondence_distance)
+      .field("max_iterations", i.max_iterations)
+      .field("translation_epsilon", i.translation_epsilon)
+      .degreesField("rotation_epsilon_deg", i.rotation_epsilon)
+      .field("relative_error_epsilon", i.relative_error_epsilon)
+      .field("max_time", i.max_time)
+      .field("min_correspondences", i.min_correspondences)
+      .enumField("kernel", i.kernel.type,
+                 std::map<std::string, RobustKernelType>{{"none", RobustKernelType::None},
+                                                         {"huber", RobustKernelType::Huber},
+                                                         {"cauchy", RobustKernelType::Cauchy},
+                                                         {"tukey", RobustKernelType::Tukey}})
+      .field("kernel_scale", i.kernel.scale);
+}
+
+inline void readValidation(YamlSection s, ValidationConfig& v) {
+  s.field("inlier_distance", v.inlier_distance)
+      .field("min_points", v.min_points)
+      .field("min_inlier_ratio", v.min_inlier_ratio)
+      .field("max_inlier_rmse", v.max_inlier_rmse)
+      .field("angular_sectors", v.angular_sectors)
+      .field("min_inlier_angular_coverage", v.min_inlier_angular_coverage)
+      .field("max_outlier_angular_dominance", v.max_outlier_angular_dominance)
+      .field("max_correction_translation", v.max_correction_translation)
+      .degreesField("max_correction_rotation_deg", v.max_correction_rotation)
+      .field("max_translation_from_last", v.max_translation_from_last)
+      .degreesField("max_rotation_from_last_deg", v.max_rotation_from_last);
+  s.checkNoUnknownKeys();
+}
+
+/// The tracking and recovery stages and their validations, in this order in both files;
+/// read_stage(section, stage_config) reads one pipeline's stage section.
+template <class PipelineConfig, class ReadStage>
+void readTrackingAndRecovery(YamlSection& top, PipelineConfig& config, ReadStage&& read_stage) {
+  read_stage(top.section("tracking"), config.tracking);
+  read_stage(top.section("recovery"), config.recovery);
+  readValidation(top.section("tracking_validation"), config.localizer.tracking_validation);
+  readValidation(top.section("recovery_validation"), config.localizer.recovery_validation);
+}
+
+/// DRL's escalation rules.
+inline void readEscalation(YamlSection s, EscalationConfig& ec) {
+  s.field("recovery_min_failures", ec.recovery_min_failures)
+      .field("recovery_min_time_without_pose", ec.recovery_min_time_without_pose)
+      .field("lost_after_failures", ec.lost_after_failures)
+      .field("lost_after_time", ec.lost_after_time)
+      .field("max_odometry_translation", ec.max_odometry_translation)
+      .degreesField("max_odometry_rotation_deg", ec.max_odometry_rotation);
+  s.checkNoUnknownKeys();
+}
+
+}  // namespace drl::detail
