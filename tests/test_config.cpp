@@ -1,6 +1,14 @@
+// Parameter files: the documented default files of both pipelines against the built-in
+// defaults (through the sections they share), partial overrides, the planar global stage, and
+// bad files as errors naming the file and the key.
 #include <catch2/catch.hpp>
+#include <cmath>
 #include <drl/adapters/yaml_config.hpp>
+#include <drl/adapters/yaml_spatial_config.hpp>
 #include <fstream>
+#include <string>
+#include <utility>
+#include <vector>
 
 #include "test_support.hpp"
 
@@ -12,17 +20,17 @@ std::string writeYaml(const std::string& name, const std::string& text) {
   std::ofstream(p) << text;
   return p.string();
 }
-}  // namespace
 
-TEST_CASE("the documented default parameter file matches the built-in defaults") {
-  drl::PlanarPipelineConfig loaded;
-  // Start from deliberately different values so every key in the file must be read.
+/// Loads a documented default file over a configuration whose shared keys (tracking,
+/// recovery, their validations, escalation, preprocessing) are deliberately off their
+/// defaults, so every one of those keys in the file must be read, and checks them.
+template <class Config, class Load>
+Config checkSharedDefaults(const std::string& file, Config loaded, Load load) {
   loaded.tracking.icp.max_correspondence_distance = 9.0f;
   loaded.preprocessing.max_points = 1;
   loaded.localizer.tracking_validation.max_correction_rotation = 0.0;
-  loaded.recovery.objective = drl::PlanarObjective::PointToLine;
-  drl::loadPlanarConfig(DRL_SOURCE_DIR "/examples/config/planar_default.yaml", loaded);
-  const drl::PlanarPipelineConfig d;
+  load(file, loaded);
+  const Config d;
   CHECK(loaded.tracking.icp.max_correspondence_distance ==
         d.tracking.icp.max_correspondence_distance);
   CHECK(loaded.tracking.icp.max_iterations == d.tracking.icp.max_iterations);
@@ -39,7 +47,56 @@ TEST_CASE("the documented default parameter file matches the built-in defaults")
         d.localizer.recovery_validation.min_inlier_ratio);
   CHECK(loaded.localizer.escalation.lost_after_failures ==
         d.localizer.escalation.lost_after_failures);
+  return loaded;
+}
+
+/// Matches an error message that mentions every one of `words`.
+class MentionsAll : public Catch::MatcherBase<std::string> {
+ public:
+  explicit MentionsAll(std::vector<std::string> words) : words_(std::move(words)) {}
+  bool match(const std::string& what) const override {
+    for (const auto& w : words_)
+      if (what.find(w) == std::string::npos) return false;
+    return true;
+  }
+  std::string describe() const override {
+    std::string s = "mentions all of:";
+    for (const auto& w : words_) s += " '" + w + "'";
+    return s;
+  }
+
+ private:
+  std::vector<std::string> words_;
+};
+
+/// A parameter file that must be rejected, and what the error must mention.
+struct BadFile {
+  std::string name, text;
+  std::vector<std::string> mentions;
+};
+
+void checkRejected(const std::vector<BadFile>& files, drl::PlanarPipelineConfig& c) {
+  for (const BadFile& b : files) {
+    INFO(b.name);
+    CHECK_THROWS_WITH(drl::loadPlanarConfig(writeYaml(b.name, b.text), c), MentionsAll(b.mentions));
+  }
+}
+}  // namespace
+
+TEST_CASE("the documented default parameter file matches the built-in defaults") {
+  drl::PlanarPipelineConfig start;
+  start.recovery.objective = drl::PlanarObjective::PointToLine;
+  const auto loaded =
+      checkSharedDefaults(DRL_SOURCE_DIR "/examples/config/planar_default.yaml", start,
+                          [](const std::string& f, auto& c) { drl::loadPlanarConfig(f, c); });
   CHECK(std::isinf(loaded.assembly.max_range));
+}
+
+TEST_CASE("the documented 6 DoF parameter file matches the built-in defaults where shared") {
+  drl::SpatialPipelineConfig start;
+  start.recovery.objective = drl::SpatialObjective::PointToPoint;
+  checkSharedDefaults(DRL_SOURCE_DIR "/examples/config/spatial_default.yaml", start,
+                      [](const std::string& f, auto& c) { drl::loadSpatialConfig(f, c); });
 }
 
 TEST_CASE("the global stage's parameters load, and bad ones are errors") {
@@ -65,17 +122,13 @@ TEST_CASE("the global stage's parameters load, and bad ones are errors") {
   CHECK(c.global.method == drl::PlanarGlobalMethod::Features);
   CHECK(c.localizer.global_refinement == drl::Stage::Recovery);
   CHECK(c.global.branch_and_bound.levels == 5);
-  CHECK_THROWS_WITH(drl::loadPlanarConfig(writeYaml("gm.yaml", "global:\n  method: magic\n"), c),
-                    Contains("global.method") && Contains("branch_and_bound"));
-  CHECK_THROWS_WITH(drl::loadPlanarConfig(
-                        writeYaml("gk.yaml", "global:\n  branch_and_bound:\n    level: 3\n"), c),
-                    Contains("global.branch_and_bound.") && Contains("level"));
-  CHECK_THROWS_WITH(drl::loadPlanarConfig(
-                        writeYaml("gl.yaml", "global:\n  branch_and_bound:\n    levels: 40\n"), c),
-                    Contains("levels"));
-  CHECK_THROWS_WITH(
-      drl::loadPlanarConfig(writeYaml("gr.yaml", "global:\n  min_ratio_over_rival: 0.5\n"), c),
-      Contains("min_ratio_over_rival"));
+  checkRejected({{"gm.yaml", "global:\n  method: magic\n", {"global.method", "branch_and_bound"}},
+                 {"gk.yaml",
+                  "global:\n  branch_and_bound:\n    level: 3\n",
+                  {"global.branch_and_bound.", "level"}},
+                 {"gl.yaml", "global:\n  branch_and_bound:\n    levels: 40\n", {"levels"}},
+                 {"gr.yaml", "global:\n  min_ratio_over_rival: 0.5\n", {"min_ratio_over_rival"}}},
+                c);
   // A rejected file leaves the configuration as it was.
   CHECK(c.global.branch_and_bound.levels == 5);
   CHECK(c.localizer.global_ranking.min_ratio_over_rival ==
@@ -96,29 +149,17 @@ TEST_CASE("parameter files override only the keys present") {
 
 TEST_CASE("bad parameter files are errors naming the file and the key") {
   drl::PlanarPipelineConfig c;
-  CHECK_THROWS_WITH(
-      drl::loadPlanarConfig(writeYaml("typo.yaml", "tracking:\n  max_iteration: 7\n"), c),
-      Contains("typo.yaml") && Contains("tracking.") && Contains("max_iteration") &&
-          Contains("max_iterations"));
-  CHECK_THROWS_WITH(
-      drl::loadPlanarConfig(writeYaml("top.yaml", "trackin:\n  max_iterations: 7\n"), c),
-      Contains("unknown key 'trackin'"));
-  CHECK_THROWS_WITH(
-      drl::loadPlanarConfig(writeYaml("type.yaml", "tracking:\n  max_iterations: many\n"), c),
-      Contains("max_iterations") && Contains("many"));
-  CHECK_THROWS_WITH(
-      drl::loadPlanarConfig(writeYaml("enum.yaml", "tracking:\n  objective: ndt\n"), c),
-      Contains("objective") && Contains("point_to_line"));
-  CHECK_THROWS_WITH(drl::loadPlanarConfig(writeYaml("notmap.yaml", "tracking: 3\n"), c),
-                    Contains("mapping"));
-  CHECK_THROWS_WITH(drl::loadPlanarConfig(writeYaml("syntax.yaml", "tracking: [1, 2\n"), c),
-                    Contains("not valid YAML"));
-  CHECK_THROWS_WITH(
-      drl::loadPlanarConfig(writeYaml("neg.yaml", "preprocessing:\n  max_points: -5\n"), c),
-      Contains("negative"));
-  CHECK_THROWS_WITH(
-      drl::loadPlanarConfig(writeYaml("nan.yaml", "preprocessing:\n  voxel_size: .nan\n"), c),
-      Contains("NaN"));
+  checkRejected({{"typo.yaml",
+                  "tracking:\n  max_iteration: 7\n",
+                  {"typo.yaml", "tracking.", "max_iteration", "max_iterations"}},
+                 {"top.yaml", "trackin:\n  max_iterations: 7\n", {"unknown key 'trackin'"}},
+                 {"type.yaml", "tracking:\n  max_iterations: many\n", {"max_iterations", "many"}},
+                 {"enum.yaml", "tracking:\n  objective: ndt\n", {"objective", "point_to_line"}},
+                 {"notmap.yaml", "tracking: 3\n", {"mapping"}},
+                 {"syntax.yaml", "tracking: [1, 2\n", {"not valid YAML"}},
+                 {"neg.yaml", "preprocessing:\n  max_points: -5\n", {"negative"}},
+                 {"nan.yaml", "preprocessing:\n  voxel_size: .nan\n", {"NaN"}}},
+                c);
   CHECK_THROWS_WITH(drl::loadPlanarConfig("/nonexistent/params.yaml", c),
                     Contains("/nonexistent/params.yaml"));
 }

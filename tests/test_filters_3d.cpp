@@ -1,14 +1,18 @@
+#include <algorithm>
 #include <catch2/catch.hpp>
 #include <chrono>
 #include <cmath>
+#include <drl/core/voxel_table.hpp>
 #include <drl/filters/crop_box.hpp>
 #include <drl/filters/neighbour_grid.hpp>
 #include <drl/filters/normal_estimation.hpp>
+#include <drl/filters/pca_normal.hpp>
 #include <drl/filters/radius_outlier_removal.hpp>
 #include <drl/filters/statistical_outlier_removal.hpp>
 #include <drl/filters/stride_sample.hpp>
 #include <drl/sim/random.hpp>
 #include <limits>
+#include <map>
 #include <random>
 #include <vector>
 #ifdef DRL_HAVE_PCL
@@ -73,6 +77,78 @@ TEST_CASE("crop box keeps the inside, or the outside when negative") {
   drl::CropBox().filter(in, out);  // unbounded: only drops non-finite points
   CHECK(out.size() == 4);
   CHECK_THROWS_AS(drl::CropBox(V3(0, 0, 0), V3(1, -1, 1)), drl::Error);
+}
+
+TEST_CASE("voxel table: insert, find, erase in place and O(1) clear, against std::map") {
+  using Key = Eigen::Vector3i;
+  const auto less = [](const Key& a, const Key& b) {
+    return std::lexicographical_compare(a.data(), a.data() + 3, b.data(), b.data() + 3);
+  };
+  drl::VoxelTable<Key> table;
+  std::map<Key, std::uint32_t, decltype(less)> ref(less);
+  std::mt19937_64 rng(7);
+  std::uniform_int_distribution<int> coord(-6, 6);  // small range: long probe runs, many hits
+  std::size_t mismatches = 0;
+  for (int step = 0; step < 20000; ++step) {
+    const Key k(coord(rng), coord(rng), coord(rng));
+    const int op = static_cast<int>(rng() % 3);
+    if (op == 0) {
+      const auto [value, inserted] = table.insert(k, static_cast<std::uint32_t>(step));
+      const auto [it, ref_inserted] = ref.emplace(k, static_cast<std::uint32_t>(step));
+      if (inserted != ref_inserted || value != it->second) ++mismatches;
+    } else if (op == 1) {
+      if (table.erase(k) != (ref.erase(k) == 1)) ++mismatches;
+    } else {
+      const auto it = ref.find(k);
+      if (table.find(k) != (it == ref.end() ? drl::VoxelTable<Key>::kNone : it->second))
+        ++mismatches;
+    }
+  }
+  CHECK(mismatches == 0);
+  CHECK(table.size() == ref.size());
+  std::size_t visited = 0;
+  table.forEach([&](const Key& k, std::uint32_t v) {
+    ++visited;
+    const auto it = ref.find(k);
+    if (it == ref.end() || it->second != v) ++mismatches;
+  });
+  CHECK(visited == ref.size());
+  CHECK(mismatches == 0);
+
+  const std::size_t capacity = table.capacity();
+  table.clear();
+  CHECK(table.empty());
+  CHECK(table.capacity() == capacity);  // cleared in place, nothing freed or allocated
+  CHECK(table.find(ref.begin()->first) == drl::VoxelTable<Key>::kNone);
+  CHECK(table.insert(ref.begin()->first, 3).second);
+
+  // Packed 64-bit keys (VoxelHash3's blocks) go through the same table.
+  drl::VoxelTable<std::uint64_t> packed;
+  packed.reserve(1000);
+  const std::size_t reserved = packed.capacity();
+  for (std::uint64_t i = 0; i < 1000; ++i) packed.insert(i << 21, static_cast<std::uint32_t>(i));
+  CHECK(packed.capacity() == reserved);  // reserve(n) holds n keys without growing
+  CHECK(packed.find(999u << 21) == 999u);
+  CHECK(packed.erase(5u << 21));
+  CHECK(packed.find(5u << 21) == drl::VoxelTable<std::uint64_t>::kNone);
+  CHECK(packed.find(6u << 21) == 6u);
+}
+
+TEST_CASE("PCA normals in 2D and 3D: the direction of least spread") {
+  drl::PcaAccumulator<2> line;
+  for (int i = -5; i <= 5; ++i) line.add(Eigen::Vector2d(i, 0.5 * i + 0.01 * (i % 2)));
+  const auto n2 = drl::pcaNormal<2>(line.covariance());
+  CHECK(std::abs(n2.normal.dot(Eigen::Vector2d(1.0, 0.5).normalized())) < 1e-2);
+  CHECK(n2.normal.norm() == Approx(1.0));
+  CHECK(n2.eigenvalues(0) <= n2.eigenvalues(1));
+
+  drl::PcaAccumulator<3> disc;
+  for (int i = -3; i <= 3; ++i)
+    for (int j = -3; j <= 3; ++j) disc.add(Eigen::Vector3d(i, j, 0.0));
+  const auto n3 = drl::pcaNormal<3>(disc.covariance());
+  CHECK(std::abs(n3.normal.z()) == Approx(1.0));
+  CHECK(n3.eigenvalues(0) == Approx(0.0).margin(1e-12));
+  CHECK(n3.eigenvalues(1) == Approx(4.0));  // variance of -3..3
 }
 
 TEST_CASE("neighbour grid answers k-nearest and radius queries exactly") {

@@ -15,15 +15,6 @@ namespace drl {
 
 namespace detail {
 
-inline void readPlanarStage(YamlSection s, PlanarStageConfig& c) {
-  s.enumField(
-      "objective", c.objective,
-      std::map<std::string, PlanarObjective>{{"point_to_line", PlanarObjective::PointToLine},
-                                             {"point_to_point", PlanarObjective::PointToPoint}});
-  readIcpCommon(s, c.icp);
-  s.checkNoUnknownKeys();
-}
-
 inline void readPlanarSections(YamlSection& top, PlanarPipelineConfig& config) {
   auto a = top.section("assembly");
   a.field("deskew", config.assembly.deskew)
@@ -47,7 +38,11 @@ inline void readPlanarSections(YamlSection& top, PlanarPipelineConfig& config) {
       .field("lookup_resolution", config.map.lookup_resolution);
   m.checkNoUnknownKeys();
 
-  readTrackingAndRecovery(top, config, readPlanarStage);
+  readTrackingAndRecovery(
+      top, config,
+      std::map<std::string, PlanarObjective>{{"point_to_line", PlanarObjective::PointToLine},
+                                             {"point_to_point", PlanarObjective::PointToPoint}},
+      [](YamlSection&, Icp2Config&) {});
   readEscalation(top.section("escalation"), config.localizer.escalation);
   readValidation(top.section("global_validation"), config.localizer.global_validation);
 

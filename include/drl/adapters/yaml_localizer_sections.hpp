@@ -46,12 +46,23 @@ inline void readValidation(YamlSection s, ValidationConfig& v) {
   s.checkNoUnknownKeys();
 }
 
-/// The tracking and recovery stages and their validations, in this order in both files;
-/// read_stage(section, stage_config) reads one pipeline's stage section.
-template <class PipelineConfig, class ReadStage>
-void readTrackingAndRecovery(YamlSection& top, PipelineConfig& config, ReadStage&& read_stage) {
-  read_stage(top.section("tracking"), config.tracking);
-  read_stage(top.section("recovery"), config.recovery);
+/// One stage section: its objective (one of `objectives`), the common ICP fields, then
+/// more(section, icp) for the fields only this pipeline's ICP has.
+template <class StageConfig, class Objective, class More>
+void readStage(YamlSection s, StageConfig& c, const std::map<std::string, Objective>& objectives,
+               More&& more) {
+  s.enumField("objective", c.objective, objectives);
+  more(readIcpCommon(s, c.icp), c.icp);
+  s.checkNoUnknownKeys();
+}
+
+/// The tracking and recovery stages (see readStage) and their validations, in this order in
+/// both pipelines' files.
+template <class PipelineConfig, class Objective, class More>
+void readTrackingAndRecovery(YamlSection& top, PipelineConfig& config,
+                             const std::map<std::string, Objective>& objectives, More&& more) {
+  readStage(top.section("tracking"), config.tracking, objectives, more);
+  readStage(top.section("recovery"), config.recovery, objectives, more);
   readValidation(top.section("tracking_validation"), config.localizer.tracking_validation);
   readValidation(top.section("recovery_validation"), config.localizer.recovery_validation);
 }

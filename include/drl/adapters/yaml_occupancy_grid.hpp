@@ -41,7 +41,8 @@ T mapYamlValue(const YAML::Node& root, const std::string& path, const std::strin
 
 /// Parses a map_server yaml; the image path is resolved relative to the yaml's folder.
 inline MapDescription readMapDescription(const std::string& yaml_path) {
-  if (!std::filesystem::exists(yaml_path)) throw Error("map file '" + yaml_path + "' does not exist");
+  if (!std::filesystem::exists(yaml_path))
+    throw Error("map file '" + yaml_path + "' does not exist");
   YAML::Node root;
   try {
     root = YAML::LoadFile(yaml_path);
@@ -64,15 +65,20 @@ inline MapDescription readMapDescription(const std::string& yaml_path) {
   d.origin_x = xyz[0];
   d.origin_y = xyz[1];
   d.origin_yaw = xyz[2];
-  if (root["negate"].IsDefined()) d.negate = detail::mapYamlValue<double>(root, yaml_path, "negate") != 0.0;
+  if (root["negate"].IsDefined())
+    d.negate = detail::mapYamlValue<double>(root, yaml_path, "negate") != 0.0;
   d.occupied_thresh = detail::mapYamlValue<double>(root, yaml_path, "occupied_thresh");
   d.free_thresh = detail::mapYamlValue<double>(root, yaml_path, "free_thresh");
   if (root["mode"].IsDefined()) {
     const auto m = detail::mapYamlValue<std::string>(root, yaml_path, "mode");
-    if (m == "trinary") d.mode = MapMode::Trinary;
-    else if (m == "scale") d.mode = MapMode::Scale;
-    else if (m == "raw") d.mode = MapMode::Raw;
-    else throw Error("map file '" + yaml_path + "': unknown mode '" + m + "' (trinary, scale or raw)");
+    if (m == "trinary")
+      d.mode = MapMode::Trinary;
+    else if (m == "scale")
+      d.mode = MapMode::Scale;
+    else if (m == "raw")
+      d.mode = MapMode::Raw;
+    else
+      throw Error("map file '" + yaml_path + "': unknown mode '" + m + "' (trinary, scale or raw)");
   }
   checkMapDescription(d, yaml_path);
   return d;

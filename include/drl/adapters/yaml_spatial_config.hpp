@@ -17,15 +17,6 @@ namespace drl {
 
 namespace detail {
 
-inline void readSpatialStage(YamlSection s, SpatialStageConfig& c) {
-  s.enumField(
-      "objective", c.objective,
-      std::map<std::string, SpatialObjective>{{"point_to_plane", SpatialObjective::PointToPlane},
-                                              {"point_to_point", SpatialObjective::PointToPoint}});
-  readIcpCommon(s, c.icp).field("min_information_ratio", c.icp.min_information_ratio);
-  s.checkNoUnknownKeys();
-}
-
 /// A 3-vector written as [x, y, z] in the preprocessing section.
 inline void readVector3(YamlSection& s, const std::string& key, Eigen::Vector3f& v) {
   std::vector<double> xyz{v.x(), v.y(), v.z()};
@@ -54,7 +45,13 @@ inline void readSpatialSections(YamlSection& top, SpatialPipelineConfig& config)
       .field("search_resolution", config.map.search_resolution);
   m.checkNoUnknownKeys();
 
-  readTrackingAndRecovery(top, config, readSpatialStage);
+  readTrackingAndRecovery(
+      top, config,
+      std::map<std::string, SpatialObjective>{{"point_to_plane", SpatialObjective::PointToPlane},
+                                              {"point_to_point", SpatialObjective::PointToPoint}},
+      [](YamlSection& s, Icp3Config& icp) {
+        s.field("min_information_ratio", icp.min_information_ratio);
+      });
 
   auto r = top.section("reacquisition");
   OrientationSearchConfig& rc = config.reacquisition;

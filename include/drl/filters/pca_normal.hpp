@@ -49,13 +49,21 @@ struct PcaNormal {
   Eigen::Matrix<double, Dim, 1> eigenvalues;  // ascending
 };
 
-/// Normal and eigenvalues of a covariance. Closed-form eigen-decomposition (Eigen's
-/// computeDirect: the roots of the characteristic polynomial) rather than iterative QR: a 2x2
-/// or 3x3 symmetric matrix needs no iteration, and it is several times faster per point.
+/// Normal and eigenvalues of a covariance. 3x3: the closed form (Eigen's computeDirect, the
+/// trigonometric roots of the characteristic cubic, Smith 1961), several times faster per
+/// point than iterating, which matters for per-frame 3D normals. 2x2: Eigen's iterative
+/// solver; grid-map normals are computed once per map, and on isotropic neighbourhoods (a
+/// lone block of cells, where every direction is an eigenvector) it picks the eigenvector the
+/// grid-map normals have always had, so maps keep bit-identical normals and the poses
+/// matched against them.
 template <int Dim>
 PcaNormal<Dim> pcaNormal(const Eigen::Matrix<double, Dim, Dim>& covariance) {
   Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, Dim, Dim>> eig;
-  eig.computeDirect(covariance);
+  if constexpr (Dim == 3) {
+    eig.computeDirect(covariance);
+  } else {
+    eig.compute(covariance);
+  }
   return {eig.eigenvectors().col(0), eig.eigenvalues()};
 }
 
