@@ -20,6 +20,7 @@
 // user computes from them never depends on the hash function or the table capacity.
 
 #include <Eigen/Core>
+#include <bit>
 #include <cstdint>
 #include <limits>
 #include <type_traits>
@@ -29,29 +30,26 @@
 namespace drl {
 
 /// Hash of a voxel key: an Eigen vector of integer voxel coordinates (up to 3) or one packed
-/// 64-bit key. Each coordinate is multiplied by its own large odd constant and the sum mixed
-/// by a 64-bit finaliser (MurmurHash3's fmix64, Appleby 2011): linear probing uses the low
-/// bits, which must depend on every coordinate, and neighbouring voxels (keys differing by 1)
-/// must not land in neighbouring slots, or their probe runs would merge.
+/// 64-bit key. Multiplicative (Fibonacci) hashing, Knuth, TAOCP vol. 3, 6.4: each coordinate
+/// times its own large odd constant (the first is 2^64 / golden ratio), combined by xor; the
+/// table takes the top bits of the product, which spread the regular lattice of voxel keys
+/// (neighbours differing by 1) evenly over the slots at the cost of one multiply per axis.
 struct VoxelKeyHash {
   template <class Key>
   std::uint64_t operator()(const Key& key) const {
     constexpr std::uint64_t kOdd[3] = {0x9E3779B97F4A7C15ull, 0xC2B2AE3D27D4EB4Full,
                                        0x165667B19E3779F9ull};
-    std::uint64_t h = 0;
     if constexpr (std::is_integral_v<Key>) {
-      h = static_cast<std::uint64_t>(key) * kOdd[0];
+      return static_cast<std::uint64_t>(key) * kOdd[0];
     } else {
       static_assert(Key::SizeAtCompileTime >= 1 && Key::SizeAtCompileTime <= 3,
                     "VoxelKeyHash: a voxel key has 1 to 3 integer coordinates");
+      std::uint64_t h = 0;
       for (int d = 0; d < Key::SizeAtCompileTime; ++d) {
         h ^= static_cast<std::uint64_t>(key[d]) * kOdd[d];
       }
+      return h;
     }
-    h ^= h >> 33;
-    h *= 0xFF51AFD7ED558CCDull;
-    h ^= h >> 33;
-    return h;
   }
 };
 
@@ -148,13 +146,17 @@ class VoxelTable {
     std::uint32_t generation = 0;  // current generation = occupied
   };
 
-  std::size_t slotOf(const Key& key) const { return static_cast<std::size_t>(Hash{}(key)) & mask_; }
+  /// The top log2(capacity) bits of the hash (see VoxelKeyHash).
+  std::size_t slotOf(const Key& key) const {
+    return static_cast<std::size_t>(Hash{}(key) >> shift_);
+  }
 
   void rehash(std::size_t capacity) {
     std::vector<Slot> old(capacity);
     old.swap(slots_);
     const std::uint32_t old_generation = generation_;
     mask_ = capacity - 1;
+    shift_ = 64 - std::countr_zero(capacity);
     generation_ = 1;
     size_ = 0;
     for (const Slot& s : old) {
@@ -164,6 +166,7 @@ class VoxelTable {
 
   std::vector<Slot> slots_;
   std::size_t mask_ = 0;
+  int shift_ = 63;  // 64 - log2(capacity)
   std::size_t size_ = 0;
   std::uint32_t generation_ = 1;
 };
