@@ -7,18 +7,24 @@
 # and are rebuilt alone when only one of them changes.
 find_package(CLI11 CONFIG REQUIRED)
 
+# What every program's translation units compile and link with (also for object libraries of
+# program code shared by several programs or tests).
+function(drl_program_settings target)
+  target_link_libraries(${target} PRIVATE drl_tooling drl_project_options CLI11::CLI11)
+  # The programs' shared option and report headers (examples/program_*.hpp).
+  target_include_directories(${target} PRIVATE ${PROJECT_SOURCE_DIR}/examples)
+  if(TARGET drl::pcl)
+    target_link_libraries(${target} PRIVATE drl::pcl)
+  endif()
+endfunction()
+
 function(drl_add_programs)
   file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
   foreach(source IN LISTS sources)
     get_filename_component(name ${source} NAME_WE)
     file(GLOB parts CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${name}/*.cpp)
     add_executable(${name} ${source} ${parts})
-    target_link_libraries(${name} PRIVATE drl_tooling drl_project_options CLI11::CLI11)
-    # The programs' shared option and report headers (examples/program_*.hpp).
-    target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/examples)
-    if(TARGET drl::pcl)
-      target_link_libraries(${name} PRIVATE drl::pcl)
-    endif()
+    drl_program_settings(${name})
     install(TARGETS ${name} RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
   endforeach()
 endfunction()

@@ -1,3 +1,12 @@
 # Every examples/<name>.cpp is one installed example program named <name>; the .cpp files in a
 # folder examples/<name>/ are more translation units of it (drl_localize: one per pipeline).
 drl_add_programs()
+
+# The 6 DoF program (runSpatial) is compiled once and linked by drl_localize (for .pcd / .ply
+# maps), drl_localize_3d and the tests that call it as a function (tests/test_localize_3d.cpp).
+if(TARGET drl::pcl)
+  add_library(drl_localize_spatial OBJECT shared/localize_spatial.cpp)
+  drl_program_settings(drl_localize_spatial)
+  target_link_libraries(drl_localize PRIVATE drl_localize_spatial)
+  target_link_libraries(drl_localize_3d PRIVATE drl_localize_spatial)
+endif()

@@ -42,6 +42,10 @@ foreach(group IN LISTS drl_test_groups)
   catch_discover_tests(${group} TEST_PREFIX "${group}: " WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}
                        PROPERTIES ENVIRONMENT "DRL_TOOLS_DIR=${PROJECT_BINARY_DIR}/tools")
 endforeach()
+# test_localize_3d calls the 6 DoF program as a function: the object code drl_localize links.
+if(TARGET drl_localize_spatial)
+  target_link_libraries(drl_tests_3d PRIVATE drl_localize_spatial CLI11::CLI11)
+endif()
 # The programs the tests run (through DRL_TOOLS_DIR / DRL_BINARY_DIR) are built with them.
 add_custom_target(drl_tests)
 add_dependencies(drl_tests ${drl_test_groups})

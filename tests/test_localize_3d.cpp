@@ -1,6 +1,6 @@
-// drl_localize_3d's run function (examples/localize_3d_run.hpp, callable from drl_localize) on
-// a short simulated depth dataset of the built-in synthetic scene: a trajectory and diagnostics
-// come out, bad input exits with 2.
+// drl_localize_3d's run function (examples/localize_3d_run.hpp, the object code drl_localize
+// links) on a short simulated depth dataset of the built-in synthetic scene: a trajectory and
+// diagnostics come out, bad input exits with 2.
 #include <catch2/catch.hpp>
 #include <cstdlib>
 #include <drl/sim/camera_trajectory.hpp>
@@ -15,7 +15,7 @@
 #ifdef DRL_HAVE_PCL
 #include <drl/adapters/pcl_io.hpp>
 
-#include "../examples/localize_3d_run.hpp"
+#include "../examples/localize_planar.hpp"
 #endif
 
 namespace {
@@ -24,7 +24,7 @@ int run(std::vector<std::string> args) {
   args.insert(args.begin(), "drl_localize_3d");
   std::vector<char*> argv;
   for (auto& a : args) argv.push_back(a.data());
-  return drl::examples::runSpatial(static_cast<int>(argv.size()), argv.data());
+  return drl::examples::runSpatialProgram(static_cast<int>(argv.size()), argv.data());
 }
 
 void writePly(const std::string& path, const drl::PointCloud& c) {

@@ -1,5 +1,5 @@
-// drl_localize's 6 DoF program for point-cloud maps (drl_localize_3d's runSpatial), compiled on
-// its own: see examples/localize_planar.hpp.
+// drl_localize_3d's whole program (runSpatial, examples/localize_3d_run.hpp), compiled once into
+// an object library that drl_localize, drl_localize_3d and the tests link (examples/CMakeLists.txt).
 // clang-format off
 #include "localize_planar.hpp"  // first: see its note on EIGEN_MALLOC_ALREADY_ALIGNED
 // clang-format on
