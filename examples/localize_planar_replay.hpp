@@ -27,9 +27,15 @@ namespace drl::examples {
 /// Point-to-line or point-to-point ICP, as the configuration's objective says.
 using PlanarIcp = EitherRegistration<Icp2<PointToLine>, Icp2<PointToPoint>>;
 
+/// The ready-made 3 DoF bundle with the objective chosen at run time in both stages.
 template <class Global>
-using PlanarReplayLocalizer =
-    Localizer<PlanarMap<LookupGrid2>, PlanarPreprocessor<>, PlanarIcp, PlanarIcp, Global>;
+struct PlanarReplayPolicies : PlanarPolicies<PointToLine, PointToPoint, Global> {
+  using Tracking = PlanarIcp;
+  using Recovery = PlanarIcp;
+};
+
+template <class Global>
+using PlanarReplayLocalizer = Localizer<PlanarReplayPolicies<Global>>;
 
 /// The whole replay with global stage `global` (moved into the localizer); returns 0.
 template <class Global>
