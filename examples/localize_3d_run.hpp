@@ -43,8 +43,12 @@ namespace drl::examples {
 
 /// Point-to-plane or point-to-point 3D ICP, as the configuration's objective says.
 using SpatialIcp = EitherRegistration<Icp3<PointToPlane>, Icp3<PointToPoint>>;
-using SpatialReplayLocalizer = Localizer<SpatialMap<VoxelHash3>, SpatialPreprocessor, SpatialIcp,
-                                         SpatialIcp, OrientationSearch>;
+/// The ready-made 6 DoF bundle with the objective chosen at run time in both stages.
+struct SpatialReplayPolicies : SpatialPolicies<PointToPlane, PointToPlane, OrientationSearch> {
+  using Tracking = SpatialIcp;
+  using Recovery = SpatialIcp;
+};
+using SpatialReplayLocalizer = Localizer<SpatialReplayPolicies>;
 
 namespace spatial_detail {
 

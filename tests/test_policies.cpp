@@ -239,8 +239,9 @@ TEST_CASE("docs/architecture.md quotes the minimal policies exactly as they comp
     s << in.rdbuf();
     return s.str();
   };
-  const std::string source = read(std::string(DRL_SOURCE_DIR) + "/tests/test_policies.cpp");
-  const std::string doc = read(std::string(DRL_SOURCE_DIR) + "/docs/architecture.md");
+  // Literal concatenation: GCC 12 at -O3 reports a false -Warray-bounds for std::string + here.
+  const std::string source = read(DRL_SOURCE_DIR "/tests/test_policies.cpp");
+  const std::string doc = read(DRL_SOURCE_DIR "/docs/architecture.md");
   int blocks = 0;
   const std::string begin = "\n// doc:begin ", finish = "\n// doc:end";
   for (std::size_t at = source.find(begin); at != std::string::npos;
