@@ -16,11 +16,10 @@ set(drl_tests_3d_sources test_depth_simulation.cpp test_filters_3d.cpp test_loca
 # Tests of PCL's registration, keypoint and descriptor templates (16-34 s per file to compile).
 set(drl_tests_pcl_sources test_feature_global_3d.cpp test_pcl_global.cpp
                           test_pcl_registration_3d.cpp)
-# GCC 12 at -O3 reports a false -Wmaybe-uninitialized inside Eigen's JacobiSVD when PCL's NDT is
-# instantiated (raised after inlining, so a pragma in the file cannot reach it once PCL comes
-# from the precompiled header).
-set_source_files_properties(test_pcl_registration_3d.cpp PROPERTIES COMPILE_OPTIONS
-                                                                   -Wno-maybe-uninitialized)
+# test_pcl_registration_3d.cpp must include drl's PCL registration adapters before Eigen (their
+# pragmas silence GCC 12's false warnings in PCL's registration templates, which only work
+# ahead of the first Eigen line): no precompiled header in front of it.
+set_source_files_properties(test_pcl_registration_3d.cpp PROPERTIES SKIP_PRECOMPILE_HEADERS ON)
 file(GLOB drl_all_test_sources RELATIVE ${CMAKE_CURRENT_SOURCE_DIR} CONFIGURE_DEPENDS
      ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
 set(drl_tests_core_sources ${drl_all_test_sources})
