@@ -4,6 +4,7 @@
 #include <catch2/catch.hpp>
 #include <cstdlib>
 #include <filesystem>
+#include <functional>
 #include <map>
 #include <string>
 
@@ -21,9 +22,14 @@ inline std::string toolsDir() {
   return env ? std::string(env) : std::string(DRL_BINARY_DIR) + "/tools";
 }
 
-/// A scratch directory for one test, emptied first.
+/// A scratch directory for one test case, emptied first. ctest runs every test case as its own
+/// process, in parallel, so the directory is keyed by the running test case as well as by
+/// `name`: two cases that ask for the same name never empty each other's files.
 inline std::filesystem::path scratchDir(const std::string& name) {
-  const auto dir = std::filesystem::path(DRL_BINARY_DIR) / "test_scratch" / name;
+  const std::string test_case = Catch::getResultCapture().getCurrentTestName();
+  const auto key = std::hash<std::string>{}(test_case);
+  const auto dir = std::filesystem::path(DRL_BINARY_DIR) / "test_scratch" / name /
+                   std::to_string(key % 1000000007u);
   std::filesystem::remove_all(dir);
   std::filesystem::create_directories(dir);
   return dir;
