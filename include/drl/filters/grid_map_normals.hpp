@@ -21,8 +21,12 @@ struct PlanarMapCloud {
   std::vector<Eigen::Vector2f> normals;  // unit, towards free space; zero where undefined
 };
 
-inline PlanarMapCloud planarMapFromGrid(const OccupancyGrid& grid, double normal_radius = 0.05,
-                                        int occupied_threshold = OccupancyGrid::kOccupied) {
+/// `Grid` is an OccupancyGrid or a type with its cell interface (at, inside, cellCenter, origin,
+/// resolution, occupiedCount). A template also so that the per-cell eigen-decomposition is
+/// compiled only where a map is prepared, not in every file including the planar localizer.
+template <class Grid>
+PlanarMapCloud planarMapFromGrid(const Grid& grid, double normal_radius = 0.05,
+                                 int occupied_threshold = OccupancyGrid::kOccupied) {
   PlanarMapCloud out;
   const int k = std::max(1, static_cast<int>(std::ceil(normal_radius / grid.resolution)));
   const double r2 = (k + 0.5) * (k + 0.5);

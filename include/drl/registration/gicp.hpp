@@ -63,10 +63,13 @@ namespace detail {
 /// Plane-regularised covariance of each point's neighbourhood (Segal et al. 2009, III.B):
 /// V diag(epsilon, 1, 1) V^T with V the eigenvectors of the sample covariance, normal V.col(0).
 /// Points with fewer than min_neighbours get a zero covariance and a zero normal (invalid).
-inline void planeCovariances(const std::vector<Eigen::Vector3f>& points, const KdTree3& tree,
-                             const GicpConfig& c, std::vector<Eigen::Matrix3f>& covariances,
-                             std::vector<Eigen::Vector3f>& normals,
-                             std::vector<KdTree3::Neighbour>& scratch) {
+/// A template (over the point list and its kd-tree) so that the eigen-decompositions are compiled
+/// only where GICP runs, not in every file that includes this header.
+template <class Points, class Tree>
+void planeCovariances(const Points& points, const Tree& tree, const GicpConfig& c,
+                      std::vector<Eigen::Matrix3f>& covariances,
+                      std::vector<Eigen::Vector3f>& normals,
+                      std::vector<typename Tree::Neighbour>& scratch) {
   covariances.resize(points.size());
   normals.resize(points.size());
   const Eigen::Vector3d reg(c.plane_epsilon, 1.0, 1.0);
@@ -78,11 +81,11 @@ inline void planeCovariances(const std::vector<Eigen::Vector3f>& points, const K
       continue;
     }
     Eigen::Vector3d mean = Eigen::Vector3d::Zero();
-    for (const auto& n : scratch) mean += tree.point(n.index).cast<double>();
+    for (const auto& n : scratch) mean += tree.point(n.index).template cast<double>();
     mean /= static_cast<double>(scratch.size());
     Eigen::Matrix3d C = Eigen::Matrix3d::Zero();
     for (const auto& n : scratch) {
-      const Eigen::Vector3d d = tree.point(n.index).cast<double>() - mean;
+      const Eigen::Vector3d d = tree.point(n.index).template cast<double>() - mean;
       C.noalias() += d * d.transpose();
     }
     C /= static_cast<double>(scratch.size());

@@ -77,10 +77,9 @@ class Ndt3 {
   /// Builds the cell Gaussians at config.resolution (once per map; the Localizer calls it).
   template <class Search>
   void prepare(const SpatialMap<Search>& map) {
-    prepare(map.points);
+    prepareCells(map.points);
     prepared_ = detail::MapKey::of(map);
   }
-  void prepare(const std::vector<Eigen::Vector3f>& points);
 
   /// Aligns `source` (sensor frame) to the prepared map starting from `guess`. Non-finite
   /// source points are skipped. Throws drl::Error when prepare(map) was not called for `map`.
@@ -107,7 +106,13 @@ class Ndt3 {
     std::uint32_t matched = 0;
   };
 
-  Evaluation evaluate(const std::vector<Eigen::Vector3f>& source, const Pose3& T) const;
+  // Templates over the point lists (always std::vector<Eigen::Vector3f> here) so that their
+  // eigen-decompositions and Hessians are compiled only where NDT runs, not in every file that
+  // includes this header.
+  template <class Points>
+  void prepareCells(const Points& points);
+  template <class Points>
+  Evaluation evaluate(const Points& source, const Pose3& T) const;
 
   bool cellKey(const Eigen::Vector3d& p, std::int32_t v[3]) const {
     for (int a = 0; a < 3; ++a) {
@@ -130,7 +135,8 @@ class Ndt3 {
 
 // ---------------------------------------------------------------------------------------------
 
-inline void Ndt3::prepare(const std::vector<Eigen::Vector3f>& points) {
+template <class Points>
+void Ndt3::prepareCells(const Points& points) {
   if (!(config.resolution > 0.0f)) throw Error("ndt: resolution must be positive");
   if (!(config.outlier_ratio > 0.0 && config.outlier_ratio < 1.0)) {
     throw Error("ndt: outlier_ratio must be in (0, 1)");
@@ -192,12 +198,11 @@ inline void Ndt3::prepare(const std::vector<Eigen::Vector3f>& points) {
   const double d3 = -std::log(c2);
   d1_ = -std::log(c1 + c2) - d3;
   d2_ = -2.0 * std::log((-std::log(c1 * std::exp(-0.5) + c2) - d3) / d1_);
-  prepared_ = detail::MapKey::of(points);
-  is_prepared_ = true;
+  is_prepared_ = true;  // prepare(map) records which map
 }
 
-inline Ndt3::Evaluation Ndt3::evaluate(const std::vector<Eigen::Vector3f>& source,
-                                       const Pose3& T) const {
+template <class Points>
+Ndt3::Evaluation Ndt3::evaluate(const Points& source, const Pose3& T) const {
   static constexpr std::int32_t kOffsets7[7][3] = {{0, 0, 0},  {1, 0, 0}, {-1, 0, 0}, {0, 1, 0},
                                                    {0, -1, 0}, {0, 0, 1}, {0, 0, -1}};
   Evaluation out;

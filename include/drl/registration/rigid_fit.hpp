@@ -15,16 +15,21 @@
 
 namespace drl {
 
-/// Rotation maximising tr(R C) (Umeyama 1991, eq. 39-40 with the reflection guard).
-inline Eigen::Matrix3d kabschRotation(const Eigen::Matrix3d& C) {
+/// Rotation maximising tr(R C) (Umeyama 1991, eq. 39-40 with the reflection guard). Templates
+/// over Eigen's matrix types (like the fits below) so that the SVD is compiled only where a fit
+/// runs, not in every file that includes a registration header.
+template <class Covariance>
+Eigen::Matrix3d kabschRotation(const Eigen::MatrixBase<Covariance>& C) {
   const Eigen::JacobiSVD<Eigen::Matrix3d> svd(C, Eigen::ComputeFullU | Eigen::ComputeFullV);
   Eigen::Vector3d d(1.0, 1.0, (svd.matrixV() * svd.matrixU().transpose()).determinant());
   return svd.matrixV() * d.asDiagonal() * svd.matrixU().transpose();
 }
 
 /// q = T p fit from the weighted means and the cross-covariance C defined above.
-inline Pose3 rigidFitFromCovariance(const Eigen::Vector3d& mean_p, const Eigen::Vector3d& mean_q,
-                                    const Eigen::Matrix3d& C) {
+template <class MeanP, class MeanQ, class Covariance>
+Pose3 rigidFitFromCovariance(const Eigen::MatrixBase<MeanP>& mean_p,
+                             const Eigen::MatrixBase<MeanQ>& mean_q,
+                             const Eigen::MatrixBase<Covariance>& C) {
   Pose3 T = Pose3::Identity();
   T.linear() = kabschRotation(C);
   T.translation() = mean_q - T.linear() * mean_p;
