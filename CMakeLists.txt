@@ -70,8 +70,13 @@ endif()
 # --- Settings for the project's own executables (never exported) --------------------------
 # Warnings as errors for our code only. No -march=native: Debian's PCL is built without it and
 # sharing Eigen objects across that boundary crashes (see docs/pitfalls in ARCHITECTURE).
+add_library(drl_warnings INTERFACE)
+target_compile_options(drl_warnings INTERFACE -Wall -Wextra -Wpedantic -Werror)
+# drl_project_options: what the tests and the programs they run compile with. DRL_SANITIZE adds
+# ASan + UBSan there only: code the test command never runs (the benchmarks, the programs no
+# test starts) links drl_warnings instead and is built, with the same warnings, unsanitized.
 add_library(drl_project_options INTERFACE)
-target_compile_options(drl_project_options INTERFACE -Wall -Wextra -Wpedantic -Werror)
+target_link_libraries(drl_project_options INTERFACE drl_warnings)
 if(DRL_SANITIZE)
   # GCC 12 reports false maybe-uninitialized warnings inside the standard library when ASan
   # instruments it (e.g. std::function in Catch2's main); they are not ours to fix.
@@ -93,6 +98,13 @@ target_include_directories(drl_tooling INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/too
 # libpng: PNG images written by the tools (evaluation plot data, depth image previews).
 find_package(PNG REQUIRED)
 target_link_libraries(drl_tooling INTERFACE drl drl_io PNG::PNG)
+
+# drl's ready-made localizers (drl/pipeline/ready_made.hpp) compiled once for the project's
+# programs, tests and benchmarks, as a user's program does it: in one translation unit.
+if(DRL_BUILD_EXAMPLES OR DRL_BUILD_TESTS OR DRL_BUILD_BENCHMARKS)
+  add_library(drl_ready_made OBJECT examples/shared/ready_made_localizers.cpp)
+  target_link_libraries(drl_ready_made PUBLIC drl drl_project_options)
+endif()
 
 include(cmake/DrlPrograms.cmake)
 if(DRL_BUILD_EXAMPLES)

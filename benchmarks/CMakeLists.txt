@@ -5,7 +5,9 @@ file(GLOB drl_bench_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/bench_
 foreach(source IN LISTS drl_bench_sources)
   get_filename_component(name ${source} NAME_WE)
   add_executable(${name} ${source})
-  target_link_libraries(${name} PRIVATE drl_tooling drl_project_options benchmark::benchmark)
+  # drl_warnings, not drl_project_options: benchmarks are never sanitized (the test command
+  # builds them but does not run them).
+  target_link_libraries(${name} PRIVATE drl_tooling drl_warnings benchmark::benchmark)
   # Headers shared with the programs (examples/pcl_*.hpp).
   target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/examples)
   if(TARGET drl::pcl)

@@ -9,8 +9,15 @@ find_package(CLI11 CONFIG REQUIRED)
 
 # What every program's translation units compile and link with (also for object libraries of
 # program code shared by several programs or tests).
+#
+# Programs in DRL_PROGRAMS_NOT_RUN_BY_TESTS (set by the calling folder) link drl_warnings instead
+# of drl_project_options: the test command never starts them, so they are not sanitized.
 function(drl_program_settings target)
-  target_link_libraries(${target} PRIVATE drl_tooling drl_project_options CLI11::CLI11)
+  if(target IN_LIST DRL_PROGRAMS_NOT_RUN_BY_TESTS)
+    target_link_libraries(${target} PRIVATE drl_tooling drl_warnings CLI11::CLI11)
+  else()
+    target_link_libraries(${target} PRIVATE drl_tooling drl_project_options CLI11::CLI11)
+  endif()
   # The programs' shared option and report headers (examples/program_*.hpp).
   target_include_directories(${target} PRIVATE ${PROJECT_SOURCE_DIR}/examples)
   if(TARGET drl::pcl)

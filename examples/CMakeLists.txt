@@ -10,3 +10,6 @@ if(TARGET drl::pcl)
   target_link_libraries(drl_localize PRIVATE drl_localize_spatial)
   target_link_libraries(drl_localize_3d PRIVATE drl_localize_spatial)
 endif()
+
+# The shortest replay program: the ready-made 3 DoF localizer, compiled in its own unit.
+target_link_libraries(replay_ready_made PRIVATE drl_ready_made)

@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # How much a user pays to include drl: compiles (-O2, one job at a time, N runs each)
-# benchmarks/compile_time/replay_planar.cpp, a program that replays a dataset through the
+# examples/replay_ready_made.cpp, a program that replays a dataset through the
 # ready-made 3 DoF localizer with branch and bound, and eigen_only.cpp, which includes only
 # <Eigen/Dense>, and prints the compiler's CPU time (user + sys) for each and their ratio.
 # CPU time rather than wall time, so that another load on the machine changes it less.
@@ -19,6 +19,8 @@ measure() {
   done | median
 }
 eigen=$(measure "$root/benchmarks/compile_time/eigen_only.cpp")
-replay=$(measure "$root/benchmarks/compile_time/replay_planar.cpp")
-awk -v e="$eigen" -v r="$replay" 'BEGIN {
-  printf "eigen_only.cpp     %6.2f s CPU\nreplay_planar.cpp  %6.2f s CPU\nratio              %6.2f x\n", e, r, r / e }'
+replay=$(measure "$root/examples/replay_ready_made.cpp")
+instantiation=$(measure "$root/examples/shared/ready_made_localizers.cpp")
+awk -v e="$eigen" -v r="$replay" -v i="$instantiation" 'BEGIN {
+  printf "eigen_only.cpp     %6.2f s CPU\nreplay_ready_made.cpp  %6.2f s CPU\nratio              %6.2f x\n", e, r, r / e
+  printf "(compiled once per program: ready_made_localizers.cpp %6.2f s CPU)\n", i }'

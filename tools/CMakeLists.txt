@@ -1,4 +1,7 @@
-# Every tools/<name>.cpp is one installed command-line tool named <name>.
+# Every tools/<name>.cpp is one installed command-line tool named <name>. The tests start
+# drl_simulate, drl_simulate_depth and drl_evaluate (sanitized with DRL_SANITIZE); the others
+# are exercised through their headers.
+set(DRL_PROGRAMS_NOT_RUN_BY_TESTS drl_compare_3d drl_track_tilting_laser drl_traj_to_tum)
 drl_add_programs()
 
 # drl_evaluate parses its command line with CLI11 (cmake/DrlPrograms.cmake may link it for every

@@ -72,13 +72,7 @@ class Localizer {
   Localizer() = default;
   Localizer(MapType map, PreprocessorType p, TrackingType t, RecoveryType r = {},
             LocalizerConfig c = {})
-      : config(c),
-        preprocess(std::move(p)),
-        tracking(std::move(t)),
-        recovery(std::move(r)),
-        map_(std::move(map)) {
-    prepareStages();
-  }
+      : Localizer(std::move(map), std::move(p), std::move(t), std::move(r), GlobalType{}, c) {}
 
   /// With a global stage (paper section 2.3): it runs when there is no pose and when tracking
   /// is lost, then tracking resumes from its result.
@@ -175,14 +169,9 @@ class Localizer {
   }
 
   /// Stages that precompute per-map data (NDT cells, global-search grids) do it here, once.
-  void prepareStages() {
-    auto prepare = [this](auto& stage) {
-      if constexpr (requires { stage.prepare(map_); }) stage.prepare(map_);
-    };
-    prepare(tracking);
-    prepare(recovery);
-    prepare(global);
-  }
+  /// Defined outside the class, like update(): an explicit instantiation declaration
+  /// (drl/pipeline/ready_made.hpp) then keeps the map preparation out of a user's file.
+  void prepareStages();
 
   template <class Stage_, class Cloud>
   bool runStage(Stage stage, Stage_& reg, const ValidationConfig& vc, const Pose3& guess,
@@ -214,6 +203,16 @@ class Localizer {
 };
 
 // ---------------------------------------------------------------------------------------------
+
+template <class P>
+void Localizer<P>::prepareStages() {
+  auto prepare = [this](auto& stage) {
+    if constexpr (requires { stage.prepare(map_); }) stage.prepare(map_);
+  };
+  prepare(tracking);
+  prepare(recovery);
+  prepare(global);
+}
 
 template <class P>
 template <class Stage_, class Cloud>
