@@ -1,14 +1,16 @@
 #pragma once
 // Synthetic 3D scenes with exact ground truth and the recovery check shared by the 3D
 // registration tests (test_registration_3d.cpp: drl's policies, test_pcl_registration_3d.cpp:
-// the PCL-backed ones): a stratified-random room corner, a single plane, maps over them and
-// sensor clouds sampled from them.
+// the PCL-backed ones): a stratified-random room corner, a single plane, a loaded map cloud,
+// maps over them and sensor clouds sampled from them.
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 #include <algorithm>
+#include <catch2/catch.hpp>
 #include <cmath>
 #include <cstddef>
+#include <drl/core/point_cloud.hpp>
 #include <drl/core/pose.hpp>
 #include <drl/registration/registration_result.hpp>
 #include <drl/search/kdtree.hpp>
@@ -92,6 +94,14 @@ inline Scene singlePlane(float h = 0.025f) {
   return s;
 }
 
+/// A loaded map cloud (with normals) as a scene, to sample sources from and build maps over.
+inline Scene sceneOf(const drl::PointCloud& cloud) {
+  Scene s;
+  s.points = cloud.points;
+  s.normals = cloud.normals;
+  return s;
+}
+
 template <class Search = drl::KdTree3>
 drl::SpatialMap<Search> makeMap(const Scene& s, float max_distance, Search search = {}) {
   drl::SpatialMap<Search> m;
@@ -149,5 +159,14 @@ Recovery recover(const Policy& policy, const Map& map, const std::vector<Vec3>& 
             << " iterations, " << (r).result.correspondences << " matches, rmse "                  \
             << (r).result.rmse << ", error " << (r).dt * 1000 << " mm / " << drl::degrees((r).dr)  \
             << " deg")
+
+/// The check of a recovered offset: a usable result within max_dt (m) and max_dr_deg (degrees)
+/// of the truth, reported under `name`.
+inline void checkRecovered(const char* name, const Recovery& r, double max_dt, double max_dr_deg) {
+  REPORT(name, r);
+  CHECK(r.result.usable());
+  CHECK(r.dt < max_dt);
+  CHECK(r.dr < drl::radians(max_dr_deg));
+}
 
 }  // namespace registration_scenes

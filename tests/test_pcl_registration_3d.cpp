@@ -35,10 +35,8 @@ TEST_CASE("PCL-backed policies recover a known SE(3) offset on a noise-free room
   auto check = [&](const char* name, auto policy, double max_dt, double max_dr) {
     policy.prepare(kd);
     const Recovery r = recover(policy, kd, source, kSensor, guess);
+    checkRecovered(name, r, max_dt, max_dr);
     REPORT(name, r);
-    CHECK(r.result.usable());
-    CHECK(r.dt < max_dt);
-    CHECK(r.dr < drl::radians(max_dr));
     CHECK(r.result.correspondences > 1000);
   };
   check("pcl icp", drl::PclIcp(), 0.005, 0.2);
@@ -107,20 +105,14 @@ TEST_CASE("PCL-backed policies recover a known offset on the flying-arena map") 
   DRL_REQUIRE_SHARED(path, "datasets/asl_arena/flying_arena_map.ply");
   const drl::PointCloud cloud = drl::loadPointCloudFile(path);
   REQUIRE(cloud.hasNormals());
-  Scene s;
-  s.points = cloud.points;
-  s.normals = cloud.normals;
+  const Scene s = sceneOf(cloud);
   const auto kd = makeMap(s, 0.3f);
   const drl::Pose3 sensor = drl::makePose3(2.6, -0.2, 0.8, 0.03, 0.05, 1.1);
   const auto source = sourceFrom(s, sensor, 1500, 0.0f, 21);
   const drl::Pose3 guess = sensor * kOffset;
   auto check = [&](const char* name, auto policy, double max_dt, double max_dr) {
     policy.prepare(kd);
-    const Recovery r = recover(policy, kd, source, sensor, guess);
-    REPORT(name, r);
-    CHECK(r.result.usable());
-    CHECK(r.dt < max_dt);
-    CHECK(r.dr < drl::radians(max_dr));
+    checkRecovered(name, recover(policy, kd, source, sensor, guess), max_dt, max_dr);
   };
   check("pcl icp", drl::PclIcp(), 0.005, 0.2);
   check("pcl icp point-to-plane", drl::PclIcpPointToPlane(), 0.005, 0.2);

@@ -48,6 +48,25 @@ drl::NdtConfig ndtConfig() {
   return c;
 }
 
+/// Largest errors a recovery may leave: translation (m) and rotation (degrees).
+struct Limits {
+  double dt, dr_deg;
+};
+
+/// GICP and NDT, each prepared for `map`, recover `truth` from `guess` within their limits.
+template <class Map>
+void checkGicpAndNdtRecover(const Map& map, const std::vector<Vec3>& source,
+                            const drl::Pose3& truth, const drl::Pose3& guess, Limits gicp_limits,
+                            Limits ndt_limits) {
+  drl::Gicp gicp(gicpConfig());
+  gicp.prepare(map);
+  checkRecovered("gicp", recover(gicp, map, source, truth, guess), gicp_limits.dt,
+                 gicp_limits.dr_deg);
+  drl::Ndt3 ndt(ndtConfig());
+  ndt.prepare(map);
+  checkRecovered("ndt", recover(ndt, map, source, truth, guess), ndt_limits.dt, ndt_limits.dr_deg);
+}
+
 }  // namespace
 
 TEST_CASE("voxel hash agrees with the kd-tree up to its voxel quantisation") {
@@ -104,10 +123,8 @@ TEST_CASE("3D policies recover a known SE(3) offset on a noise-free room corner"
   REQUIRE(translationError(guess, kSensor) > 0.09);
 
   auto check = [&](const char* name, const Recovery& r, double max_dt, double max_dr) {
+    checkRecovered(name, r, max_dt, max_dr);
     REPORT(name, r);
-    CHECK(r.result.usable());
-    CHECK(r.dt < max_dt);
-    CHECK(r.dr < drl::radians(max_dr));
     CHECK(r.result.correspondences > 1000);
     CHECK(r.result.information.allFinite());
   };
@@ -143,24 +160,13 @@ TEST_CASE("3D policies recover the offset from a noisy source") {
   const auto kd = makeMap(s, 0.3f);
   const auto source = sourceFrom(s, kSensor, 2000, 0.01f, 11);  // 1 cm noise per axis
   const drl::Pose3 guess = kSensor * kOffset;
-  auto check = [&](const char* name, const Recovery& r, double max_dt, double max_dr) {
-    REPORT(name, r);
-    CHECK(r.result.usable());
-    CHECK(r.dt < max_dt);
-    CHECK(r.dr < drl::radians(max_dr));
-  };
   // 2000 points averaging 1 cm noise: a few tenths of a millimetre is expected for ICP/GICP;
   // NDT's cell Gaussians (0.2 m) add a bias of a few millimetres.
   const drl::Icp3<drl::PointToPoint> p2p(icpConfig());
   const drl::Icp3<drl::PointToPlane> p2l(icpConfig());
-  check("icp point-to-point", recover(p2p, kd, source, kSensor, guess), 0.002, 0.1);
-  check("icp point-to-plane", recover(p2l, kd, source, kSensor, guess), 0.002, 0.1);
-  drl::Gicp gicp(gicpConfig());
-  gicp.prepare(kd);
-  check("gicp", recover(gicp, kd, source, kSensor, guess), 0.002, 0.1);
-  drl::Ndt3 ndt(ndtConfig());
-  ndt.prepare(kd);
-  check("ndt", recover(ndt, kd, source, kSensor, guess), 0.005, 0.25);
+  checkRecovered("icp point-to-point", recover(p2p, kd, source, kSensor, guess), 0.002, 0.1);
+  checkRecovered("icp point-to-plane", recover(p2l, kd, source, kSensor, guess), 0.002, 0.1);
+  checkGicpAndNdtRecover(kd, source, kSensor, guess, {0.002, 0.1}, {0.005, 0.25});
 }
 
 TEST_CASE("a single plane is reported Degenerate, not as a confident pose") {
@@ -279,32 +285,22 @@ TEST_CASE("3D policies recover a known offset on the flying-arena map") {
   const drl::PointCloud cloud = drl::loadPointCloudFile(path);
   REQUIRE(cloud.size() == 38144);
   REQUIRE(cloud.hasNormals());
-  Scene s;
-  s.points = cloud.points;
-  s.normals = cloud.normals;
+  const Scene s = sceneOf(cloud);
   const auto kd = makeMap(s, 0.3f);
   const auto vh = makeMap(s, 0.3f, voxelHash(0.02f));
   // The arena is 2.6 x 4.3 x 1.6 m: a sensor in its middle, 1500 map points as the scan.
   const drl::Pose3 sensor = drl::makePose3(2.6, -0.2, 0.8, 0.03, 0.05, 1.1);
   const auto source = sourceFrom(s, sensor, 1500, 0.0f, 21);
   const drl::Pose3 guess = sensor * kOffset;
-  auto check = [&](const char* name, const Recovery& r, double max_dt, double max_dr) {
-    REPORT(name, r);
-    CHECK(r.result.usable());
-    CHECK(r.dt < max_dt);
-    CHECK(r.dr < drl::radians(max_dr));
-  };
   const drl::Icp3<drl::PointToPoint> p2p(icpConfig());
   const drl::Icp3<drl::PointToPlane> p2l(icpConfig());
-  check("icp point-to-point, kd-tree", recover(p2p, kd, source, sensor, guess), 0.005, 0.2);
-  check("icp point-to-plane, kd-tree", recover(p2l, kd, source, sensor, guess), 0.005, 0.2);
-  check("icp point-to-plane, voxel hash", recover(p2l, vh, source, sensor, guess), 0.005, 0.2);
-  drl::Gicp gicp(gicpConfig());
-  gicp.prepare(kd);
-  check("gicp", recover(gicp, kd, source, sensor, guess), 0.005, 0.2);
-  drl::Ndt3 ndt(ndtConfig());
-  ndt.prepare(kd);
-  check("ndt", recover(ndt, kd, source, sensor, guess), 0.005, 0.2);
+  checkRecovered("icp point-to-point, kd-tree", recover(p2p, kd, source, sensor, guess), 0.005,
+                 0.2);
+  checkRecovered("icp point-to-plane, kd-tree", recover(p2l, kd, source, sensor, guess), 0.005,
+                 0.2);
+  checkRecovered("icp point-to-plane, voxel hash", recover(p2l, vh, source, sensor, guess), 0.005,
+                 0.2);
+  checkGicpAndNdtRecover(kd, source, sensor, guess, {0.005, 0.2}, {0.005, 0.2});
 #endif
 }
 

@@ -26,6 +26,7 @@
 #include <string_view>
 #include <vector>
 
+#include "drl/adapters/pcl_console_quiet.hpp"
 #include "drl/adapters/pcl_feature_surface.hpp"
 #include "drl/adapters/pcl_feature_types.hpp"
 #include "drl/adapters/pcl_keypoints.hpp"
@@ -208,7 +209,9 @@ FeatureSet computeDescriptors(const FeatureSurface& surface, const pcl::Indices&
   if (keypoints.empty() || surface.cloud->empty()) return set;
   pcl::PointCloud<typename D::Signature> sig;
   {
-    feature_detail::PclFeatureQuietScope quiet;
+    // SHOT reports every point whose local reference frame is undefined (all of them on some
+    // lifted 2D data); those keypoints are dropped from the result anyway.
+    detail::PclConsoleQuiet quiet;
     D::compute(surface, keypoints, config, sig);
   }
   if (sig.size() != keypoints.size()) {

@@ -8,6 +8,7 @@
 #include <string>
 
 #include "drl/adapters/pcl_feature_types.hpp"
+#include "drl/core/enum_names.hpp"
 #include "drl/core/pose.hpp"
 
 namespace drl {
@@ -79,22 +80,16 @@ enum class FeatureCacheStatus {
   RecomputedCorrupt,  // unreadable cache: recomputed and rewritten (with a warning)
 };
 
+inline constexpr EnumName<FeatureCacheStatus> kFeatureCacheStatusNames[] = {
+    {FeatureCacheStatus::NotPrepared, "not_prepared"},
+    {FeatureCacheStatus::MemoryOnly, "memory_only"},
+    {FeatureCacheStatus::Loaded, "loaded"},
+    {FeatureCacheStatus::Created, "created"},
+    {FeatureCacheStatus::RecomputedStale, "recomputed_stale"},
+    {FeatureCacheStatus::RecomputedCorrupt, "recomputed_corrupt"}};
+
 inline const char* toString(FeatureCacheStatus s) {
-  switch (s) {
-    case FeatureCacheStatus::NotPrepared:
-      return "not_prepared";
-    case FeatureCacheStatus::MemoryOnly:
-      return "memory_only";
-    case FeatureCacheStatus::Loaded:
-      return "loaded";
-    case FeatureCacheStatus::Created:
-      return "created";
-    case FeatureCacheStatus::RecomputedStale:
-      return "recomputed_stale";
-    case FeatureCacheStatus::RecomputedCorrupt:
-      return "recomputed_corrupt";
-  }
-  return "?";
+  return enumName(s, kFeatureCacheStatusNames, "?");
 }
 
 struct FeatureCacheReport {

@@ -36,7 +36,6 @@
 // (z) for every point. Descriptors built on in-plane normals lose the angle that measures
 // out-of-plane rotation (FPFH's alpha is always 0), the rest stays informative.
 
-#include <pcl/console/print.h>
 #include <pcl/point_cloud.h>
 #include <pcl/point_types.h>
 #include <pcl/search/kdtree.h>
@@ -50,6 +49,8 @@
 #include <utility>
 #include <vector>
 
+#include "drl/core/enum_names.hpp"
+
 namespace drl {
 
 /// How points are interpreted: Planar = 2D points lifted to z = 0 with in-plane normals.
@@ -62,19 +63,13 @@ enum class KeypointMethod {
   Sift3d,   // difference of Gaussians on the curvature field (pcl::SIFTKeypoint)
 };
 
-inline const char* toString(KeypointMethod m) {
-  switch (m) {
-    case KeypointMethod::All:
-      return "all";
-    case KeypointMethod::Uniform:
-      return "uniform";
-    case KeypointMethod::Iss3d:
-      return "iss3d";
-    case KeypointMethod::Sift3d:
-      return "sift3d";
-  }
-  return "?";
-}
+inline constexpr EnumName<KeypointMethod> kKeypointMethodNames[] = {
+    {KeypointMethod::All, "all"},
+    {KeypointMethod::Uniform, "uniform"},
+    {KeypointMethod::Iss3d, "iss3d"},
+    {KeypointMethod::Sift3d, "sift3d"}};
+
+inline const char* toString(KeypointMethod m) { return enumName(m, kKeypointMethodNames, "?"); }
 
 struct SurfaceConfig {
   float voxel = 0.05f;          // m, leaf of the feature surface (<= 0 keeps every point)
@@ -181,22 +176,6 @@ inline std::vector<std::vector<int>> groupByVoxel(const std::vector<Eigen::Vecto
   }
   return groups;
 }
-
-/// Silences PCL's console while features are computed: SHOT reports every point whose local
-/// reference frame is undefined (all of them on some lifted 2D data); those keypoints are
-/// dropped from the result anyway.
-class PclFeatureQuietScope {
- public:
-  PclFeatureQuietScope() : previous_(pcl::console::getVerbosityLevel()) {
-    pcl::console::setVerbosityLevel(pcl::console::L_ALWAYS);
-  }
-  ~PclFeatureQuietScope() { pcl::console::setVerbosityLevel(previous_); }
-  PclFeatureQuietScope(const PclFeatureQuietScope&) = delete;
-  PclFeatureQuietScope& operator=(const PclFeatureQuietScope&) = delete;
-
- private:
-  pcl::console::VERBOSITY_LEVEL previous_;
-};
 
 }  // namespace feature_detail
 

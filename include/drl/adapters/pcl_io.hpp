@@ -23,6 +23,7 @@
 #include <vector>
 
 #include "drl/adapters/pcl_cloud.hpp"
+#include "drl/adapters/pcl_console_quiet.hpp"
 #include "drl/core/error.hpp"
 #include "drl/core/point_cloud.hpp"
 
@@ -48,11 +49,12 @@ inline void validatePcdFile(const std::string& path) {
     std::istringstream ss(line);
     std::string key;
     ss >> key;
-    static const std::set<std::string> known{"VERSION", "FIELDS", "SIZE", "TYPE", "COUNT",
-                                             "WIDTH", "HEIGHT", "VIEWPOINT", "POINTS", "DATA"};
+    static const std::set<std::string> known{"VERSION", "FIELDS", "SIZE",      "TYPE",   "COUNT",
+                                             "WIDTH",   "HEIGHT", "VIEWPOINT", "POINTS", "DATA"};
     if (!known.count(key)) {
-      throw Error("point cloud file '" + path + "' is not a valid PCD file (unexpected header line '" +
-                  line.substr(0, 40) + "')");
+      throw Error("point cloud file '" + path +
+                  "' is not a valid PCD file (unexpected header line '" + line.substr(0, 40) +
+                  "')");
     }
     std::vector<std::string> values;
     for (std::string v; ss >> v;) values.push_back(v);
@@ -99,8 +101,8 @@ inline void validatePcdFile(const std::string& path) {
     std::size_t rows = 0;
     while (std::getline(in, line)) rows += line.find_first_not_of(" \t\r") != std::string::npos;
     if (rows < points) {
-      throw Error("point cloud file '" + path + "' is truncated (" + std::to_string(rows) +
-                  " of " + std::to_string(points) + " points)");
+      throw Error("point cloud file '" + path + "' is truncated (" + std::to_string(rows) + " of " +
+                  std::to_string(points) + " points)");
     }
   } else if (data_kind != "binary_compressed") {
     throw Error("point cloud file '" + path + "': unknown DATA kind '" + data_kind + "'");
@@ -119,18 +121,6 @@ inline void validatePlyFile(const std::string& path) {
   throw Error("point cloud file '" + path + "' is not a valid PLY file (no end_header)");
 }
 
-class PclQuietScope {
- public:
-  PclQuietScope() : previous_(pcl::console::getVerbosityLevel()) {
-    pcl::console::setVerbosityLevel(pcl::console::L_ALWAYS);
-  }
-  ~PclQuietScope() { pcl::console::setVerbosityLevel(previous_); }
-  PclQuietScope(const PclQuietScope&) = delete;
-  PclQuietScope& operator=(const PclQuietScope&) = delete;
-
- private:
-  pcl::console::VERBOSITY_LEVEL previous_;
-};
 }  // namespace detail
 
 /// Loads a .pcd or .ply file. Points with non-finite coordinates are dropped; normals are kept
@@ -138,10 +128,11 @@ class PclQuietScope {
 inline PointCloud loadPointCloudFile(const std::string& path) {
   if (!std::filesystem::exists(path)) throw Error("point cloud file '" + path + "' does not exist");
   std::string ext = std::filesystem::path(path).extension().string();
-  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
+  std::transform(ext.begin(), ext.end(), ext.begin(),
+                 [](unsigned char c) { return std::tolower(c); });
   pcl::PCLPointCloud2 blob;
   int rc = -1;
-  detail::PclQuietScope quiet;  // for the whole load, conversions included
+  detail::PclConsoleQuiet quiet;  // for the whole load, conversions included
   {
     try {
       if (ext == ".pcd") {
@@ -160,8 +151,10 @@ inline PointCloud loadPointCloudFile(const std::string& path) {
       throw Error("point cloud file '" + path + "' could not be parsed: " + e.what());
     }
   }
-  if (rc < 0) throw Error("point cloud file '" + path + "' could not be parsed (malformed or truncated)");
-  if (!detail::hasField(blob, "x") || !detail::hasField(blob, "y") || !detail::hasField(blob, "z")) {
+  if (rc < 0)
+    throw Error("point cloud file '" + path + "' could not be parsed (malformed or truncated)");
+  if (!detail::hasField(blob, "x") || !detail::hasField(blob, "y") ||
+      !detail::hasField(blob, "z")) {
     throw Error("point cloud file '" + path + "' has no x/y/z fields");
   }
   const std::size_t expected = static_cast<std::size_t>(blob.width) * blob.height;
@@ -169,7 +162,8 @@ inline PointCloud loadPointCloudFile(const std::string& path) {
     throw Error("point cloud file '" + path + "' is truncated");
   }
   PointCloud out;
-  const bool with_normals = detail::hasField(blob, "normal_x") && detail::hasField(blob, "normal_y") &&
+  const bool with_normals = detail::hasField(blob, "normal_x") &&
+                            detail::hasField(blob, "normal_y") &&
                             detail::hasField(blob, "normal_z");
   if (with_normals) {
     pcl::PointCloud<pcl::PointNormal> cloud;
@@ -181,7 +175,8 @@ inline PointCloud loadPointCloudFile(const std::string& path) {
       const Eigen::Vector3f n(p.normal_x, p.normal_y, p.normal_z);
       normals_ok = normals_ok && n.allFinite() && n.norm() > 1e-6f;
       out.points.emplace_back(p.x, p.y, p.z);
-      out.normals.push_back(n.allFinite() && n.norm() > 1e-6f ? n.normalized() : Eigen::Vector3f::Zero());
+      out.normals.push_back(n.allFinite() && n.norm() > 1e-6f ? n.normalized()
+                                                              : Eigen::Vector3f::Zero());
     }
     if (!normals_ok) out.normals.clear();
   } else {
@@ -189,7 +184,8 @@ inline PointCloud loadPointCloudFile(const std::string& path) {
     pcl::fromPCLPointCloud2(blob, cloud);
     out.reserve(cloud.size());
     for (const auto& p : cloud) {
-      if (std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z)) out.points.emplace_back(p.x, p.y, p.z);
+      if (std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z))
+        out.points.emplace_back(p.x, p.y, p.z);
     }
   }
   if (out.empty()) throw Error("point cloud file '" + path + "' contains no valid point");

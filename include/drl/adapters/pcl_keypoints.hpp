@@ -13,6 +13,7 @@
 #include <numeric>
 #include <vector>
 
+#include "drl/adapters/pcl_console_quiet.hpp"
 #include "drl/adapters/pcl_feature_types.hpp"
 #include "drl/core/error.hpp"
 
@@ -70,7 +71,7 @@ inline pcl::Indices planarIss(const FeatureSurface& surface, const KeypointConfi
 /// Keypoint indices into the surface (sorted, unique). `space` selects the planar ISS.
 inline pcl::Indices detectKeypoints(const FeatureSurface& surface, const KeypointConfig& config,
                                     FeatureSpace space = FeatureSpace::Spatial) {
-  feature_detail::PclFeatureQuietScope quiet;
+  detail::PclConsoleQuiet quiet;  // the detectors warn about every degenerate neighbourhood
   pcl::Indices out;
   const auto& cloud = *surface.cloud;
   if (cloud.empty()) return out;

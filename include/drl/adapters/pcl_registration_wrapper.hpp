@@ -27,7 +27,6 @@
 // termination(Reg&, const Config&, int iterations); optionally
 // precheck(map, source, guess, config) -> std::optional<RegistrationResult>.
 
-#include <pcl/console/print.h>
 #include <pcl/point_cloud.h>
 #include <pcl/point_types.h>
 #include <pcl/search/kdtree.h>
@@ -41,6 +40,7 @@
 #include <utility>
 #include <vector>
 
+#include "drl/adapters/pcl_console_quiet.hpp"
 #include "drl/core/error.hpp"
 #include "drl/core/pose.hpp"
 #include "drl/registration/fit_evaluation.hpp"
@@ -51,20 +51,6 @@
 namespace drl {
 
 namespace detail {
-
-/// Silences PCL's console while it runs: failures come back as a Termination instead.
-class PclConsoleQuiet {
- public:
-  PclConsoleQuiet() : previous_(pcl::console::getVerbosityLevel()) {
-    pcl::console::setVerbosityLevel(pcl::console::L_ALWAYS);
-  }
-  ~PclConsoleQuiet() { pcl::console::setVerbosityLevel(previous_); }
-  PclConsoleQuiet(const PclConsoleQuiet&) = delete;
-  PclConsoleQuiet& operator=(const PclConsoleQuiet&) = delete;
-
- private:
-  pcl::console::VERBOSITY_LEVEL previous_;
-};
 
 /// The map as a PCL target cloud (with its normals for pcl::PointNormal).
 template <class P, class Search>
@@ -224,7 +210,7 @@ class PclRegistration {
     Policy::configure(reg, config);
     reg.setInputSource(state.source);
     {
-      detail::PclConsoleQuiet quiet;
+      detail::PclConsoleQuiet quiet;  // failures come back as a Termination instead
       reg.align(state.output, guess.matrix().cast<float>());
     }
     const int iterations = Policy::iterations(reg);

@@ -3,22 +3,17 @@
 
 #include <cstdint>
 
+#include "drl/core/enum_names.hpp"
+
 namespace drl {
 
 enum class Stage : std::uint8_t { None, Tracking, Recovery, Global };
 
-inline const char* toString(Stage s) {
-  switch (s) {
-    case Stage::None:
-      return "none";
-    case Stage::Tracking:
-      return "tracking";
-    case Stage::Recovery:
-      return "recovery";
-    case Stage::Global:
-      return "global";
-  }
-  return "unknown";
-}
+inline constexpr EnumName<Stage> kStageNames[] = {{Stage::None, "none"},
+                                                  {Stage::Tracking, "tracking"},
+                                                  {Stage::Recovery, "recovery"},
+                                                  {Stage::Global, "global"}};
+
+inline const char* toString(Stage s) { return enumName(s, kStageNames, "unknown"); }
 
 }  // namespace drl

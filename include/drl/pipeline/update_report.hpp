@@ -7,6 +7,7 @@
 #include <cstdint>
 #include <limits>
 
+#include "drl/core/enum_names.hpp"
 #include "drl/core/pose.hpp"
 #include "drl/pipeline/stage.hpp"
 #include "drl/registration/registration_result.hpp"
@@ -23,23 +24,14 @@ enum class Status : std::uint8_t {
   NotInitialized,  // no pose yet and no global stage to find one
 };
 
-inline const char* toString(Status s) {
-  switch (s) {
-    case Status::Tracking:
-      return "tracking";
-    case Status::Recovered:
-      return "recovered";
-    case Status::Relocalized:
-      return "relocalized";
-    case Status::Rejected:
-      return "rejected";
-    case Status::Lost:
-      return "lost";
-    case Status::NotInitialized:
-      return "not_initialized";
-  }
-  return "unknown";
-}
+inline constexpr EnumName<Status> kStatusNames[] = {{Status::Tracking, "tracking"},
+                                                    {Status::Recovered, "recovered"},
+                                                    {Status::Relocalized, "relocalized"},
+                                                    {Status::Rejected, "rejected"},
+                                                    {Status::Lost, "lost"},
+                                                    {Status::NotInitialized, "not_initialized"}};
+
+inline const char* toString(Status s) { return enumName(s, kStatusNames, "unknown"); }
 
 enum InputFlag : std::uint32_t {
   kInputOk = 0,

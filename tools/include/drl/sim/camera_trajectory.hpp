@@ -31,6 +31,7 @@
 #include <random>
 #include <string>
 
+#include "drl/core/enum_names.hpp"
 #include "drl/core/error.hpp"
 #include "drl/core/pose.hpp"
 #include "drl/sim/random.hpp"
@@ -39,24 +40,17 @@ namespace drl::sim {
 
 enum class CameraMotion { FreeFly, Translation, Rotation };
 
+inline constexpr EnumName<CameraMotion> kCameraMotionNames[] = {
+    {CameraMotion::FreeFly, "free-fly"},
+    {CameraMotion::Translation, "translation"},
+    {CameraMotion::Rotation, "rotation"}};
+
 inline CameraMotion parseCameraMotion(const std::string& name) {
-  if (name == "free-fly") return CameraMotion::FreeFly;
-  if (name == "translation") return CameraMotion::Translation;
-  if (name == "rotation") return CameraMotion::Rotation;
+  if (const auto motion = enumFromName(name, kCameraMotionNames)) return *motion;
   throw Error("camera motion: expected free-fly, translation or rotation, got '" + name + "'");
 }
 
-inline const char* cameraMotionName(CameraMotion m) {
-  switch (m) {
-    case CameraMotion::FreeFly:
-      return "free-fly";
-    case CameraMotion::Translation:
-      return "translation";
-    case CameraMotion::Rotation:
-      return "rotation";
-  }
-  return "?";
-}
+inline const char* cameraMotionName(CameraMotion m) { return enumName(m, kCameraMotionNames, "?"); }
 
 struct CameraTrajectoryOptions {
   CameraMotion motion = CameraMotion::FreeFly;
