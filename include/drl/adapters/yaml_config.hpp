@@ -17,20 +17,15 @@ namespace detail {
 
 inline void readPlanarSections(YamlSection& top, PlanarPipelineConfig& config) {
   auto a = top.section("assembly");
-  a.field("deskew", config.assembly.deskew)
-      .field("deskew_knot_interval", config.assembly.deskew_knot_interval)
-      .field("min_range", config.assembly.min_range)
-      .field("max_range", config.assembly.max_range)
-      .field("range_min_margin", config.assembly.range_min_margin)
-      .field("range_max_margin", config.assembly.range_max_margin);
+  ScanAssemblyConfig& ac = config.assembly;
+  a.field("deskew", ac.deskew).field("deskew_knot_interval", ac.deskew_knot_interval);
+  readRangeLimits(a, ac)
+      .field("range_min_margin", ac.range_min_margin)
+      .field("range_max_margin", ac.range_max_margin);
   a.checkNoUnknownKeys();
 
   auto p = top.section("preprocessing");
-  p.field("min_range", config.preprocessing.min_range)
-      .field("max_range", config.preprocessing.max_range)
-      .field("voxel_size", config.preprocessing.voxel_size)
-      .field("max_points", config.preprocessing.max_points)
-      .field("seed", config.preprocessing.seed);
+  readDownsampling(readRangeLimits(p, config.preprocessing), config.preprocessing);
   p.checkNoUnknownKeys();
 
   auto m = top.section("map");
@@ -38,11 +33,10 @@ inline void readPlanarSections(YamlSection& top, PlanarPipelineConfig& config) {
       .field("lookup_resolution", config.map.lookup_resolution);
   m.checkNoUnknownKeys();
 
-  readTrackingAndRecovery(
-      top, config,
-      std::map<std::string, PlanarObjective>{{"point_to_line", PlanarObjective::PointToLine},
-                                             {"point_to_point", PlanarObjective::PointToPoint}},
-      [](YamlSection&, Icp2Config&) {});
+  const std::map<std::string, PlanarObjective> objectives{
+      {"point_to_line", PlanarObjective::PointToLine},
+      {"point_to_point", PlanarObjective::PointToPoint}};
+  readTrackingAndRecovery(top, config, objectives, [](YamlSection&, Icp2Config&) {});
   readEscalation(top.section("escalation"), config.localizer.escalation);
   readValidation(top.section("global_validation"), config.localizer.global_validation);
 

@@ -1,6 +1,7 @@
 #pragma once
 // Readers for the parameter-file sections both pipelines (3 and 6 DoF) share: the ICP fields
-// every stage has, each stage's validation and DRL's escalation rules (paper section 2.5).
+// every stage has, each stage's validation, DRL's escalation rules (paper section 2.5) and the
+// range and down-sampling keys of their preprocessing.
 // The planar (yaml_config.hpp) and spatial (yaml_spatial_config.hpp) loaders add their own.
 
 #include <map>
@@ -12,6 +13,20 @@
 #include "drl/validation/validation_config.hpp"
 
 namespace drl::detail {
+
+/// The range limits of a preprocessing (or of the scan assembly): min_range, max_range.
+template <class Config>
+YamlSection& readRangeLimits(YamlSection& s, Config& c) {
+  return s.field("min_range", c.min_range).field("max_range", c.max_range);
+}
+
+/// The down-sampling both pipelines' preprocessing ends with: voxel_size, max_points, seed.
+template <class Config>
+YamlSection& readDownsampling(YamlSection& s, Config& c) {
+  return s.field("voxel_size", c.voxel_size)
+      .field("max_points", c.max_points)
+      .field("seed", c.seed);
+}
 
 /// The fields every ICP configuration has (Icp2Config, Icp3Config).
 template <class IcpConfig>

@@ -29,14 +29,13 @@ inline void readVector3(YamlSection& s, const std::string& key, Eigen::Vector3f&
 inline void readSpatialSections(YamlSection& top, SpatialPipelineConfig& config) {
   auto p = top.section("preprocessing");
   SpatialPreprocessConfig& pc = config.preprocessing;
-  p.field("min_range", pc.min_range)
-      .field("max_range", pc.max_range)
+  readRangeLimits(p, pc)
       .field("stride", pc.stride)
       .field("crop", pc.crop)
       .field("crop_negative", pc.crop_negative);
   readVector3(p, "crop_min", pc.crop_min);
   readVector3(p, "crop_max", pc.crop_max);
-  p.field("voxel_size", pc.voxel_size).field("max_points", pc.max_points).field("seed", pc.seed);
+  readDownsampling(p, pc);
   p.checkNoUnknownKeys();
 
   auto m = top.section("map");
@@ -45,13 +44,12 @@ inline void readSpatialSections(YamlSection& top, SpatialPipelineConfig& config)
       .field("search_resolution", config.map.search_resolution);
   m.checkNoUnknownKeys();
 
-  readTrackingAndRecovery(
-      top, config,
-      std::map<std::string, SpatialObjective>{{"point_to_plane", SpatialObjective::PointToPlane},
-                                              {"point_to_point", SpatialObjective::PointToPoint}},
-      [](YamlSection& s, Icp3Config& icp) {
-        s.field("min_information_ratio", icp.min_information_ratio);
-      });
+  const std::map<std::string, SpatialObjective> objectives{
+      {"point_to_plane", SpatialObjective::PointToPlane},
+      {"point_to_point", SpatialObjective::PointToPoint}};
+  readTrackingAndRecovery(top, config, objectives, [](YamlSection& s, Icp3Config& icp) {
+    s.field("min_information_ratio", icp.min_information_ratio);
+  });
 
   auto r = top.section("reacquisition");
   OrientationSearchConfig& rc = config.reacquisition;
