@@ -10,15 +10,15 @@
 #include <drl/eval/trajectory_evaluation.hpp>
 #include <drl/global/branch_and_bound_2d.hpp>
 #include <drl/global/hypothesis_ranking.hpp>
-#include <drl/replay/dataset.hpp>
-#include <drl/adapters/yaml_occupancy_grid.hpp>
 #include <drl/pipeline/planar_localizer.hpp>
+#include <drl/replay/dataset.hpp>
 #include <drl/replay/scan_replay.hpp>
 #include <drl/sim/ray_caster.hpp>
 #include <drl/sim/synthetic_map.hpp>
 #include <limits>
 #include <random>
 
+#include "jarvis_recording.hpp"
 #include "test_support.hpp"
 
 namespace {
@@ -460,24 +460,10 @@ TEST_CASE("the localizer's global stage: BranchAndBound2D relocalizes without an
   CHECK(rotationError(r.pose, truth) < drl::radians(0.5));
 }
 
-namespace {
-
-std::string jarvisDataset(const std::string& bag) {
-  return drl::test::convertBag(bag, "global_2d");
-}
-
-}  // namespace
-
 TEST_CASE("Jarvis: single-scan global localization from every 5th navigation scan, no prior") {
-  DRL_REQUIRE_SHARED(bag, "datasets/jarvis/jarvis_circular_path_fast.bag");
-  DRL_REQUIRE_SHARED(map_file, "datasets/jarvis/i-108_10mm.yaml");
-  const std::string dir = jarvisDataset(bag);
-  if (dir.empty()) {
-    WARN("SKIPPED: python3-rosbag is not available to convert the bag");
-    return;
-  }
-  const drl::Dataset data = drl::readDataset(dir);
-  const drl::OccupancyGrid grid = drl::loadOccupancyGrid(map_file);
+  const auto jarvis = drl::test::loadJarvisCircularPathFast("global_2d");
+  if (!jarvis) return;
+  const auto& [data, grid] = *jarvis;
   const drl::PlanarPipelineConfig cfg;
   const Map map = drl::makePlanarMap<drl::LookupGrid2>(grid, cfg);
   drl::ScanReplay replay(data, {"/driver_laser_navigation/laser_scan"}, cfg.assembly);
@@ -491,9 +477,7 @@ TEST_CASE("Jarvis: single-scan global localization from every 5th navigation sca
   const drl::ValidationConfig validation = cfg.localizer.global_validation;
 
   const drl::Trajectory gt = drl::eval::sortedByStamp(data.ground_truth);
-  const drl::Pose3 correction_inv =
-      drl::toPose3(drl::makePose2(-14.51151285146342, -3.732753388857713, 0.02680906954013))
-          .inverse();
+  const drl::Pose3 correction_inv = drl::test::jarvisGroundTruthCorrection().inverse();
 
   std::size_t evaluated = 0, success = 0, wrong_accepted = 0, ambiguous = 0, rejected = 0,
               skipped = 0;

@@ -4,11 +4,11 @@
 // against its best distinct rival before a pose is accepted.
 #include <catch2/catch.hpp>
 #include <cmath>
+#include <drl/adapters/yaml_occupancy_grid.hpp>
 #include <drl/eval/trajectory_evaluation.hpp>
 #include <drl/global/branch_and_bound_2d.hpp>
-#include <drl/replay/dataset.hpp>
-#include <drl/adapters/yaml_occupancy_grid.hpp>
 #include <drl/pipeline/planar_localizer.hpp>
+#include <drl/replay/dataset.hpp>
 #include <drl/replay/scan_replay.hpp>
 #include <drl/sim/dataset_simulator.hpp>
 #include <drl/sim/synthetic_map.hpp>
@@ -17,6 +17,7 @@
 #include <string>
 #include <vector>
 
+#include "jarvis_recording.hpp"
 #include "test_support.hpp"
 
 namespace {
@@ -42,15 +43,9 @@ double rotationError(const drl::Pose3& a, const drl::Pose3& b) {
 }  // namespace
 
 TEST_CASE("Jarvis without an initial pose: the global stage starts it, tracking runs through") {
-  DRL_REQUIRE_SHARED(bag, "datasets/jarvis/jarvis_circular_path_fast.bag");
-  DRL_REQUIRE_SHARED(map_file, "datasets/jarvis/i-108_10mm.yaml");
-  const std::string dir = drl::test::convertBag(bag, "global_localization_jarvis");
-  if (dir.empty()) {
-    WARN("SKIPPED: python3-rosbag is not available to convert the bag");
-    return;
-  }
-  const drl::Dataset data = drl::readDataset(dir);
-  const drl::OccupancyGrid grid = drl::loadOccupancyGrid(map_file);
+  const auto jarvis = drl::test::loadJarvisCircularPathFast("global_localization_jarvis");
+  if (!jarvis) return;
+  const auto& [data, grid] = *jarvis;
   const drl::PlanarPipelineConfig cfg = untimedConfig();
   drl::ScanReplay replay(data, {"/driver_laser_navigation/laser_scan"}, cfg.assembly);
   GlobalLocalizer loc = drl::makePlanarLocalizer<GlobalLocalizer>(grid, cfg);
@@ -58,9 +53,7 @@ TEST_CASE("Jarvis without an initial pose: the global stage starts it, tracking 
 
   // Ground truth in the map frame (datasets README: static correction, 0.135 s latency).
   const drl::Trajectory gt = drl::eval::sortedByStamp(data.ground_truth);
-  const drl::Pose3 correction_inv =
-      drl::toPose3(drl::makePose2(-14.51151285146342, -3.732753388857713, 0.02680906954013))
-          .inverse();
+  const drl::Pose3 correction_inv = drl::test::jarvisGroundTruthCorrection().inverse();
   auto truthAt = [&](double stamp) -> std::optional<drl::Pose3> {
     const auto g = drl::eval::interpolateAt(gt, stamp - 0.135, 0.5);
     if (!g) return std::nullopt;
@@ -104,8 +97,7 @@ TEST_CASE("Jarvis without an initial pose: the global stage starts it, tracking 
 
   // Then tracking as in the 3 DoF tests (tests/test_jarvis_tracking.cpp), from this start.
   drl::eval::EvaluationOptions eo;
-  eo.gt_correction =
-      drl::toPose3(drl::makePose2(-14.51151285146342, -3.732753388857713, 0.02680906954013));
+  eo.gt_correction = drl::test::jarvisGroundTruthCorrection();
   eo.gt_time_offset = -0.135;
   const auto e = drl::eval::evaluate(estimate, data.ground_truth, eo);
   INFO("translation mean " << e.translation.mean * 1e3 << " mm, rotation mean "

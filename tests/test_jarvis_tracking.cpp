@@ -5,19 +5,15 @@
 #include <cstdlib>
 #include <drl/adapters/yaml_occupancy_grid.hpp>
 #include <drl/eval/trajectory_evaluation.hpp>
-#include <drl/replay/dataset.hpp>
-#include <drl/adapters/yaml_occupancy_grid.hpp>
 #include <drl/pipeline/planar_localizer.hpp>
+#include <drl/replay/dataset.hpp>
 #include <drl/replay/scan_replay.hpp>
 #include <drl/search/kdtree.hpp>
 
+#include "jarvis_recording.hpp"
 #include "test_support.hpp"
 
 namespace {
-
-std::string jarvisDataset(const std::string& bag) {
-  return drl::test::convertBag(bag, "jarvis_tracking");
-}
 
 struct RunResult {
   drl::Trajectory estimate;
@@ -50,8 +46,7 @@ RunResult run(const drl::Dataset& data, const drl::OccupancyGrid& grid,
 
 drl::eval::EvaluationResult score(const RunResult& run, const drl::Dataset& data) {
   drl::eval::EvaluationOptions opt;
-  opt.gt_correction =
-      drl::toPose3(drl::makePose2(-14.51151285146342, -3.732753388857713, 0.02680906954013));
+  opt.gt_correction = drl::test::jarvisGroundTruthCorrection();
   opt.gt_time_offset = -0.135;
   opt.mode = drl::eval::ErrorMode::Planar3Dof;
   return drl::eval::evaluate(run.estimate, data.ground_truth, opt);
@@ -60,15 +55,9 @@ drl::eval::EvaluationResult score(const RunResult& run, const drl::Dataset& data
 }  // namespace
 
 TEST_CASE("Jarvis circular path fast: accuracy against ground truth (paper tests 1.06-1.10)") {
-  DRL_REQUIRE_SHARED(bag, "datasets/jarvis/jarvis_circular_path_fast.bag");
-  DRL_REQUIRE_SHARED(map, "datasets/jarvis/i-108_10mm.yaml");
-  const std::string dir = jarvisDataset(bag);
-  if (dir.empty()) {
-    WARN("SKIPPED: python3-rosbag is not available to convert the bag");
-    return;
-  }
-  const drl::Dataset data = drl::readDataset(dir);
-  const drl::OccupancyGrid grid = drl::loadOccupancyGrid(map);
+  const auto jarvis = drl::test::loadJarvisCircularPathFast("jarvis_tracking");
+  if (!jarvis) return;
+  const auto& [data, grid] = *jarvis;
   drl::PlanarPipelineConfig cfg;
   cfg.tracking.icp.max_time = 1e9;  // no wall-time limit: results must not depend on load
   cfg.recovery.icp.max_time = 1e9;

@@ -16,14 +16,13 @@
 #include <catch2/catch.hpp>
 #include <cstddef>
 #include <cstdlib>
-#include <drl/adapters/yaml_occupancy_grid.hpp>
 #include <drl/adapters/pcl_feature_global.hpp>
 #include <drl/adapters/yaml_occupancy_grid.hpp>
-#include <drl/pipeline/planar_pipeline_config.hpp>
 #include <drl/eval/trajectory_evaluation.hpp>
 #include <drl/filters/grid_map_normals.hpp>
-#include <drl/replay/dataset.hpp>
 #include <drl/pipeline/planar_localizer.hpp>
+#include <drl/pipeline/planar_pipeline_config.hpp>
+#include <drl/replay/dataset.hpp>
 #include <drl/replay/scan_replay.hpp>
 #include <drl/search/kdtree.hpp>
 #include <drl/search/spatial_map.hpp>
@@ -31,6 +30,7 @@
 #include <fstream>
 #include <random>
 
+#include "jarvis_recording.hpp"
 #include "planar_scene.hpp"
 #include "test_support.hpp"
 
@@ -149,10 +149,6 @@ std::optional<drl::Pose3> refineAndValidate(const PlanarMapT& map,
     }
   }
   return best;
-}
-
-std::string jarvisDataset(const std::string& bag) {
-  return drl::test::convertBag(bag, "pcl_global_jarvis");
 }
 
 }  // namespace
@@ -429,15 +425,9 @@ TEST_CASE("feature global: the map feature cache") {
 }
 
 TEST_CASE("feature global: Jarvis single-scan global localization (every 5th scan, no prior)") {
-  DRL_REQUIRE_SHARED(bag, "datasets/jarvis/jarvis_circular_path_fast.bag");
-  DRL_REQUIRE_SHARED(map_file, "datasets/jarvis/i-108_10mm.yaml");
-  const std::string dir = jarvisDataset(bag);
-  if (dir.empty()) {
-    WARN("SKIPPED: python3-rosbag is not available to convert the bag");
-    return;
-  }
-  const drl::Dataset data = drl::readDataset(dir);
-  const drl::OccupancyGrid grid = drl::loadOccupancyGrid(map_file);
+  const auto jarvis = drl::test::loadJarvisCircularPathFast("pcl_global_jarvis");
+  if (!jarvis) return;
+  const auto& [data, grid] = *jarvis;
   const drl::PlanarPipelineConfig cfg = untimedConfig();
   using L = drl::PlanarLocalizer<drl::PointToLine, drl::PointToLine, Estimator>;
   L pristine = drl::makePlanarLocalizer<L>(grid, cfg);
@@ -446,8 +436,7 @@ TEST_CASE("feature global: Jarvis single-scan global localization (every 5th sca
   pristine.setMap(pristine.map());  // prepare again, now with the cache
   REQUIRE(pristine.global.cacheReport().status == drl::FeatureCacheStatus::Created);
 
-  const drl::Pose3 correction =
-      drl::toPose3(drl::makePose2(-14.51151285146342, -3.732753388857713, 0.02680906954013));
+  const drl::Pose3 correction = drl::test::jarvisGroundTruthCorrection();
   const drl::Trajectory truth = drl::eval::sortedByStamp(data.ground_truth);
   int total = 0, ok = 0, wrong = 0;
   std::vector<double> update_ms;  // search + refinement + validation + ranking, whole update

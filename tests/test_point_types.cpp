@@ -20,6 +20,7 @@
 #include <string>
 #include <vector>
 
+#include "kinect_tracking_bounds.hpp"
 #include "planar_scene.hpp"
 #include "test_support.hpp"
 #ifdef DRL_HAVE_PCL
@@ -108,11 +109,7 @@ void checkRun(const Run& r, const char* name) {
   WARN(name << ": " << r.accepted << "/" << r.frames << " accepted, " << r.lost << " lost; error "
             << r.eval.translation.mean * 1e3 << " mm, " << drl::degrees(r.eval.rotation.mean)
             << " deg");
-  // The bounds of the free-fly path in test_spatial_tracking.cpp.
-  CHECK(r.lost == 0);
-  CHECK(r.accepted == r.frames);
-  CHECK(r.eval.translation.mean <= 0.005);
-  CHECK(r.eval.rotation.mean <= drl::radians(0.15));
+  drl::test::checkTrackedThroughout(r);
 }
 
 }  // namespace

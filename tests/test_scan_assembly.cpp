@@ -47,7 +47,9 @@ Scene makeScene(double v, double w, double scan_start = 1.0) {
     const double t = scan.beamTime(i);
     const drl::Pose3 laser = drl::toPose3(basePoseAt(t, v, w)) * kBaseToLaser;
     const double a = scan.angle_min + static_cast<double>(i) * scan.angle_increment;
-    const Eigen::Vector3d d = laser.linear() * Eigen::Vector3d(std::cos(static_cast<float>(a)), std::sin(static_cast<float>(a)), 0.0);
+    const Eigen::Vector3d d =
+        laser.linear() *
+        Eigen::Vector3d(std::cos(static_cast<float>(a)), std::sin(static_cast<float>(a)), 0.0);
     const Eigen::Vector3d o = laser.translation();
     if (d.x() > 0.3) {
       scan.ranges[i] = static_cast<float>((kWallX - o.x()) / d.x());
@@ -69,6 +71,14 @@ double maxWallError(const Scene& s, const drl::PointCloud& cloud) {
   return worst;
 }
 
+/// maxWallError of the scene's scan assembled with `config`.
+double assembledWallError(const Scene& s, const drl::ScanAssemblyConfig& config) {
+  drl::ScanAssembler assembler(config);
+  drl::PointCloud cloud;
+  assembler.assemble(s.scan, s.tf, cloud);
+  return maxWallError(s, cloud);
+}
+
 }  // namespace
 
 TEST_CASE("de-skewed points of a moving robot lie on the wall, naive ones do not") {
@@ -80,25 +90,15 @@ TEST_CASE("de-skewed points of a moving robot lie on the wall, naive ones do not
   CHECK(maxWallError(s, cloud) < 0.001);
   for (const auto& p : cloud.points) REQUIRE(p.z() == Approx(2.0).margin(1e-5));
 
-  drl::ScanAssembler knots({.deskew = true, .deskew_knot_interval = 0.005});
-  knots.assemble(s.scan, s.tf, cloud);
-  CHECK(maxWallError(s, cloud) < 0.001);
-
-  drl::ScanAssembler naive({.deskew = false});
-  naive.assemble(s.scan, s.tf, cloud);
+  CHECK(assembledWallError(s, {.deskew = true, .deskew_knot_interval = 0.005}) < 0.001);
   // The robot moves 6 cm and turns 3.6 degrees during the scan: far off the wall.
-  CHECK(maxWallError(s, cloud) > 0.02);
+  CHECK(assembledWallError(s, {.deskew = false}) > 0.02);
 }
 
 TEST_CASE("de-skew of a robot driving straight at 1 m/s") {
   const Scene s = makeScene(1.0, 0.0);
-  drl::PointCloud cloud;
-  drl::ScanAssembler deskew;
-  deskew.assemble(s.scan, s.tf, cloud);
-  CHECK(maxWallError(s, cloud) < 0.001);
-  drl::ScanAssembler naive({.deskew = false});
-  naive.assemble(s.scan, s.tf, cloud);
-  CHECK(maxWallError(s, cloud) > 0.05);
+  CHECK(assembledWallError(s, {}) < 0.001);  // the default configuration de-skews
+  CHECK(assembledWallError(s, {.deskew = false}) > 0.05);
 }
 
 TEST_CASE("invalid beams and range cut-offs are dropped") {
@@ -109,9 +109,9 @@ TEST_CASE("invalid beams and range cut-offs are dropped") {
   REQUIRE(valid > 0);
   s.scan.ranges[0] = std::numeric_limits<float>::infinity();
   s.scan.ranges[1] = -std::numeric_limits<float>::infinity();
-  s.scan.ranges[2] = 0.2f;     // below range_min
-  s.scan.ranges[3] = 250.0f;   // at range_max (saturated)
-  s.scan.ranges[4] = 6.0f;     // kept
+  s.scan.ranges[2] = 0.2f;    // below range_min
+  s.scan.ranges[3] = 250.0f;  // at range_max (saturated)
+  s.scan.ranges[4] = 6.0f;    // kept
   const std::size_t after = all.assemble(s.scan, s.tf, cloud);
   CHECK(after == valid - 4);  // beams 0..4 were all valid wall hits before
   for (const auto& p : cloud.points) REQUIRE(p.allFinite());
@@ -141,7 +141,8 @@ TEST_CASE("scan outside the odometry time range is an error, not extrapolation")
 
 TEST_CASE("two lasers merge into one cloud in the base frame") {
   Scene s = makeScene(0.3, 0.2);
-  s.tf.setStatic("base_footprint", "laser_back", drl::makePose3(-0.3, 0.0, 0.1, 0.0, 0.0, std::numbers::pi));
+  s.tf.setStatic("base_footprint", "laser_back",
+                 drl::makePose3(-0.3, 0.0, 0.1, 0.0, 0.0, std::numbers::pi));
   drl::LaserScan back;
   back.stamp = s.scan.stamp + 0.01;
   back.frame_id = "laser_back";

@@ -19,6 +19,7 @@
 #include <string>
 #include <vector>
 
+#include "kinect_tracking_bounds.hpp"
 #include "test_support.hpp"
 #ifdef DRL_HAVE_PCL
 #include <drl/adapters/pcl_io.hpp>
@@ -165,21 +166,15 @@ TEST_CASE("6 DoF tracking, simulated Kinect in the ASL arena: free-fly path") {
   const Arena* a = arena();
   if (!a) return;
   REQUIRE(a->cloud.hasNormals());
-  const PathRun r = runPath(a->map, a->surfels, a->cfg, drl::sim::CameraMotion::FreeFly);
-  CHECK(r.lost == 0);
-  CHECK(r.accepted == r.frames);
-  CHECK(r.eval.translation.mean <= 0.005);
-  CHECK(r.eval.rotation.mean <= drl::radians(0.15));
+  drl::test::checkTrackedThroughout(
+      runPath(a->map, a->surfels, a->cfg, drl::sim::CameraMotion::FreeFly));
 }
 
 TEST_CASE("6 DoF tracking, simulated Kinect in the ASL arena: translation path") {
   const Arena* a = arena();
   if (!a) return;
-  const PathRun r = runPath(a->map, a->surfels, a->cfg, drl::sim::CameraMotion::Translation);
-  CHECK(r.lost == 0);
-  CHECK(r.accepted == r.frames);
-  CHECK(r.eval.translation.mean <= 0.005);
-  CHECK(r.eval.rotation.mean <= drl::radians(0.15));
+  drl::test::checkTrackedThroughout(
+      runPath(a->map, a->surfels, a->cfg, drl::sim::CameraMotion::Translation));
 }
 
 TEST_CASE("6 DoF tracking, simulated Kinect in the ASL arena: rotation path, away and back") {

@@ -16,6 +16,16 @@ inline std::string sharedPath(const std::string& relative) {
   return std::filesystem::exists(p) ? p.string() : std::string();
 }
 
+/// Path inside ../shared, or "" after a WARN that the test is skipped because it is absent.
+inline std::string sharedPathOrWarn(const std::string& relative) {
+  std::string path = sharedPath(relative);
+  if (path.empty()) {
+    WARN("SKIPPED: " << relative << " not found under " << DRL_SHARED_DIR
+                     << " (the shared datasets are absent)");
+  }
+  return path;
+}
+
 /// Directory of the built tools (set by ctest), falling back to the build tree.
 inline std::string toolsDir() {
   const char* env = std::getenv("DRL_TOOLS_DIR");
@@ -55,10 +65,6 @@ inline std::string convertBag(
 }  // namespace drl::test
 
 /// Skips the rest of a test (with a message) when a shared dataset file is missing.
-#define DRL_REQUIRE_SHARED(var, relative)                                   \
-  const std::string var = ::drl::test::sharedPath(relative);                \
-  if (var.empty()) {                                                        \
-    WARN("SKIPPED: " << (relative) << " not found under " << DRL_SHARED_DIR \
-                     << " (the shared datasets are absent)");               \
-    return;                                                                 \
-  }
+#define DRL_REQUIRE_SHARED(var, relative)                          \
+  const std::string var = ::drl::test::sharedPathOrWarn(relative); \
+  if (var.empty()) return
