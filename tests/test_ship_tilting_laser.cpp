@@ -7,10 +7,11 @@
 #include <cstdlib>
 #include <drl/adapters/pcl_io.hpp>
 #include <drl/eval/hand_eye_alignment.hpp>
+#include <drl/eval/tracker_evaluation.hpp>
 #include <drl/eval/trajectory_evaluation.hpp>
 #include <drl/replay/dataset.hpp>
-#include <drl/replay/tracker_trajectory.hpp>
 #include <drl/replay/tilting_laser_tracking.hpp>
+#include <drl/replay/tracker_trajectory.hpp>
 #include <fstream>
 
 #include "test_support.hpp"
@@ -94,25 +95,15 @@ TEST_CASE(
   // Against the tracker's ground truth: its clock origin is unknown and it
   // follows a marker, not the base, so the comparison fits the rigid transform between the
   // frames and the marker-to-base offset (drl/eval/hand_eye_alignment.hpp).
-  drl::Trajectory gt = drl::readTrackerTrajectory(gt_path);
-  const double shift = t0 - gt.front().stamp;
-  for (auto& p : gt) p.stamp += shift;
-  drl::eval::EvaluationOptions opt;
-  opt.mode = drl::eval::ErrorMode::Full6Dof;
-  opt.align = true;
   // Started at the first scan, the tracker's clock is within 2 s of the scans': the robot
   // starts moving 29.6 s after the first scan by odometry and 31.4 s by the tracker (1 cm),
   // and the whole bag's search gives 1.0 s. On this 80 s part a wide search finds wrong
   // minima (5 s, 16 s) where the long standing still overlaps the motion differently.
-  opt.search_time_offset = 3.0;
-  const auto e = drl::eval::evaluate(estimate, gt, opt);
-  const auto assoc = drl::eval::detail::associate(estimate, drl::eval::sortedByStamp(gt),
-                                                  e.time_offset, opt.max_gt_gap);
-  std::vector<drl::Pose3> est, ref;
-  for (std::size_t k = 0; k < assoc.estimate_index.size(); ++k) {
-    est.push_back(estimate[assoc.estimate_index[k]].pose);
-    ref.push_back(assoc.ground_truth[k]);
-  }
+  const drl::eval::TrackerEvaluation tracked =
+      drl::eval::evaluateAgainstTracker(estimate, drl::readTrackerTrajectory(gt_path), t0, 3.0);
+  const drl::eval::EvaluationResult& e = tracked.rigid;
+  const std::vector<drl::Pose3>& est = tracked.estimate;
+  const std::vector<drl::Pose3>& ref = tracked.tracker;
   REQUIRE(est.size() >= 10);
   const auto h = drl::eval::alignHandEye(est, ref);
   // Rotation changes do not depend on the frames or on the marker's mounting: compare the

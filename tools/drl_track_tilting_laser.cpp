@@ -8,6 +8,7 @@
 #include <drl/adapters/pcl_io.hpp>
 #include <drl/eval/hand_eye_alignment.hpp>
 #include <drl/eval/statistics.hpp>
+#include <drl/eval/tracker_evaluation.hpp>
 #include <drl/eval/trajectory_evaluation.hpp>
 #include <drl/replay/dataset.hpp>
 #include <drl/replay/tilting_laser_tracking.hpp>
@@ -191,25 +192,14 @@ int main(int argc, char** argv) {
       std::printf("  wrote %zu poses to %s\n", estimate.size(), a.output.c_str());
     if (!a.ground_truth.empty()) {
       // The tracker's clock origin is unknown: start it at the first scan, search +-20 s.
-      drl::Trajectory gt = drl::readTrackerTrajectory(a.ground_truth);
-      const double shift = data.scans.at(a.config.scan_topic).front().stamp - gt.front().stamp;
-      for (auto& p : gt) p.stamp += shift;
-      drl::eval::EvaluationOptions opt;
-      opt.mode = drl::eval::ErrorMode::Full6Dof;
-      opt.align = true;
-      opt.search_time_offset = 20.0;
-      const auto e = drl::eval::evaluate(estimate, gt, opt);
+      const drl::eval::TrackerEvaluation tracked =
+          drl::eval::evaluateAgainstTracker(estimate, drl::readTrackerTrajectory(a.ground_truth),
+                                            data.scans.at(a.config.scan_topic).front().stamp, 20.0);
+      const drl::eval::EvaluationResult& e = tracked.rigid;
       std::printf("  ground truth: %zu scored, time offset %.3f s after the first scan\n", e.scored,
                   e.time_offset);
       printErrors("rigid alignment:", e.translation, e.rotation);
-      std::vector<drl::Pose3> est, ref;
-      const auto assoc = drl::eval::detail::associate(estimate, drl::eval::sortedByStamp(gt),
-                                                      e.time_offset, opt.max_gt_gap);
-      for (std::size_t k = 0; k < assoc.estimate_index.size(); ++k) {
-        est.push_back(estimate[assoc.estimate_index[k]].pose);
-        ref.push_back(assoc.ground_truth[k]);
-      }
-      const auto h = drl::eval::alignHandEye(est, ref);
+      const auto h = drl::eval::alignHandEye(tracked.estimate, tracked.tracker);
       const Eigen::Vector3d rpy = drl::cli::rollPitchYaw(h.body.linear());
       printErrors("+ marker offset:", h.translation, h.rotation);
       std::printf(

@@ -67,9 +67,7 @@ struct PclGicpPolicy {
   static int iterations(Reg& reg) { return reg.iterations(); }
   /// PCL's GICP reports converged both on a small increment and on the iteration limit.
   static Termination termination(Reg& reg, const Config& c, int iterations) {
-    return !reg.hasConverged()              ? Termination::TooFewCorrespondences
-           : iterations >= c.max_iterations ? Termination::MaxIterations
-                                            : Termination::Converged;
+    return terminationFromConvergedFlag(reg.hasConverged(), iterations, c.max_iterations);
   }
 };
 

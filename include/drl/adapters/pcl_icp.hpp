@@ -66,9 +66,7 @@ struct PclIcpFamilyPolicy {
   }
   static void configure(Reg& reg, const Config& c) {
     reg.setMaxCorrespondenceDistance(c.max_correspondence_distance);
-    reg.setMaximumIterations(c.max_iterations);
-    reg.setTransformationEpsilon(c.translation_epsilon * c.translation_epsilon);
-    reg.setTransformationRotationEpsilon(std::cos(c.rotation_epsilon));
+    setIcpStyleStopping(reg, c);
     reg.setEuclideanFitnessEpsilon(c.relative_error_epsilon);
   }
   static int iterations(Reg& reg) { return reg.iterations(); }

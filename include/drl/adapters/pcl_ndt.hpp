@@ -62,16 +62,12 @@ struct PclNdtPolicy {
   }
   static void configure(Reg& reg, const Config& c) {
     reg.setStepSize(c.step_size);
-    reg.setMaximumIterations(c.max_iterations);
-    reg.setTransformationEpsilon(c.translation_epsilon * c.translation_epsilon);
-    reg.setTransformationRotationEpsilon(std::cos(c.rotation_epsilon));
+    setIcpStyleStopping(reg, c);
   }
   static int iterations(Reg& reg) { return reg.getFinalNumIteration(); }
   /// PCL's NDT also reports converged on the iteration limit.
   static Termination termination(Reg& reg, const Config& c, int iterations) {
-    return !reg.hasConverged()              ? Termination::TooFewCorrespondences
-           : iterations >= c.max_iterations ? Termination::MaxIterations
-                                            : Termination::Converged;
+    return terminationFromConvergedFlag(reg.hasConverged(), iterations, c.max_iterations);
   }
 };
 

@@ -52,6 +52,24 @@ namespace drl {
 
 namespace detail {
 
+/// The iteration limit and the increments below which a PCL registration stops, for the classes
+/// that take them as PCL's ICP does (the squared translation, the cosine of the rotation).
+template <class Reg, class Config>
+void setIcpStyleStopping(Reg& reg, const Config& c) {
+  reg.setMaximumIterations(c.max_iterations);
+  reg.setTransformationEpsilon(c.translation_epsilon * c.translation_epsilon);
+  reg.setTransformationRotationEpsilon(std::cos(c.rotation_epsilon));
+}
+
+/// The termination of a PCL class that reports converged on the iteration limit too (GICP,
+/// NDT): only the iteration count tells the two apart.
+inline Termination terminationFromConvergedFlag(bool converged, int iterations,
+                                                int max_iterations) {
+  return !converged                     ? Termination::TooFewCorrespondences
+         : iterations >= max_iterations ? Termination::MaxIterations
+                                        : Termination::Converged;
+}
+
 /// The map as a PCL target cloud (with its normals for pcl::PointNormal).
 template <class P, class Search>
 typename pcl::PointCloud<P>::Ptr toPclTarget(const SpatialMap<Search>& map) {

@@ -59,6 +59,27 @@ class SweepPreprocessor {
   std::vector<Vec> points_;
 };
 
+namespace detail {
+
+/// A stage's ICP for tilting-laser sweeps: `reach` is the correspondence distance (m),
+/// `max_time` in s, `huber_scale` in m. The convergence thresholds and the information ratio
+/// are those both stages share (see TiltingLaserTrackingConfig).
+inline Icp3Config sweepIcpConfig(float reach, int max_iterations, double max_time,
+                                 double huber_scale) {
+  Icp3Config c;
+  c.max_correspondence_distance = reach;
+  c.max_iterations = max_iterations;
+  c.max_time = max_time;
+  c.translation_epsilon = 1e-4;
+  c.rotation_epsilon = 1e-4;
+  c.relative_error_epsilon = 1e-4;
+  c.kernel = RobustKernel{RobustKernelType::Huber, huber_scale};
+  c.min_information_ratio = 1e-3;
+  return c;
+}
+
+}  // namespace detail
+
 struct TiltingLaserTrackingConfig {
   std::string scan_topic = "/guardian/laser_tilt_front";
   SweepAssemblyConfig sweep = [] {
@@ -91,30 +112,9 @@ struct TiltingLaserTrackingConfig {
   // 0.4-0.7 % of the strongest's information on the static start sweeps (Icp3's default
   // 1 % threshold would call every sweep degenerate); 0.1 % still catches a lone plane.
   // The voxel-hash correspondences change in steps, so the error plateaus at ~1e-4 relative.
-  Icp3Config tracking = [] {
-    Icp3Config c;
-    c.max_correspondence_distance = 0.25f;
-    c.max_iterations = 50;
-    c.max_time = 0.2;
-    c.translation_epsilon = 1e-4;
-    c.rotation_epsilon = 1e-4;
-    c.relative_error_epsilon = 1e-4;
-    c.kernel = RobustKernel{RobustKernelType::Huber, 0.05};
-    c.min_information_ratio = 1e-3;
-    return c;
-  }();
-  Icp3Config recovery = [] {
-    Icp3Config c;
-    c.max_correspondence_distance = 0.6f;
-    c.max_iterations = 100;
-    c.max_time = 0.5;
-    c.translation_epsilon = 1e-4;
-    c.rotation_epsilon = 1e-4;
-    c.relative_error_epsilon = 1e-4;
-    c.kernel = RobustKernel{RobustKernelType::Huber, 0.1};
-    c.min_information_ratio = 1e-3;
-    return c;
-  }();
+  // The two stages differ in reach, effort and Huber scale only (see sweepIcpConfig).
+  Icp3Config tracking = detail::sweepIcpConfig(0.25f, 50, 0.2, 0.05);
+  Icp3Config recovery = detail::sweepIcpConfig(0.6f, 100, 0.5, 0.1);
   // Validation: the SLAM map lacks much of the floor and the clutter the laser sees, so at the
   // registered pose of the start sweeps (robot still) only 45-50 % of the points are within
   // 5 cm of a map point, 60-65 % within 10 cm, and a quarter are more than 20 cm away. The
