@@ -124,6 +124,23 @@ CLI::Option* addNumbers(CLI::App& app, const std::string& name, std::size_t coun
       help);
 }
 
+/// An option whose text `parse` turns into `value`; parse throws drl::Error on a bad value, and
+/// its message becomes CLI11's validation error naming the option.
+template <class T, class Parse>
+CLI::Option* addParsed(CLI::App& app, const std::string& name, T& value, Parse parse,
+                       const std::string& help) {
+  return app.add_option_function<std::string>(
+      name,
+      [name, &value, parse](const std::string& s) {
+        try {
+          value = parse(s);
+        } catch (const Error& e) {
+          throw CLI::ValidationError(name, e.what());
+        }
+      },
+      help);
+}
+
 /// --name "x y yaw" for a Pose2 (m, rad), "x y z roll pitch yaw" for a Pose3 (m, rad,
 /// makePose3's ZYX convention): the pose, left nullopt when the option is not given.
 template <class Pose>

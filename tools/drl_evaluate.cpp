@@ -24,6 +24,7 @@
 #include "drl/eval/evaluation_plot.hpp"
 #include "drl/eval/trajectory_evaluation.hpp"
 #include "drl/replay/tum_trajectory.hpp"
+#include "program_options.hpp"
 
 namespace {
 
@@ -73,17 +74,10 @@ void defineOptions(CLI::App& app, Arguments& a) {
          "3dof (default): xy distance and |shortest yaw difference|;\n"
          "6dof: 3D distance and the angle of R_gt^T * R_est")
       ->check(CLI::IsMember({"3dof", "6dof"}));
-  app.add_option_function<std::string>(
-         "--gt-correction",
-         [&a](const std::string& v) {
-           try {
-             a.options.gt_correction = drl::eval::parsePose(v);
-           } catch (const drl::Error& e) {
-             throw CLI::ValidationError("--gt-correction", e.what());
-           }
-         },
-         "\"x y yaw\" or \"x y z roll pitch yaw\": T_corr (m, rad); ground truth is mapped as\n"
-         "pose_in_map = T_corr^-1 * pose_gt")
+  drl::cli::addParsed(
+      app, "--gt-correction", a.options.gt_correction, drl::eval::parsePose,
+      "\"x y yaw\" or \"x y z roll pitch yaw\": T_corr (m, rad); ground truth is mapped as\n"
+      "pose_in_map = T_corr^-1 * pose_gt")
       ->type_name("POSE");
   app.add_option("--gt-time-offset", a.options.gt_time_offset,
                  "an estimate stamped t is compared with the ground truth interpolated at\n"

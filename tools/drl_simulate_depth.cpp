@@ -65,16 +65,8 @@ void addOptions(CLI::App& app, Options& o) {
       ->check(positive());
 
   app.option_defaults()->group("Motion");
-  app.add_option_function<std::string>(
-      "--motion",
-      [&o](const std::string& s) {
-        try {
-          o.trajectory.motion = drl::sim::parseCameraMotion(s);
-        } catch (const drl::Error& e) {
-          throw CLI::ValidationError("--motion", e.what());
-        }
-      },
-      "free-fly, translation or rotation (default free-fly)");
+  drl::cli::addParsed(app, "--motion", o.trajectory.motion, drl::sim::parseCameraMotion,
+                      "free-fly, translation or rotation (default free-fly)");
   app.add_option("--frames", o.sim.frames, "number of frames")->check(positive());
   app.add_option("--rate", o.sim.rate, "frame rate, Hz")->check(positive());
   app.add_option("--speed", o.trajectory.speed, "mean speed, m/s (free-fly and translation)")

@@ -42,7 +42,8 @@ struct PclGicpExposed : pcl::GeneralizedIterativeClosestPoint<pcl::PointXYZ, pcl
   }
 };
 
-struct PclGicpPolicy {
+/// PCL's GICP reports converged both on a small increment and on the iteration limit.
+struct PclGicpPolicy : TerminationFromConvergedFlag {
   using Config = PclGicpConfig;
   using Point = pcl::PointXYZ;
   using Reg = PclGicpExposed;
@@ -65,10 +66,6 @@ struct PclGicpPolicy {
     reg.setRotationEpsilon(c.rotation_epsilon);
   }
   static int iterations(Reg& reg) { return reg.iterations(); }
-  /// PCL's GICP reports converged both on a small increment and on the iteration limit.
-  static Termination termination(Reg& reg, const Config& c, int iterations) {
-    return terminationFromConvergedFlag(reg.hasConverged(), iterations, c.max_iterations);
-  }
 };
 
 }  // namespace detail

@@ -59,8 +59,6 @@ struct PclIcpFamilyPolicy {
   using Config = PclIcpConfig;
   using Point = P;
   using Reg = PclExposed<PclReg>;
-  static void beforeTarget(Reg&, const Config&) {}
-  static void afterTarget(Reg&) {}
   static std::size_t minSource(const Config& c) {
     return std::max<std::size_t>(c.min_correspondences, 3);
   }

@@ -43,7 +43,8 @@ struct PclNdtConfig {
 
 namespace detail {
 
-struct PclNdtPolicy {
+/// PCL's NDT also reports converged on the iteration limit.
+struct PclNdtPolicy : TerminationFromConvergedFlag {
   using Config = PclNdtConfig;
   using Point = pcl::PointXYZ;
   using Reg = pcl::NormalDistributionsTransform<pcl::PointXYZ, pcl::PointXYZ>;
@@ -56,7 +57,6 @@ struct PclNdtPolicy {
     reg.setMinPointPerVoxel(static_cast<int>(c.min_points_per_cell));
     reg.setOulierRatio(c.outlier_ratio);  // sic: PCL 1.13 spelling
   }
-  static void afterTarget(Reg&) {}
   static std::size_t minSource(const Config& c) {
     return std::max<std::size_t>(c.min_correspondences, 1);
   }
@@ -65,10 +65,6 @@ struct PclNdtPolicy {
     setIcpStyleStopping(reg, c);
   }
   static int iterations(Reg& reg) { return reg.getFinalNumIteration(); }
-  /// PCL's NDT also reports converged on the iteration limit.
-  static Termination termination(Reg& reg, const Config& c, int iterations) {
-    return terminationFromConvergedFlag(reg.hasConverged(), iterations, c.max_iterations);
-  }
 };
 
 }  // namespace detail

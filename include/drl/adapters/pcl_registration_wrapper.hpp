@@ -22,10 +22,11 @@
 //
 // A policy P provides: Config (with max_correspondence_distance, min_correspondences,
 // min_information_ratio), Point, Reg (the PCL class), kName, kNeedsNormals,
-// beforeTarget(Reg&, const Config&), afterTarget(Reg&), minSource(const Config&),
-// configure(Reg&, const Config&), iterations(Reg&),
-// termination(Reg&, const Config&, int iterations); optionally
-// precheck(map, source, guess, config) -> std::optional<RegistrationResult>.
+// minSource(const Config&), configure(Reg&, const Config&), iterations(Reg&),
+// termination(Reg&, const Config&, int iterations); optionally the target hooks
+// beforeTarget(Reg&, const Config&) and afterTarget(Reg&) (what to set before the target cloud,
+// what to precompute after it), and precheck(map, source, guess, config) ->
+// std::optional<RegistrationResult>.
 
 #include <pcl/point_cloud.h>
 #include <pcl/point_types.h>
@@ -61,14 +62,16 @@ void setIcpStyleStopping(Reg& reg, const Config& c) {
   reg.setTransformationRotationEpsilon(std::cos(c.rotation_epsilon));
 }
 
-/// The termination of a PCL class that reports converged on the iteration limit too (GICP,
-/// NDT): only the iteration count tells the two apart.
-inline Termination terminationFromConvergedFlag(bool converged, int iterations,
-                                                int max_iterations) {
-  return !converged                     ? Termination::TooFewCorrespondences
-         : iterations >= max_iterations ? Termination::MaxIterations
-                                        : Termination::Converged;
-}
+/// termination() for the policies whose PCL class reports converged on the iteration limit too
+/// (GICP, NDT): only the iteration count tells the two apart.
+struct TerminationFromConvergedFlag {
+  template <class Reg, class Config>
+  static Termination termination(Reg& reg, const Config& c, int iterations) {
+    return !reg.hasConverged()              ? Termination::TooFewCorrespondences
+           : iterations >= c.max_iterations ? Termination::MaxIterations
+                                            : Termination::Converged;
+  }
+};
 
 /// The map as a PCL target cloud (with its normals for pcl::PointNormal).
 template <class P, class Search>
@@ -193,9 +196,11 @@ class PclRegistration {
     state_.reset();
     if (map.empty() || (Policy::kNeedsNormals && !map.hasNormals())) return;
     auto state = std::make_shared<State>();
-    Policy::beforeTarget(state->reg, config);
+    if constexpr (requires { Policy::beforeTarget(state->reg, config); }) {
+      Policy::beforeTarget(state->reg, config);
+    }
     state->setTarget(detail::toPclTarget<typename Policy::Point>(map));
-    Policy::afterTarget(state->reg);
+    if constexpr (requires { Policy::afterTarget(state->reg); }) Policy::afterTarget(state->reg);
     state->key = detail::MapKey::of(map);
     state_ = std::move(state);
   }

@@ -12,6 +12,7 @@
 #include <Eigen/Dense>
 #include <cmath>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "drl/core/error.hpp"
@@ -28,6 +29,28 @@ inline void checkAlignmentInput(std::size_t src, std::size_t dst, std::size_t mi
                 " associated positions, got " + std::to_string(src));
   }
 }
+
+/// The centroids of the first Dim coordinates of src and of dst (equal sizes, not empty).
+template <int Dim>
+std::pair<Eigen::Matrix<double, Dim, 1>, Eigen::Matrix<double, Dim, 1>> centroids(
+    const std::vector<Eigen::Vector3d>& src, const std::vector<Eigen::Vector3d>& dst) {
+  using Vector = Eigen::Matrix<double, Dim, 1>;
+  Vector mu_s = Vector::Zero();
+  Vector mu_d = Vector::Zero();
+  for (std::size_t i = 0; i < src.size(); ++i) {
+    mu_s += src[i].head<Dim>();
+    mu_d += dst[i].head<Dim>();
+  }
+  const double n = static_cast<double>(src.size());
+  return {mu_s / n, mu_d / n};
+}
+
+/// `spread` is the sum of the squared distances of the n source positions from their centroid.
+inline void checkPositionsMove(double spread, double n) {
+  if (spread < 1e-12 * n) {
+    throw Error("rigid alignment: the positions do not move, the rotation is undetermined");
+  }
+}
 }  // namespace detail
 
 /// Rigid transform T minimising sum_i |dst_i - T * src_i|^2 over SE(3).
@@ -35,23 +58,14 @@ inline Pose3 alignRigid3d(const std::vector<Eigen::Vector3d>& src,
                           const std::vector<Eigen::Vector3d>& dst) {
   detail::checkAlignmentInput(src.size(), dst.size(), 3);
   const double n = static_cast<double>(src.size());
-  Eigen::Vector3d mu_s = Eigen::Vector3d::Zero();
-  Eigen::Vector3d mu_d = Eigen::Vector3d::Zero();
-  for (std::size_t i = 0; i < src.size(); ++i) {
-    mu_s += src[i];
-    mu_d += dst[i];
-  }
-  mu_s /= n;
-  mu_d /= n;
+  const auto [mu_s, mu_d] = detail::centroids<3>(src, dst);
   Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
   double spread = 0.0;
   for (std::size_t i = 0; i < src.size(); ++i) {
     cov += (src[i] - mu_s) * (dst[i] - mu_d).transpose();
     spread += (src[i] - mu_s).squaredNorm();
   }
-  if (spread < 1e-12 * n) {
-    throw Error("rigid alignment: the positions do not move, the rotation is undetermined");
-  }
+  detail::checkPositionsMove(spread, n);
   // Umeyama's sign correction inside: without it a (near-)planar set can produce a reflection.
   return rigidFitFromCovariance(mu_s, mu_d, cov / n);
 }
@@ -62,14 +76,7 @@ inline Pose3 alignRigidPlanar(const std::vector<Eigen::Vector3d>& src,
                               const std::vector<Eigen::Vector3d>& dst) {
   detail::checkAlignmentInput(src.size(), dst.size(), 2);
   const double n = static_cast<double>(src.size());
-  Eigen::Vector2d mu_s = Eigen::Vector2d::Zero();
-  Eigen::Vector2d mu_d = Eigen::Vector2d::Zero();
-  for (std::size_t i = 0; i < src.size(); ++i) {
-    mu_s += src[i].head<2>();
-    mu_d += dst[i].head<2>();
-  }
-  mu_s /= n;
-  mu_d /= n;
+  const auto [mu_s, mu_d] = detail::centroids<2>(src, dst);
   double dot = 0.0;
   double cross = 0.0;
   double spread = 0.0;
@@ -80,9 +87,7 @@ inline Pose3 alignRigidPlanar(const std::vector<Eigen::Vector3d>& src,
     cross += a.x() * b.y() - a.y() * b.x();
     spread += a.squaredNorm();
   }
-  if (spread < 1e-12 * n) {
-    throw Error("rigid alignment: the positions do not move, the rotation is undetermined");
-  }
+  detail::checkPositionsMove(spread, n);
   const double yaw = std::atan2(cross, dot);
   const Eigen::Rotation2Dd r(yaw);
   const Eigen::Vector2d t = mu_d - r.toRotationMatrix() * mu_s;
