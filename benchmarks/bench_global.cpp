@@ -27,7 +27,6 @@
 #include <cstdio>
 #include <cstdlib>
 #include <drl/adapters/pcl_feature_global.hpp>
-#include <drl/pipeline/planar_pipeline_config.hpp>
 #include <drl/eval/trajectory_evaluation.hpp>
 #include <drl/global/branch_and_bound_2d.hpp>
 #include <drl/pipeline/planar_localizer.hpp>
@@ -35,6 +34,7 @@
 #include <drl/replay/scan_replay.hpp>
 #include <functional>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -133,16 +133,12 @@ int main(int argc, char** argv) {
             .inverse();
     std::vector<ScanCase> cases;
     for (std::size_t k = 0; k < replay.size(); k += 5) {
-      drl::ReplayInput in;
-      try {
-        in = replay.input(k);
-      } catch (const drl::TransformError&) {
-        continue;
-      }
-      const auto g = drl::eval::interpolateAt(gt, in.stamp - 0.135, 0.5);
+      const std::optional<drl::ReplayInput> in = replay.inputIfCovered(k);
+      if (!in) continue;
+      const auto g = drl::eval::interpolateAt(gt, in->stamp - 0.135, 0.5);
       if (!g) continue;
       ScanCase c;
-      c.cloud = *in.cloud;
+      c.cloud = *in->cloud;
       c.truth = correction_inv * *g;
       pre.apply(c.cloud, c.points);
       cases.push_back(std::move(c));

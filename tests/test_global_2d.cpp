@@ -16,6 +16,7 @@
 #include <drl/sim/ray_caster.hpp>
 #include <drl/sim/synthetic_map.hpp>
 #include <limits>
+#include <optional>
 #include <random>
 
 #include "jarvis_recording.hpp"
@@ -491,20 +492,18 @@ TEST_CASE("Jarvis: single-scan global localization from every 5th navigation sca
       auto pre = drl::makePlanarPreprocessor(
           cfg.preprocessing.min_range, cfg.preprocessing.max_range, cfg.preprocessing.voxel_size,
           cfg.preprocessing.max_points, seed + k);
-      drl::ReplayInput in;
-      try {
-        in = replay.input(k);
-      } catch (const drl::TransformError&) {
+      const std::optional<drl::ReplayInput> in = replay.inputIfCovered(k);
+      if (!in) {
         ++skipped;  // the last scan ends after the last transform
         continue;
       }
-      const auto gt_pose = drl::eval::interpolateAt(gt, in.stamp - 0.135, 0.5);
+      const auto gt_pose = drl::eval::interpolateAt(gt, in->stamp - 0.135, 0.5);
       if (!gt_pose) {
         ++skipped;  // scan 0: no ground truth yet at t - 0.135 s, nothing to score against
         continue;
       }
       const drl::Pose2 truth = drl::toPose2(correction_inv * *gt_pose);
-      pre.apply(*in.cloud, source);
+      pre.apply(*in->cloud, source);
 
       const auto w0 = std::chrono::steady_clock::now();
       const double c0 = threadSeconds();

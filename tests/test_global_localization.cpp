@@ -64,22 +64,18 @@ TEST_CASE("Jarvis without an initial pose: the global stage starts it, tracking 
   std::optional<drl::UpdateReport> first;
   std::size_t updates = 0, lost = 0, relocalized = 0;
   for (std::size_t k = 0; k < replay.size(); ++k) {
-    drl::ReplayInput in;
-    try {
-      in = replay.input(k);
-    } catch (const drl::TransformError&) {
-      continue;  // the last scan ends after the last transform
-    }
+    const std::optional<drl::ReplayInput> in = replay.inputIfCovered(k);
+    if (!in) continue;  // the last scan ends after the last transform
     // Start at the first scan the ground truth covers, so the first pose can be scored.
-    if (!first && !truthAt(in.stamp)) continue;
-    const drl::UpdateReport r = loc.update(*in.cloud, in.odometry, in.stamp);
+    if (!first && !truthAt(in->stamp)) continue;
+    const drl::UpdateReport r = loc.update(*in->cloud, in->odometry, in->stamp);
     ++updates;
     REQUIRE(drl::isFinite(r.pose));
     lost += r.status == drl::Status::Lost;
     relocalized += r.status == drl::Status::Relocalized;
     if (!r.accepted()) continue;
     if (!first) first = r;
-    estimate.push_back({in.stamp, r.pose});
+    estimate.push_back({in->stamp, r.pose});
   }
   REQUIRE(first.has_value());
   const drl::Pose3 truth = *truthAt(first->stamp);

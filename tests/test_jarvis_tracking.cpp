@@ -9,6 +9,7 @@
 #include <drl/replay/dataset.hpp>
 #include <drl/replay/scan_replay.hpp>
 #include <drl/search/kdtree.hpp>
+#include <optional>
 
 #include "jarvis_recording.hpp"
 #include "test_support.hpp"
@@ -30,16 +31,12 @@ RunResult run(const drl::Dataset& data, const drl::OccupancyGrid& grid,
   RunResult out;
   out.scans = replay.size();
   for (std::size_t k = 0; k < replay.size(); ++k) {
-    drl::ReplayInput in;
-    try {
-      in = replay.input(k);
-    } catch (const drl::TransformError&) {
-      continue;  // the last scan ends after the last odometry sample
-    }
-    const drl::UpdateReport r = loc.update(*in.cloud, in.odometry, in.stamp);
+    const std::optional<drl::ReplayInput> in = replay.inputIfCovered(k);
+    if (!in) continue;  // the last scan ends after the last odometry sample
+    const drl::UpdateReport r = loc.update(*in->cloud, in->odometry, in->stamp);
     REQUIRE(drl::isFinite(r.pose));
     out.lost += r.status == drl::Status::Lost;
-    if (r.accepted()) out.estimate.push_back({in.stamp, r.pose});
+    if (r.accepted()) out.estimate.push_back({in->stamp, r.pose});
   }
   return out;
 }

@@ -28,6 +28,7 @@
 #include <drl/search/spatial_map.hpp>
 #include <filesystem>
 #include <fstream>
+#include <optional>
 #include <random>
 
 #include "jarvis_recording.hpp"
@@ -444,17 +445,13 @@ TEST_CASE("feature global: Jarvis single-scan global localization (every 5th sca
     int seed_ok = 0, seed_total = 0;
     drl::ScanReplay r(data, {"/driver_laser_navigation/laser_scan"}, cfg.assembly);
     for (std::size_t k = 0; k < r.size(); k += 5) {
-      drl::ReplayInput in;
-      try {
-        in = r.input(k);
-      } catch (const drl::TransformError&) {
-        continue;
-      }
-      const auto gt = drl::eval::interpolateAt(truth, in.stamp - 0.135, 0.5);
+      const std::optional<drl::ReplayInput> in = r.inputIfCovered(k);
+      if (!in) continue;
+      const auto gt = drl::eval::interpolateAt(truth, in->stamp - 0.135, 0.5);
       if (!gt) continue;
       L loc = pristine;  // no pose: the update runs global localization
       loc.global.config.ransac.seed = seed;
-      const drl::UpdateReport rep = loc.update(*in.cloud, in.odometry, in.stamp);
+      const drl::UpdateReport rep = loc.update(*in->cloud, in->odometry, in->stamp);
       ++seed_total;
       update_ms.push_back(rep.timings.total * 1e3);
       if (rep.status != drl::Status::Relocalized) continue;

@@ -34,7 +34,8 @@ class ScanReplay {
     data.fillTransformBuffer(tf_);
     for (const char* which : {"target", "fixed"}) {
       const std::string& f = which[0] == 't' ? assembly.target_frame : assembly.fixed_frame;
-      if (!tf_.hasFrame(f)) throw Error("dataset has no frame '" + f + "' (the " + which + " frame)");
+      if (!tf_.hasFrame(f))
+        throw Error("dataset has no frame '" + f + "' (the " + which + " frame)");
     }
     if (topics.empty()) throw Error("scan replay: no scan topic given");
     for (const auto& t : topics) {
@@ -74,6 +75,16 @@ class ScanReplay {
     in.odometry = tf_.lookup(odom_, base_, in.stamp);
     in.cloud = &cloud_;
     return in;
+  }
+
+  /// input(k), or nothing when the odometry does not cover scan k: for replays that skip the
+  /// scans at the ends of a recording instead of stopping.
+  std::optional<ReplayInput> inputIfCovered(std::size_t k) {
+    try {
+      return input(k);
+    } catch (const TransformError&) {
+      return std::nullopt;
+    }
   }
 
  private:
