@@ -16,21 +16,22 @@
 #include <catch2/catch.hpp>
 #include <cstddef>
 #include <cstdlib>
-#include <drl/adapters/yaml_occupancy_grid.hpp>
 #include <drl/adapters/pcl_feature_global.hpp>
 #include <drl/adapters/yaml_occupancy_grid.hpp>
-#include <drl/pipeline/planar_pipeline_config.hpp>
 #include <drl/eval/trajectory_evaluation.hpp>
 #include <drl/filters/grid_map_normals.hpp>
-#include <drl/replay/dataset.hpp>
 #include <drl/pipeline/planar_localizer.hpp>
+#include <drl/pipeline/planar_pipeline_config.hpp>
+#include <drl/replay/dataset.hpp>
 #include <drl/replay/scan_replay.hpp>
 #include <drl/search/kdtree.hpp>
 #include <drl/search/spatial_map.hpp>
 #include <filesystem>
 #include <fstream>
+#include <optional>
 #include <random>
 
+#include "jarvis_recording.hpp"
 #include "planar_scene.hpp"
 #include "test_support.hpp"
 
@@ -149,10 +150,6 @@ std::optional<drl::Pose3> refineAndValidate(const PlanarMapT& map,
     }
   }
   return best;
-}
-
-std::string jarvisDataset(const std::string& bag) {
-  return drl::test::convertBag(bag, "pcl_global_jarvis");
 }
 
 }  // namespace
@@ -429,15 +426,9 @@ TEST_CASE("feature global: the map feature cache") {
 }
 
 TEST_CASE("feature global: Jarvis single-scan global localization (every 5th scan, no prior)") {
-  DRL_REQUIRE_SHARED(bag, "datasets/jarvis/jarvis_circular_path_fast.bag");
-  DRL_REQUIRE_SHARED(map_file, "datasets/jarvis/i-108_10mm.yaml");
-  const std::string dir = jarvisDataset(bag);
-  if (dir.empty()) {
-    WARN("SKIPPED: python3-rosbag is not available to convert the bag");
-    return;
-  }
-  const drl::Dataset data = drl::readDataset(dir);
-  const drl::OccupancyGrid grid = drl::loadOccupancyGrid(map_file);
+  const auto jarvis = drl::test::loadJarvisCircularPathFast("pcl_global_jarvis");
+  if (!jarvis) return;
+  const auto& [data, grid] = *jarvis;
   const drl::PlanarPipelineConfig cfg = untimedConfig();
   using L = drl::PlanarLocalizer<drl::PointToLine, drl::PointToLine, Estimator>;
   L pristine = drl::makePlanarLocalizer<L>(grid, cfg);
@@ -446,8 +437,7 @@ TEST_CASE("feature global: Jarvis single-scan global localization (every 5th sca
   pristine.setMap(pristine.map());  // prepare again, now with the cache
   REQUIRE(pristine.global.cacheReport().status == drl::FeatureCacheStatus::Created);
 
-  const drl::Pose3 correction =
-      drl::toPose3(drl::makePose2(-14.51151285146342, -3.732753388857713, 0.02680906954013));
+  const drl::Pose3 correction = drl::test::jarvisGroundTruthCorrection();
   const drl::Trajectory truth = drl::eval::sortedByStamp(data.ground_truth);
   int total = 0, ok = 0, wrong = 0;
   std::vector<double> update_ms;  // search + refinement + validation + ranking, whole update
@@ -455,17 +445,13 @@ TEST_CASE("feature global: Jarvis single-scan global localization (every 5th sca
     int seed_ok = 0, seed_total = 0;
     drl::ScanReplay r(data, {"/driver_laser_navigation/laser_scan"}, cfg.assembly);
     for (std::size_t k = 0; k < r.size(); k += 5) {
-      drl::ReplayInput in;
-      try {
-        in = r.input(k);
-      } catch (const drl::TransformError&) {
-        continue;
-      }
-      const auto gt = drl::eval::interpolateAt(truth, in.stamp - 0.135, 0.5);
+      const std::optional<drl::ReplayInput> in = r.inputIfCovered(k);
+      if (!in) continue;
+      const auto gt = drl::eval::interpolateAt(truth, in->stamp - 0.135, 0.5);
       if (!gt) continue;
       L loc = pristine;  // no pose: the update runs global localization
       loc.global.config.ransac.seed = seed;
-      const drl::UpdateReport rep = loc.update(*in.cloud, in.odometry, in.stamp);
+      const drl::UpdateReport rep = loc.update(*in->cloud, in->odometry, in->stamp);
       ++seed_total;
       update_ms.push_back(rep.timings.total * 1e3);
       if (rep.status != drl::Status::Relocalized) continue;

@@ -59,16 +59,12 @@ struct PclIcpFamilyPolicy {
   using Config = PclIcpConfig;
   using Point = P;
   using Reg = PclExposed<PclReg>;
-  static void beforeTarget(Reg&, const Config&) {}
-  static void afterTarget(Reg&) {}
   static std::size_t minSource(const Config& c) {
     return std::max<std::size_t>(c.min_correspondences, 3);
   }
   static void configure(Reg& reg, const Config& c) {
     reg.setMaxCorrespondenceDistance(c.max_correspondence_distance);
-    reg.setMaximumIterations(c.max_iterations);
-    reg.setTransformationEpsilon(c.translation_epsilon * c.translation_epsilon);
-    reg.setTransformationRotationEpsilon(std::cos(c.rotation_epsilon));
+    setIcpStyleStopping(reg, c);
     reg.setEuclideanFitnessEpsilon(c.relative_error_epsilon);
   }
   static int iterations(Reg& reg) { return reg.iterations(); }

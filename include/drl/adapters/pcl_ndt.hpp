@@ -43,7 +43,8 @@ struct PclNdtConfig {
 
 namespace detail {
 
-struct PclNdtPolicy {
+/// PCL's NDT also reports converged on the iteration limit.
+struct PclNdtPolicy : TerminationFromConvergedFlag {
   using Config = PclNdtConfig;
   using Point = pcl::PointXYZ;
   using Reg = pcl::NormalDistributionsTransform<pcl::PointXYZ, pcl::PointXYZ>;
@@ -56,23 +57,14 @@ struct PclNdtPolicy {
     reg.setMinPointPerVoxel(static_cast<int>(c.min_points_per_cell));
     reg.setOulierRatio(c.outlier_ratio);  // sic: PCL 1.13 spelling
   }
-  static void afterTarget(Reg&) {}
   static std::size_t minSource(const Config& c) {
     return std::max<std::size_t>(c.min_correspondences, 1);
   }
   static void configure(Reg& reg, const Config& c) {
     reg.setStepSize(c.step_size);
-    reg.setMaximumIterations(c.max_iterations);
-    reg.setTransformationEpsilon(c.translation_epsilon * c.translation_epsilon);
-    reg.setTransformationRotationEpsilon(std::cos(c.rotation_epsilon));
+    setIcpStyleStopping(reg, c);
   }
   static int iterations(Reg& reg) { return reg.getFinalNumIteration(); }
-  /// PCL's NDT also reports converged on the iteration limit.
-  static Termination termination(Reg& reg, const Config& c, int iterations) {
-    return !reg.hasConverged()              ? Termination::TooFewCorrespondences
-           : iterations >= c.max_iterations ? Termination::MaxIterations
-                                            : Termination::Converged;
-  }
 };
 
 }  // namespace detail

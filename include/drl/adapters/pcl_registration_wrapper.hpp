@@ -22,12 +22,12 @@
 //
 // A policy P provides: Config (with max_correspondence_distance, min_correspondences,
 // min_information_ratio), Point, Reg (the PCL class), kName, kNeedsNormals,
-// beforeTarget(Reg&, const Config&), afterTarget(Reg&), minSource(const Config&),
-// configure(Reg&, const Config&), iterations(Reg&),
-// termination(Reg&, const Config&, int iterations); optionally
-// precheck(map, source, guess, config) -> std::optional<RegistrationResult>.
+// minSource(const Config&), configure(Reg&, const Config&), iterations(Reg&),
+// termination(Reg&, const Config&, int iterations); optionally the target hooks
+// beforeTarget(Reg&, const Config&) and afterTarget(Reg&) (what to set before the target cloud,
+// what to precompute after it), and precheck(map, source, guess, config) ->
+// std::optional<RegistrationResult>.
 
-#include <pcl/console/print.h>
 #include <pcl/point_cloud.h>
 #include <pcl/point_types.h>
 #include <pcl/search/kdtree.h>
@@ -41,6 +41,7 @@
 #include <utility>
 #include <vector>
 
+#include "drl/adapters/pcl_console_quiet.hpp"
 #include "drl/core/error.hpp"
 #include "drl/core/pose.hpp"
 #include "drl/registration/fit_evaluation.hpp"
@@ -52,18 +53,24 @@ namespace drl {
 
 namespace detail {
 
-/// Silences PCL's console while it runs: failures come back as a Termination instead.
-class PclConsoleQuiet {
- public:
-  PclConsoleQuiet() : previous_(pcl::console::getVerbosityLevel()) {
-    pcl::console::setVerbosityLevel(pcl::console::L_ALWAYS);
-  }
-  ~PclConsoleQuiet() { pcl::console::setVerbosityLevel(previous_); }
-  PclConsoleQuiet(const PclConsoleQuiet&) = delete;
-  PclConsoleQuiet& operator=(const PclConsoleQuiet&) = delete;
+/// The iteration limit and the increments below which a PCL registration stops, for the classes
+/// that take them as PCL's ICP does (the squared translation, the cosine of the rotation).
+template <class Reg, class Config>
+void setIcpStyleStopping(Reg& reg, const Config& c) {
+  reg.setMaximumIterations(c.max_iterations);
+  reg.setTransformationEpsilon(c.translation_epsilon * c.translation_epsilon);
+  reg.setTransformationRotationEpsilon(std::cos(c.rotation_epsilon));
+}
 
- private:
-  pcl::console::VERBOSITY_LEVEL previous_;
+/// termination() for the policies whose PCL class reports converged on the iteration limit too
+/// (GICP, NDT): only the iteration count tells the two apart.
+struct TerminationFromConvergedFlag {
+  template <class Reg, class Config>
+  static Termination termination(Reg& reg, const Config& c, int iterations) {
+    return !reg.hasConverged()              ? Termination::TooFewCorrespondences
+           : iterations >= c.max_iterations ? Termination::MaxIterations
+                                            : Termination::Converged;
+  }
 };
 
 /// The map as a PCL target cloud (with its normals for pcl::PointNormal).
@@ -189,9 +196,11 @@ class PclRegistration {
     state_.reset();
     if (map.empty() || (Policy::kNeedsNormals && !map.hasNormals())) return;
     auto state = std::make_shared<State>();
-    Policy::beforeTarget(state->reg, config);
+    if constexpr (requires { Policy::beforeTarget(state->reg, config); }) {
+      Policy::beforeTarget(state->reg, config);
+    }
     state->setTarget(detail::toPclTarget<typename Policy::Point>(map));
-    Policy::afterTarget(state->reg);
+    if constexpr (requires { Policy::afterTarget(state->reg); }) Policy::afterTarget(state->reg);
     state->key = detail::MapKey::of(map);
     state_ = std::move(state);
   }
@@ -224,7 +233,7 @@ class PclRegistration {
     Policy::configure(reg, config);
     reg.setInputSource(state.source);
     {
-      detail::PclConsoleQuiet quiet;
+      detail::PclConsoleQuiet quiet;  // failures come back as a Termination instead
       reg.align(state.output, guess.matrix().cast<float>());
     }
     const int iterations = Policy::iterations(reg);
