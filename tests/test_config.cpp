@@ -10,44 +10,16 @@
 #include <utility>
 #include <vector>
 
+#include "config_checks.hpp"
 #include "test_support.hpp"
+
+namespace test_config {
 
 using Catch::Contains;
 
 namespace {
 std::string writeYaml(const std::string& name, const std::string& text) {
-  const auto p = drl::test::scratchDir("config") / name;
-  std::ofstream(p) << text;
-  return p.string();
-}
-
-/// Loads a documented default file over a configuration whose shared keys (tracking,
-/// recovery, their validations, escalation, preprocessing) are deliberately off their
-/// defaults, so every one of those keys in the file must be read, and checks them.
-template <class Config, class Load>
-Config checkSharedDefaults(const std::string& file, Config loaded, Load load) {
-  loaded.tracking.icp.max_correspondence_distance = 9.0f;
-  loaded.preprocessing.max_points = 1;
-  loaded.localizer.tracking_validation.max_correction_rotation = 0.0;
-  load(file, loaded);
-  const Config d;
-  CHECK(loaded.tracking.icp.max_correspondence_distance ==
-        d.tracking.icp.max_correspondence_distance);
-  CHECK(loaded.tracking.icp.max_iterations == d.tracking.icp.max_iterations);
-  CHECK(loaded.tracking.icp.rotation_epsilon ==
-        Approx(d.tracking.icp.rotation_epsilon).epsilon(1e-3));
-  CHECK(loaded.preprocessing.max_points == d.preprocessing.max_points);
-  CHECK(loaded.preprocessing.voxel_size == d.preprocessing.voxel_size);
-  CHECK(loaded.recovery.objective == d.recovery.objective);
-  CHECK(loaded.recovery.icp.max_correspondence_distance ==
-        d.recovery.icp.max_correspondence_distance);
-  CHECK(loaded.localizer.tracking_validation.max_correction_rotation ==
-        Approx(d.localizer.tracking_validation.max_correction_rotation));
-  CHECK(loaded.localizer.recovery_validation.min_inlier_ratio ==
-        d.localizer.recovery_validation.min_inlier_ratio);
-  CHECK(loaded.localizer.escalation.lost_after_failures ==
-        d.localizer.escalation.lost_after_failures);
-  return loaded;
+  return drl::test::writeScratchFile("config", name, text);
 }
 
 /// Matches an error message that mentions every one of `words`.
@@ -86,17 +58,18 @@ void checkRejected(const std::vector<BadFile>& files, drl::PlanarPipelineConfig&
 TEST_CASE("the documented default parameter file matches the built-in defaults") {
   drl::PlanarPipelineConfig start;
   start.recovery.objective = drl::PlanarObjective::PointToLine;
-  const auto loaded =
-      checkSharedDefaults(DRL_SOURCE_DIR "/examples/config/planar_default.yaml", start,
-                          [](const std::string& f, auto& c) { drl::loadPlanarConfig(f, c); });
+  const auto loaded = drl::test::checkSharedDefaults(
+      DRL_SOURCE_DIR "/examples/config/planar_default.yaml", start,
+      [](const std::string& f, auto& c) { drl::loadPlanarConfig(f, c); });
   CHECK(std::isinf(loaded.assembly.max_range));
 }
 
 TEST_CASE("the documented 6 DoF parameter file matches the built-in defaults where shared") {
   drl::SpatialPipelineConfig start;
   start.recovery.objective = drl::SpatialObjective::PointToPoint;
-  checkSharedDefaults(DRL_SOURCE_DIR "/examples/config/spatial_default.yaml", start,
-                      [](const std::string& f, auto& c) { drl::loadSpatialConfig(f, c); });
+  drl::test::checkSharedDefaults(
+      DRL_SOURCE_DIR "/examples/config/spatial_default.yaml", start,
+      [](const std::string& f, auto& c) { drl::loadSpatialConfig(f, c); });
 }
 
 TEST_CASE("the global stage's parameters load, and bad ones are errors") {
@@ -163,3 +136,5 @@ TEST_CASE("bad parameter files are errors naming the file and the key") {
   CHECK_THROWS_WITH(drl::loadPlanarConfig("/nonexistent/params.yaml", c),
                     Contains("/nonexistent/params.yaml"));
 }
+
+}  // namespace test_config

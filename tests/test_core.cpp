@@ -5,6 +5,8 @@
 #include <drl/core/transform_buffer.hpp>
 #include <numbers>
 
+namespace test_core {
+
 
 TEST_CASE("SE(2) and SE(3) helpers round-trip") {
   const drl::Pose2 p = drl::makePose2(1.0, -2.0, 3.0);
@@ -93,3 +95,5 @@ TEST_CASE("time-travel lookup through a fixed frame") {
   const drl::Pose3 t = tf.lookup(base, 0.0, base, 1.0, odom);
   CHECK(t.translation().x() == Approx(1.0));
 }
+
+}  // namespace test_core

@@ -16,6 +16,8 @@
 
 #include "test_support.hpp"
 
+namespace test_dataset {
+
 namespace fs = std::filesystem;
 
 namespace {
@@ -851,3 +853,5 @@ print("ok")
     CHECK_THAT(log, Catch::Contains("sensor_msgs/PointCloud2"));
   }
 }
+
+}  // namespace test_dataset

@@ -23,6 +23,8 @@
 #include <drl/adapters/pcl_io.hpp>
 #endif
 
+namespace test_depth_simulation {
+
 namespace fs = std::filesystem;
 using drl::sim::DepthCamera;
 using drl::sim::DepthCameraModel;
@@ -358,3 +360,5 @@ TEST_CASE("drl_simulate_depth writes a dataset that reads back") {
     CHECK(!fs::exists(dir / "bad" / "dataset.txt"));
   }
 }
+
+}  // namespace test_depth_simulation

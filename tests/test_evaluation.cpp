@@ -33,6 +33,8 @@
 #include "drl/sim/occupancy_grid_writer.hpp"
 #include "test_support.hpp"
 
+namespace test_evaluation {
+
 using drl::Pose3;
 using drl::Trajectory;
 using drl::eval::ErrorMode;
@@ -656,3 +658,5 @@ TEST_CASE("drl_evaluate --plot: a 1200 px wide PNG over the map (needs python3 +
   CHECK_THAT(readText(log), Catch::Contains(unwritable));
   CHECK_FALSE(std::filesystem::exists(unwritable));
 }
+
+}  // namespace test_evaluation

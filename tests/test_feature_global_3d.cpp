@@ -28,6 +28,8 @@
 
 #include "test_support.hpp"
 
+namespace test_feature_global_3d {
+
 namespace {
 
 using Map = drl::SpatialMap<drl::KdTree3>;
@@ -120,3 +122,5 @@ TEST_CASE("6 DoF feature global localization from single simulated Kinect frames
   CHECK(wrong == 0);
   CHECK(success >= 13);  // measured 15/15 (2026-12-14); below 90 % is a regression
 }
+
+}  // namespace test_feature_global_3d

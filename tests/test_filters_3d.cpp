@@ -19,6 +19,8 @@
 #include <drl/adapters/pcl_mls.hpp>
 #endif
 
+namespace test_filters_3d {
+
 using V3 = Eigen::Vector3f;
 
 namespace {
@@ -370,3 +372,5 @@ TEST_CASE("MLS smoothing flattens a noisy plane") {
   CHECK_THROWS_AS(drl::smoothMls(map, drl::MlsOptions{0.0, 2, true}), drl::Error);
 }
 #endif
+
+}  // namespace test_filters_3d

@@ -22,6 +22,8 @@
 #include "jarvis_recording.hpp"
 #include "test_support.hpp"
 
+namespace test_global_2d {
+
 namespace {
 
 using Map = drl::PlanarMap<drl::LookupGrid2>;
@@ -589,3 +591,5 @@ TEST_CASE("the localizer reports the symmetric room as ambiguous and accepts no 
     CHECK(loc.lastGlobalRanking().hypotheses.size() == r.global.distinct);
   }
 }
+
+}  // namespace test_global_2d

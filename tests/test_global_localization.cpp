@@ -20,6 +20,8 @@
 #include "jarvis_recording.hpp"
 #include "test_support.hpp"
 
+namespace test_global_localization {
+
 namespace {
 
 using GlobalLocalizer =
@@ -240,3 +242,5 @@ TEST_CASE("clearPose: the next update relocalizes from nothing") {
   CHECK(translationError(r.pose, *truth) <= 0.02);
   CHECK(rotationError(r.pose, *truth) <= drl::radians(0.5));
 }
+
+}  // namespace test_global_localization

@@ -14,6 +14,8 @@
 #include "jarvis_recording.hpp"
 #include "test_support.hpp"
 
+namespace test_jarvis_tracking {
+
 namespace {
 
 struct RunResult {
@@ -90,3 +92,5 @@ TEST_CASE("Jarvis circular path fast: accuracy against ground truth (paper tests
     CHECK(rp.lost == 0);
   }
 }
+
+}  // namespace test_jarvis_tracking

@@ -18,6 +18,8 @@
 #include "../examples/localize_planar.hpp"
 #endif
 
+namespace test_localize_3d {
+
 namespace {
 #ifdef DRL_HAVE_PCL
 int run(std::vector<std::string> args) {
@@ -104,3 +106,5 @@ TEST_CASE("drl_localize_3d replays a simulated depth dataset") {
   }
 #endif
 }
+
+}  // namespace test_localize_3d

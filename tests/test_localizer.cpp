@@ -5,6 +5,8 @@
 
 #include "planar_scene.hpp"
 
+namespace test_localizer {
+
 namespace {
 
 using Localizer = drl::PlanarLocalizer<drl::PointToLine, drl::PointToPoint>;
@@ -214,3 +216,5 @@ TEST_CASE("no initial pose and no global stage: not initialized") {
   CHECK(r.status == drl::Status::NotInitialized);
   CHECK_FALSE(loc.hasPose());
 }
+
+}  // namespace test_localizer

@@ -10,6 +10,8 @@
 #include <drl/adapters/pcl_io.hpp>
 #endif
 
+namespace test_maps {
+
 namespace {
 
 void writeFile(const std::filesystem::path& p, const std::string& text) {
@@ -158,3 +160,5 @@ TEST_CASE("corrupt point cloud files give clear errors") {
   CHECK_THROWS_WITH(drl::loadPointCloudFile((dir / "map.xyz").string()), Contains("extension"));
 }
 #endif
+
+}  // namespace test_maps

@@ -35,6 +35,8 @@
 #include "planar_scene.hpp"
 #include "test_support.hpp"
 
+namespace test_pcl_global {
+
 namespace {
 
 using PlanarMapT = drl::PlanarMap<drl::LookupGrid2>;
@@ -481,3 +483,5 @@ TEST_CASE("feature global: Jarvis single-scan global localization (every 5th sca
   CHECK(wrong == 0);  // validation never accepts a wrong pose
   CHECK(pristine.global.cacheReport().keypoints > 500);
 }
+
+}  // namespace test_pcl_global

@@ -21,6 +21,8 @@
 #include "registration_scenes.hpp"
 #include "test_support.hpp"
 
+namespace test_pcl_registration_3d {
+
 namespace {
 
 using namespace registration_scenes;
@@ -119,3 +121,5 @@ TEST_CASE("PCL-backed policies recover a known offset on the flying-arena map") 
   check("pcl gicp", drl::PclGicp(), 0.005, 0.2);
   check("pcl ndt", drl::PclNdt(), 0.005, 0.2);
 }
+
+}  // namespace test_pcl_registration_3d

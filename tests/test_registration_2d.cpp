@@ -9,6 +9,8 @@
 
 #include "planar_scene.hpp"
 
+namespace test_registration_2d {
+
 namespace {
 
 std::vector<Eigen::Vector2f> toPlanar(const std::vector<Eigen::Vector3f>& in) {
@@ -195,3 +197,5 @@ TEST_CASE("voxel grid and random sample") {
   for (std::size_t i = 1; i < a.size(); ++i)
     if (std::isfinite(a[i].x()) && std::isfinite(a[i - 1].x())) CHECK(a[i].x() > a[i - 1].x());  // order kept
 }
+
+}  // namespace test_registration_2d

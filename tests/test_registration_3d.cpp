@@ -20,6 +20,8 @@
 #include <drl/adapters/pcl_io.hpp>
 #endif
 
+namespace test_registration_3d {
+
 namespace {
 
 using namespace registration_scenes;
@@ -336,3 +338,5 @@ TEST_CASE("the Localizer prepares GICP / NDT stages for its map and tracks in 6 
   check(loc.update(scan, drl::Pose3::Identity(), 0.1));
   check(icp_loc.update(scan, drl::Pose3::Identity(), 0.1));
 }
+
+}  // namespace test_registration_3d

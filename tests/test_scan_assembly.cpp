@@ -4,6 +4,8 @@
 #include <drl/sensors/scan_assembler.hpp>
 #include <numbers>
 
+namespace test_scan_assembly {
+
 namespace {
 
 // Robot in uniform motion on an arc (v m/s forward, w rad/s), starting at the origin.
@@ -184,3 +186,5 @@ TEST_CASE("ring buffer keeps the most recent elements") {
   CHECK(ring.size() == 0);
   CHECK_THROWS(drl::RingBuffer<int>(0));
 }
+
+}  // namespace test_scan_assembly

@@ -16,6 +16,8 @@
 
 #include "test_support.hpp"
 
+namespace test_ship_tilting_laser {
+
 namespace {
 
 // 80 s of bag time: 30 s standing (the tilt parked, then sweeping), the climb onto the pallet
@@ -179,3 +181,5 @@ TEST_CASE("hand-eye alignment recovers the frame and the marker offset; tracker 
   }
   CHECK_THROWS_AS(drl::readTrackerTrajectory(path), drl::Error);
 }
+
+}  // namespace test_ship_tilting_laser

@@ -9,6 +9,8 @@
 #include <drl/sim/synthetic_map.hpp>
 #include <drl/sim/trajectory_generator.hpp>
 
+namespace test_simulated_tracking {
+
 namespace {
 
 using Localizer = drl::PlanarLocalizer<drl::PointToLine, drl::PointToPoint>;
@@ -82,3 +84,5 @@ TEST_CASE("simulated circle in the default 5 cm map") {
 TEST_CASE("front and rear lasers merged into one cloud") {
   checkAccuracy(simulateAndTrack(drl::sim::circleCurve(2.0), 4, true, 0.02));
 }
+
+}  // namespace test_simulated_tracking

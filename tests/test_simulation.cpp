@@ -21,6 +21,8 @@
 
 #include "test_support.hpp"
 
+namespace test_simulation {
+
 namespace {
 
 using drl::makePose2;
@@ -464,3 +466,5 @@ TEST_CASE("drl_simulate writes a readable dataset") {
   CHECK(runTool(out + " --center '2 2' --radius 3") == 2);  // through the walls
   CHECK(runTool(out + " --path spiral") == 2);
 }
+
+}  // namespace test_simulation

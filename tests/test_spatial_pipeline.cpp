@@ -10,16 +10,17 @@
 #include <random>
 #include <vector>
 
+#include "config_checks.hpp"
 #include "test_support.hpp"
+
+namespace test_spatial_pipeline {
 
 using Catch::Contains;
 
 namespace {
 
 std::string writeYaml(const std::string& name, const std::string& text) {
-  const auto p = drl::test::scratchDir("spatial_config") / name;
-  std::ofstream(p) << text;
-  return p.string();
+  return drl::test::writeScratchFile("spatial_config", name, text);
 }
 
 /// A closed 4 x 3 x 2.5 m room (floor, ceiling, four walls) with a box, 1 cm grid with jitter,
@@ -137,22 +138,15 @@ TEST_CASE("the documented 6 DoF parameter file matches the built-in defaults") {
   loaded.localizer.tracking_validation.max_correction_rotation = 0.0;
   loaded.reacquisition.yaw_steps = 3;
   loaded.map.search_resolution = 1.0f;
-  drl::loadSpatialConfig(DRL_SOURCE_DIR "/examples/config/spatial_default.yaml", loaded);
+  // The keys both pipelines' files share, then the 6 DoF ones.
+  loaded = drl::test::checkSharedDefaults(
+      DRL_SOURCE_DIR "/examples/config/spatial_default.yaml", loaded,
+      [](const std::string& f, drl::SpatialPipelineConfig& c) { drl::loadSpatialConfig(f, c); });
   const drl::SpatialPipelineConfig d;
-  CHECK(loaded.tracking.icp.max_correspondence_distance ==
-        d.tracking.icp.max_correspondence_distance);
   CHECK(loaded.tracking.icp.min_information_ratio == d.tracking.icp.min_information_ratio);
-  CHECK(loaded.tracking.icp.rotation_epsilon ==
-        Approx(d.tracking.icp.rotation_epsilon).epsilon(1e-3));
-  CHECK(loaded.preprocessing.max_points == d.preprocessing.max_points);
   CHECK(loaded.preprocessing.stride == d.preprocessing.stride);
   CHECK(loaded.preprocessing.crop_max == d.preprocessing.crop_max);
-  CHECK(loaded.recovery.objective == d.recovery.objective);
   CHECK(loaded.recovery.icp.kernel.scale == d.recovery.icp.kernel.scale);
-  CHECK(loaded.localizer.tracking_validation.max_correction_rotation ==
-        Approx(d.localizer.tracking_validation.max_correction_rotation));
-  CHECK(loaded.localizer.recovery_validation.min_inlier_ratio ==
-        d.localizer.recovery_validation.min_inlier_ratio);
   CHECK(loaded.reacquisition.yaw_steps == d.reacquisition.yaw_steps);
   CHECK(loaded.reacquisition.max_yaw == Approx(d.reacquisition.max_yaw));
   CHECK(loaded.map.search_resolution == d.map.search_resolution);
@@ -240,3 +234,5 @@ TEST_CASE("orientation search re-acquires a camera turned 40 degrees from its la
   CHECK(best < drl::radians(5.0));
   CHECK(search.estimate(map, scan, std::nullopt).empty());
 }
+
+}  // namespace test_spatial_pipeline

@@ -25,6 +25,8 @@
 #include <drl/adapters/pcl_io.hpp>
 #endif
 
+namespace test_spatial_tracking {
+
 namespace {
 
 using Localizer = drl::SpatialLocalizer<>;
@@ -196,3 +198,5 @@ TEST_CASE("6 DoF tracking, simulated Kinect in the ASL arena") {
   WARN("SKIPPED: built without PCL (the PLY map needs drl::pcl)");
 }
 #endif
+
+}  // namespace test_spatial_tracking

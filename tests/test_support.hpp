@@ -4,6 +4,7 @@
 #include <catch2/catch.hpp>
 #include <cstdlib>
 #include <filesystem>
+#include <fstream>
 #include <functional>
 #include <map>
 #include <string>
@@ -43,6 +44,14 @@ inline std::filesystem::path scratchDir(const std::string& name) {
   std::filesystem::remove_all(dir);
   std::filesystem::create_directories(dir);
   return dir;
+}
+
+/// Writes `text` to a file `file` in the (emptied) scratch directory `dir`; returns its path.
+inline std::string writeScratchFile(const std::string& dir, const std::string& file,
+                                    const std::string& text) {
+  const auto path = scratchDir(dir) / file;
+  std::ofstream(path) << text;
+  return path.string();
 }
 
 /// Converts a ROS 1 bag with tools/rosbag_to_dataset into test_scratch/<name>/dataset, once

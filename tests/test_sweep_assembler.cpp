@@ -12,6 +12,8 @@
 
 #include "allocation_counter.hpp"
 
+namespace test_sweep_assembler {
+
 
 namespace {
 
@@ -301,3 +303,5 @@ TEST_CASE("bad input: missing transforms, time going backwards, bad configuratio
   zero_axis.tilt_axis.setZero();
   CHECK_THROWS_AS(drl::SweepAssembler(zero_axis), drl::Error);
 }
+
+}  // namespace test_sweep_assembler

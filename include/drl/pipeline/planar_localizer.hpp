@@ -9,6 +9,7 @@
 #include "drl/filters/grid_map_normals.hpp"
 #include "drl/global/branch_and_bound_2d.hpp"
 #include "drl/pipeline/localizer.hpp"
+#include "drl/pipeline/policies.hpp"
 #include "drl/pipeline/planar_pipeline_config.hpp"
 #include "drl/pipeline/planar_preprocessor.hpp"
 #include "drl/registration/icp_2d.hpp"
@@ -21,13 +22,8 @@ namespace drl {
 /// from it to change one slot, e.g. struct P : PlanarPolicies<> { using Validator = V; }.
 template <class TrackingObjective = PointToLine, class RecoveryObjective = PointToPoint,
           class GlobalStage = NoStage, class Search = LookupGrid2>
-struct PlanarPolicies : DefaultPolicies {
-  using Map = PlanarMap<Search>;
-  using Preprocessor = PlanarPreprocessor<>;
-  using Tracking = Icp2<TrackingObjective>;
-  using Recovery = Icp2<RecoveryObjective>;
-  using Global = GlobalStage;
-};
+using PlanarPolicies = StagePolicies<PlanarMap<Search>, PlanarPreprocessor<>,
+                                     Icp2<TrackingObjective>, Icp2<RecoveryObjective>, GlobalStage>;
 
 template <class TrackingObjective = PointToLine, class RecoveryObjective = PointToPoint,
           class GlobalStage = NoStage, class Search = LookupGrid2>

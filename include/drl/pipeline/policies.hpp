@@ -34,6 +34,17 @@ struct DefaultPolicies {
   using Observer = NoObserver;
 };
 
+/// A bundle naming the five stage slots, the others as in DefaultPolicies: what the ready-made
+/// bundles (PlanarPolicies, SpatialPolicies) are, with their map, preprocessor and registrations.
+template <class MapT, class PreprocessorT, class TrackingT, class RecoveryT, class GlobalT>
+struct StagePolicies : DefaultPolicies {
+  using Map = MapT;
+  using Preprocessor = PreprocessorT;
+  using Tracking = TrackingT;
+  using Recovery = RecoveryT;
+  using Global = GlobalT;
+};
+
 namespace detail {
 /// The type of a required slot the bundle does not name (the Localizer's static_assert says so).
 struct MissingPolicy {};

@@ -18,6 +18,7 @@
 #include "drl/filters/voxel_grid.hpp"
 #include "drl/global/orientation_search.hpp"
 #include "drl/pipeline/localizer.hpp"
+#include "drl/pipeline/policies.hpp"
 #include "drl/pipeline/spatial_pipeline_config.hpp"
 #include "drl/pipeline/spatial_preprocessor.hpp"
 #include "drl/registration/icp_3d.hpp"
@@ -32,13 +33,9 @@ namespace drl {
 /// from it to change one slot, e.g. struct P : SpatialPolicies<> { using Observer = O; }.
 template <class TrackingObjective = PointToPlane, class RecoveryObjective = PointToPlane,
           class GlobalStage = OrientationSearch, class Search = VoxelHash3>
-struct SpatialPolicies : DefaultPolicies {
-  using Map = SpatialMap<Search>;
-  using Preprocessor = SpatialPreprocessor;
-  using Tracking = Icp3<TrackingObjective>;
-  using Recovery = Icp3<RecoveryObjective>;
-  using Global = GlobalStage;
-};
+using SpatialPolicies =
+    StagePolicies<SpatialMap<Search>, SpatialPreprocessor, Icp3<TrackingObjective>,
+                  Icp3<RecoveryObjective>, GlobalStage>;
 
 template <class TrackingObjective = PointToPlane, class RecoveryObjective = PointToPlane,
           class GlobalStage = OrientationSearch, class Search = VoxelHash3>

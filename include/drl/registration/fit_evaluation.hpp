@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "drl/core/pose.hpp"
+#include "drl/registration/correspondences.hpp"
 #include "drl/registration/plane_information.hpp"
 #include "drl/search/spatial_map.hpp"
 
@@ -34,12 +35,7 @@ FitEvaluation evaluateFit(const SpatialMap<Search>& map, const std::vector<Eigen
   PlaneInformation plane;
   Matrix6d H = Matrix6d::Zero();
   double sq = 0.0;
-  for (const Eigen::Vector3f& s : source) {
-    if (!s.allFinite()) continue;
-    const Eigen::Vector3f p = R * s + t;
-    const Nearest nn = map.search.nearest(p);
-    if (!nn.found() || nn.squared_distance > max_d2) continue;
-    const auto j = static_cast<std::size_t>(nn.index);
+  auto accumulate = [&](std::size_t j, const Eigen::Vector3f& p, float squared_distance) {
     const Eigen::Vector3d pd = p.cast<double>();
     ++out.correspondences;
     if (normals) {
@@ -48,12 +44,13 @@ FitEvaluation evaluateFit(const SpatialMap<Search>& map, const std::vector<Eigen
       sq += r * r;
       plane.add(pd, n, 1.0);
     } else {
-      sq += nn.squared_distance;
+      sq += squared_distance;
       Eigen::Matrix<double, 3, 6> J;
       J << Eigen::Matrix3d::Identity(), -skew(pd);
       H.noalias() += J.transpose() * J;
     }
-  }
+  };
+  forEachCorrespondence(map, source, R, t, max_d2, accumulate);
   if (out.correspondences == 0) return out;
   out.rmse = std::sqrt(sq / out.correspondences);
   if (normals) {

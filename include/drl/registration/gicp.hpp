@@ -213,9 +213,8 @@ RegistrationResult Gicp::align(const SpatialMap<Search>& map,
                                const std::vector<Eigen::Vector3f>& source,
                                const Pose3& guess) const {
   const auto start = ConvergenceCriteria::Clock::now();
-  RegistrationResult result;
-  result.pose = isFinite(guess) ? guess : Pose3::Identity();             // never a non-finite pose
-  if (source.empty() || map.empty() || !isFinite(guess)) return result;  // InvalidInput
+  RegistrationResult result = initialResult(guess);
+  if (!registrable(map, source, guess)) return result;  // InvalidInput
   if (!is_prepared_ || !prepared_.matches(map)) {
     throw Error("gicp: prepare(map) was not called for this map");
   }

@@ -153,7 +153,7 @@ RegistrationResult Icp2<Objective>::align(const PlanarMap<Search>& map,
   const auto start = ConvergenceCriteria::Clock::now();
   RegistrationResult result;
   result.pose = toPose3(toPose2(guess));
-  if (source.empty() || map.empty() || !isFinite(guess)) return result;  // InvalidInput
+  if (!registrable(map, source, guess)) return result;  // InvalidInput
   if constexpr (kPointToLine) {
     if (!map.hasNormals()) return result;
   }

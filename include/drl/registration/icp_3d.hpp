@@ -26,6 +26,7 @@
 #include <vector>
 
 #include "drl/core/pose.hpp"
+#include "drl/registration/correspondences.hpp"
 #include "drl/registration/gauss_newton.hpp"
 #include "drl/registration/icp_3d_config.hpp"
 #include "drl/registration/objectives.hpp"
@@ -89,17 +90,12 @@ struct Icp3Problem {
     sum_pp.setZero();
     double sq_error = 0.0;
     std::uint32_t matched = 0;
-    for (const Eigen::Vector3f& s : source) {
-      if (!s.allFinite()) continue;
-      const Eigen::Vector3f p = R * s + t;
-      const Nearest nn = map.search.nearest(p);
-      if (!nn.found() || nn.squared_distance > max_d2) continue;
-      const auto j = static_cast<std::size_t>(nn.index);
+    auto accumulate = [&](std::size_t j, const Eigen::Vector3f& p, float squared_distance) {
       const Eigen::Vector3d pd = p.cast<double>();
       const Eigen::Vector3d qd = map.points[j].template cast<double>();
       if constexpr (kPointToPlane) {
         const Eigen::Vector3d n = map.normals[j].template cast<double>();
-        if (!(n.squaredNorm() > 0.5)) continue;  // undefined normal
+        if (!(n.squaredNorm() > 0.5)) return;  // undefined normal
         const double r = n.dot(pd - qd);
         const double w = config.kernel.weight(r);
         plane.add(pd, n, w);
@@ -108,17 +104,18 @@ struct Icp3Problem {
         g += (w * r) * J;
         sq_error += r * r;
       } else {
-        const double w = config.kernel.weight(std::sqrt(nn.squared_distance));
+        const double w = config.kernel.weight(std::sqrt(squared_distance));
         wsum += w;
         sum_p += w * pd;
         sum_q += w * qd;
         sum_pq.noalias() += w * pd * qd.transpose();
         sum_pp.noalias() += w * pd * pd.transpose();
-        sq_error += nn.squared_distance;
+        sq_error += squared_distance;
         if (normals) plane.add(pd, map.normals[j].template cast<double>(), w);
       }
       ++matched;
-    }
+    };
+    forEachCorrespondence(map, source, R, t, max_d2, accumulate);
     const double mse = sq_error / matched;
     return {matched, mse, std::sqrt(mse)};
   }
@@ -166,9 +163,8 @@ RegistrationResult Icp3<Objective>::align(const SpatialMap<Search>& map,
                                           const std::vector<Eigen::Vector3f>& source,
                                           const Pose3& guess) const {
   const auto start = ConvergenceCriteria::Clock::now();
-  RegistrationResult result;
-  result.pose = isFinite(guess) ? guess : Pose3::Identity();             // never a non-finite pose
-  if (source.empty() || map.empty() || !isFinite(guess)) return result;  // InvalidInput
+  RegistrationResult result = initialResult(guess);
+  if (!registrable(map, source, guess)) return result;  // InvalidInput
   const bool normals = map.hasNormals();
   if constexpr (kPointToPlane) {
     if (!normals) return result;

@@ -10,23 +10,14 @@
 
 namespace drl {
 
+/// The defaults that differ between 2D (laser scans on a grid map) and 3D (depth clouds).
 template <int Dim>
-struct IcpDefaults;
-
-template <>
-struct IcpDefaults<2> {
-  static constexpr float kMaxCorrespondenceDistance = 0.5f;
-  static constexpr double kMaxTime = 0.05;
-  static constexpr std::uint32_t kMinCorrespondences = 10;
-  static constexpr double kMinInformationRatio = 1e-6;
-};
-
-template <>
-struct IcpDefaults<3> {
-  static constexpr float kMaxCorrespondenceDistance = 0.3f;
-  static constexpr double kMaxTime = 0.1;
-  static constexpr std::uint32_t kMinCorrespondences = 20;
-  static constexpr double kMinInformationRatio = 1e-2;
+struct IcpDefaults {
+  static constexpr bool k2D = Dim == 2;
+  static constexpr float kMaxCorrespondenceDistance = k2D ? 0.5f : 0.3f;  // m
+  static constexpr double kMaxTime = k2D ? 0.05 : 0.1;                    // s
+  static constexpr std::uint32_t kMinCorrespondences = k2D ? 10 : 20;
+  static constexpr double kMinInformationRatio = k2D ? 1e-6 : 1e-2;
 };
 
 template <int Dim>

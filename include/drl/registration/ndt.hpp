@@ -268,9 +268,8 @@ RegistrationResult Ndt3::align(const SpatialMap<Search>& map,
                                const Pose3& guess) const {
   const auto start = ConvergenceCriteria::Clock::now();
   const ConvergenceCriteria criteria = ConvergenceCriteria::of(config, 1);
-  RegistrationResult result;
-  result.pose = isFinite(guess) ? guess : Pose3::Identity();             // never a non-finite pose
-  if (source.empty() || map.empty() || !isFinite(guess)) return result;  // InvalidInput
+  RegistrationResult result = initialResult(guess);
+  if (!registrable(map, source, guess)) return result;  // InvalidInput
   if (!is_prepared_ || !prepared_.matches(map)) {
     throw Error("ndt: prepare(map) was not called for this map");
   }

@@ -20,13 +20,20 @@ enum class Termination : std::uint8_t {
 
 inline const char* toString(Termination t) {
   switch (t) {
-    case Termination::Converged: return "converged";
-    case Termination::ErrorPlateau: return "error_plateau";
-    case Termination::MaxIterations: return "max_iterations";
-    case Termination::TimeLimit: return "time_limit";
-    case Termination::TooFewCorrespondences: return "too_few_correspondences";
-    case Termination::Degenerate: return "degenerate";
-    case Termination::InvalidInput: return "invalid_input";
+    case Termination::Converged:
+      return "converged";
+    case Termination::ErrorPlateau:
+      return "error_plateau";
+    case Termination::MaxIterations:
+      return "max_iterations";
+    case Termination::TimeLimit:
+      return "time_limit";
+    case Termination::TooFewCorrespondences:
+      return "too_few_correspondences";
+    case Termination::Degenerate:
+      return "degenerate";
+    case Termination::InvalidInput:
+      return "invalid_input";
   }
   return "unknown";
 }
@@ -47,5 +54,19 @@ struct RegistrationResult {
            termination == Termination::MaxIterations || termination == Termination::TimeLimit;
   }
 };
+
+/// The result every registration starts from: the guess as its pose (Identity for a non-finite
+/// guess, so that a result never holds a non-finite pose), status InvalidInput until it runs.
+inline RegistrationResult initialResult(const Pose3& guess) {
+  RegistrationResult result;
+  result.pose = isFinite(guess) ? guess : Pose3::Identity();
+  return result;
+}
+
+/// Whether there is anything to register: points on both sides and a finite guess.
+template <class Map, class Source>
+bool registrable(const Map& map, const Source& source, const Pose3& guess) {
+  return !source.empty() && !map.empty() && isFinite(guess);
+}
 
 }  // namespace drl
