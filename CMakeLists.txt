@@ -80,10 +80,13 @@ target_link_libraries(drl_project_options INTERFACE drl_warnings)
 if(DRL_SANITIZE)
   # GCC 12 reports false maybe-uninitialized warnings inside the standard library when ASan
   # instruments it (e.g. std::function in Catch2's main); they are not ours to fix.
+  # UBSan's vptr check (dynamic types of polymorphic objects, which drl hardly has) is left out:
+  # it costs about 8 % of the compile time under both sanitizers.
   target_compile_options(drl_project_options INTERFACE -fsanitize=address,undefined
+                                                       -fno-sanitize=vptr
                                                        -fno-omit-frame-pointer -fno-sanitize-recover=all
                                                        -Wno-maybe-uninitialized)
-  target_link_options(drl_project_options INTERFACE -fsanitize=address,undefined)
+  target_link_options(drl_project_options INTERFACE -fsanitize=address,undefined -fno-sanitize=vptr)
   # Under ASan, Eigen's aligned allocator and the plain malloc of Debian's PCL libraries must
   # agree, since PCL frees blocks drl allocated through Eigen. One setting for every
   # translation unit of an executable (it changes Eigen's inline allocation functions).
