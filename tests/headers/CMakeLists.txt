@@ -29,7 +29,9 @@ endforeach()
 add_library(drl_header_check OBJECT ${drl_header_sources})
 # Unused inline code is not emitted at -O0: the cost is parsing the header.
 target_compile_options(drl_header_check PRIVATE -O0 -g0)
-target_link_libraries(drl_header_check PRIVATE drl_tooling drl_project_options)
+# drl_warnings, not drl_project_options: whether a header compiles alone has nothing to do with
+# the sanitizers, and their flags made this check half again as expensive.
+target_link_libraries(drl_header_check PRIVATE drl_tooling drl_warnings)
 if(TARGET drl::pcl)
   target_link_libraries(drl_header_check PRIVATE drl::pcl)
 endif()
