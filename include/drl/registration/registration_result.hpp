@@ -4,7 +4,6 @@
 #include <Eigen/Core>
 #include <cstdint>
 
-#include "drl/core/enum_names.hpp"
 #include "drl/core/pose.hpp"
 
 namespace drl {
@@ -19,16 +18,25 @@ enum class Termination : std::uint8_t {
   InvalidInput            // empty or non-finite input
 };
 
-inline constexpr EnumName<Termination> kTerminationNames[] = {
-    {Termination::Converged, "converged"},
-    {Termination::ErrorPlateau, "error_plateau"},
-    {Termination::MaxIterations, "max_iterations"},
-    {Termination::TimeLimit, "time_limit"},
-    {Termination::TooFewCorrespondences, "too_few_correspondences"},
-    {Termination::Degenerate, "degenerate"},
-    {Termination::InvalidInput, "invalid_input"}};
-
-inline const char* toString(Termination t) { return enumName(t, kTerminationNames, "unknown"); }
+inline const char* toString(Termination t) {
+  switch (t) {
+    case Termination::Converged:
+      return "converged";
+    case Termination::ErrorPlateau:
+      return "error_plateau";
+    case Termination::MaxIterations:
+      return "max_iterations";
+    case Termination::TimeLimit:
+      return "time_limit";
+    case Termination::TooFewCorrespondences:
+      return "too_few_correspondences";
+    case Termination::Degenerate:
+      return "degenerate";
+    case Termination::InvalidInput:
+      return "invalid_input";
+  }
+  return "unknown";
+}
 
 struct RegistrationResult {
   Pose3 pose = Pose3::Identity();  // sensor cloud frame (robot base) in the map frame
