@@ -85,7 +85,7 @@ if(DRL_SANITIZE)
   target_compile_options(drl_project_options INTERFACE -fsanitize=address,undefined
                                                        -fno-sanitize=vptr
                                                        -fno-omit-frame-pointer -fno-sanitize-recover=all
-                                                       -Wno-maybe-uninitialized)
+                                                       $<$<CXX_COMPILER_ID:GNU>:-Wno-maybe-uninitialized>)
   target_link_options(drl_project_options INTERFACE -fsanitize=address,undefined -fno-sanitize=vptr)
   # Under ASan, Eigen's aligned allocator and the plain malloc of Debian's PCL libraries must
   # agree, since PCL frees blocks drl allocated through Eigen. One setting for every

@@ -32,7 +32,10 @@ INCLUDE = re.compile(r'^\s*#\s*include\s*[<"]([^>"]+)[>"]', re.M)
 
 def headers(root):
     for base in (root / "include", root / "tools" / "include"):
-        for path in sorted((base / "drl").rglob("*.hpp")) if (base / "drl").is_dir() else []:
+        if not (base / "drl").is_dir():
+            continue
+        # .inl files are parts of a header (included at its end), checked like headers.
+        for path in sorted([*(base / "drl").rglob("*.hpp"), *(base / "drl").rglob("*.inl")]):
             yield path.relative_to(base).as_posix(), path
 
 

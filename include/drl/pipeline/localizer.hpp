@@ -3,7 +3,7 @@
 //   preprocess -> guess from odometry -> tracking registration -> validation
 //   -> (rejected) recovery registration -> validation      [gated, section 2.5]
 //   -> (lost or no pose) global estimation -> refinement -> validation
-//   -> map update on accepted poses (the MapUpdater slot; not called yet) -> report.
+//   -> map update on accepted poses (MapUpdater, throttled; section 2.6) -> report.
 // Localizer<Policies> takes one policy bundle (drl/pipeline/policies.hpp); every slot is a
 // concept checked here with a static_assert naming what a wrong type lacks. NoStage /
 // NoMapUpdate / NoObserver are removed by `if constexpr`. Nothing allocates per update once
@@ -32,6 +32,7 @@
 #include "drl/pipeline/covariance.hpp"
 #include "drl/pipeline/global_report.hpp"
 #include "drl/pipeline/localizer_config.hpp"
+#include "drl/pipeline/map_update_step.hpp"
 #include "drl/pipeline/observer.hpp"
 #include "drl/pipeline/policies.hpp"
 #include "drl/pipeline/policy_checks.hpp"
@@ -89,6 +90,7 @@ class Localizer {
 
   void setMap(MapType map) {
     map_ = std::move(map);
+    map_update_.reset();
     prepareStages();
   }
   /// A map whose points are relative to `origin` (map frame, see the file comment).
@@ -97,6 +99,9 @@ class Localizer {
     setMapOrigin(origin);
   }
   const MapType& map() const { return map_; }
+  /// Sensor origin in the robot base frame, where the MapUpdater's rays start, for
+  /// preprocessors that do not know it (a SpatialPreprocessor's sensor pose is used instead).
+  void setSensorOrigin(const Eigen::Vector3d& in_base) { sensor_origin_ = in_base; }
 
   /// Origin of the map policy's local frame in the map frame. A pose already set stays the
   /// same pose in the map frame.
@@ -172,6 +177,7 @@ class Localizer {
   /// Defined outside the class, like update(): an explicit instantiation declaration
   /// (drl/pipeline/ready_made.hpp) then keeps the map preparation out of a user's file.
   void prepareStages();
+  void updateMap(UpdateReport& report);
 
   template <class Stage_, class Cloud>
   bool runStage(Stage stage, Stage_& reg, const ValidationConfig& vc, const Pose3& guess,
@@ -200,6 +206,9 @@ class Localizer {
   bool lost_ = false;
   std::vector<Vec> source_;
   HypothesisRanking ranking_;
+  detail::MapUpdateStep<Vec> map_update_;
+  Eigen::Vector3d sensor_origin_ = Eigen::Vector3d::Zero();  // base frame
+  bool global_stale_ = false;  // the map changed since the global stage prepared for it
 };
 
 // ---------------------------------------------------------------------------------------------
@@ -211,7 +220,20 @@ void Localizer<P>::prepareStages() {
   };
   prepare(tracking);
   prepare(recovery);
-  prepare(global);
+  if (global_stale_ = pose_.has_value(); !global_stale_) prepare(global);
+}
+
+template <class P>
+void Localizer<P>::updateMap(UpdateReport& report) {
+  const auto t0 = Clock::now();
+  Eigen::Vector3d sensor = sensor_origin_;
+  if constexpr (requires { preprocess.sensorOrigin(); }) sensor = preprocess.sensorOrigin();
+  report.map_updated =
+      map_update_.run(map_updater, map_, source_, *pose_, sensor, report.stamp, config.map_update);
+  // Per-map data of the tracking and recovery stages follows the map at once; the global
+  // stage's (search grids, over the whole map) when it next runs, which is rare.
+  if (report.map_updated) prepareStages();
+  report.timings.map_update = seconds(t0, Clock::now());
 }
 
 template <class P>
@@ -235,51 +257,6 @@ bool Localizer<P>::runStage(Stage stage, Stage_& reg, const ValidationConfig& vc
 
 template <class P>
 template <class Cloud>
-bool Localizer<P>::runGlobal(const Cloud& input, UpdateReport& report) {
-  if constexpr (kHasGlobal) {
-    const auto t0 = Clock::now();
-    // A stage that searches around the last accepted pose (re-acquisition after a tracking
-    // loss) is given it; a truly global one ignores it.
-    const std::vector<PoseHypothesis> hypotheses = estimateHypotheses(global, map_, source_, pose_);
-    report.timings.global += seconds(t0, Clock::now());
-    // Every hypothesis is refined and validated against its own starting pose, then ranked
-    // against its best distinct rival (drl/global/hypothesis_ranking.hpp).
-    auto refine = [&](const Pose3& start) {
-      const auto a = Clock::now();
-      RegistrationResult r;
-      if (kHasRecovery && config.global_refinement == Stage::Recovery) {
-        if constexpr (kHasRecovery) r = recovery.align(map_, source_, start);
-      } else {
-        r = tracking.align(map_, source_, start);
-      }
-      report.timings.registration += seconds(a, Clock::now());
-      return r;
-    };
-    auto validate = [&](const RegistrationResult& r, const Pose3& start) {
-      const auto b = Clock::now();
-      const Validation v = validateWith(validator, config.global_validation, r, map_, source_,
-                                        start, std::nullopt, input);
-      report.timings.validation += seconds(b, Clock::now());
-      ++report.stages_run;
-      if constexpr (StageObserver<ObserverType>) observer.onStage(Stage::Global, r, v);
-      return v;
-    };
-    ranking_ = refineAndRankWith(hypotheses, refine, validate, config.global_ranking);
-    reportGlobalStage(ranking_, hypotheses.size(), report);
-    for (RefinedHypothesis& h : ranking_.hypotheses) {  // kept for users: map frame
-      h.initial = toMap(h.initial);
-      h.registration.pose = toMap(h.registration.pose);
-    }
-    return ranking_.accepted;
-  } else {
-    (void)input;
-    (void)report;
-    return false;
-  }
-}
-
-template <class P>
-template <class Cloud>
 UpdateReport Localizer<P>::update(const Cloud& cloud, const Pose3& odometry, double stamp) {
   static_assert(checkUpdateInput<Cloud, PreprocessorType, ValidatorType, MapType>());
   const auto start = Clock::now();
@@ -290,6 +267,8 @@ UpdateReport Localizer<P>::update(const Cloud& cloud, const Pose3& odometry, dou
   auto finish = [&](Status s) {
     report.status = s;
     report.consecutive_failures = failures_;
+    if constexpr (kHasMapUpdate)
+      if (report.accepted()) updateMap(report);
     report.timings.total = seconds(start, Clock::now());
     reportInMapFrame(report);
     observer.onUpdate(report);
@@ -396,3 +375,5 @@ UpdateReport Localizer<P>::update(const Cloud& cloud, const Pose3& odometry, dou
 }
 
 }  // namespace drl
+
+#include "drl/pipeline/localizer_global_step.inl"  // Localizer::runGlobal

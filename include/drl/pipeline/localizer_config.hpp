@@ -5,6 +5,7 @@
 
 #include "drl/core/pose.hpp"
 #include "drl/global/hypothesis_ranking_config.hpp"
+#include "drl/mapping/map_update_config.hpp"
 #include "drl/pipeline/stage.hpp"
 #include "drl/validation/validation_config.hpp"
 
@@ -48,6 +49,8 @@ struct LocalizerConfig {
   Stage global_refinement = Stage::Tracking;
   /// Accept a global result only with a clear margin over its best distinct rival.
   HypothesisRankingConfig global_ranking;
+  /// How often an accepted pose updates the map (the MapUpdater policy; paper section 2.6).
+  MapUpdateThrottle map_update;
 };
 
 }  // namespace drl

@@ -74,7 +74,8 @@ struct SpatialPipelineConfig {
       // Re-acquired orientations are a search step apart (several degrees): the recovery
       // registration's wider reach brings them in.
       .global_refinement = Stage::Recovery,
-      .global_ranking = {}};
+      .global_ranking = {},
+      .map_update = {}};
 };
 
 }  // namespace drl

@@ -55,6 +55,9 @@ class SpatialPreprocessor {
     t_ = sensor_in_base.translation().cast<float>();
   }
 
+  /// Origin of the sensor in the base frame (where the map updater's rays start).
+  Eigen::Vector3d sensorOrigin() const { return t_.cast<double>(); }
+
   /// Points that survived the stride, range and crop tests in the last call (before voxels).
   std::size_t keptBeforeVoxels() const { return kept_; }
   /// Occupied voxels in the last call (before the random sample).

@@ -93,7 +93,8 @@ struct UpdateReport {
   std::uint32_t consecutive_failures = 0;
   Eigen::Matrix<double, 6, 6> covariance = Eigen::Matrix<double, 6, 6>::Zero();  // x y z r p y
   StageTimings timings;
-  GlobalReport global;  // filled when the global stage ran
+  GlobalReport global;       // filled when the global stage ran
+  bool map_updated = false;  // the MapUpdater changed the map after this update's pose
 
   bool accepted() const {
     return status == Status::Tracking || status == Status::Recovered ||

@@ -9,7 +9,6 @@
 
 #include <Eigen/Core>
 #include <algorithm>
-#include <atomic>
 #include <cstdint>
 #include <limits>
 #include <numeric>
@@ -18,14 +17,6 @@
 #include "drl/search/nearest.hpp"
 
 namespace drl {
-
-namespace detail {
-/// A number no earlier call returned (in this process); 0 is never returned.
-inline std::uint64_t nextSearchRevision() {
-  static std::atomic<std::uint64_t> last{0};
-  return last.fetch_add(1, std::memory_order_relaxed) + 1;
-}
-}  // namespace detail
 
 template <int Dim>
 class KdTree {

@@ -6,15 +6,22 @@
 // times: O(cells). The returned distance is the exact distance from the query to the stored
 // map point; only the choice of point is quantised to the cell (at most half a cell diagonal
 // from the true nearest, and on a wall any nearby wall point serves point-to-line ICP alike).
+//
+// A map that changes (drl/mapping/) is updated in place: insert() and remove() re-run the
+// wavefront only over the cells whose nearest point changes (drl/search/dynamic_brushfire.hpp),
+// and a point beyond the grid grows it by a margin (a copy of the cells, rare).
 
 #include <Eigen/Core>
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <deque>
 #include <limits>
+#include <string>
 #include <vector>
 
 #include "drl/core/error.hpp"
+#include "drl/search/dynamic_brushfire.hpp"
 #include "drl/search/nearest.hpp"
 
 namespace drl {
@@ -30,6 +37,7 @@ class LookupGrid2 {
     if (!(resolution > 0.0f)) throw Error("lookup grid: resolution must be positive");
     points_ = points;
     max_distance_ = max_distance;
+    revision_ = detail::nextSearchRevision();
     cells_.clear();
     width_ = height_ = 0;
     if (points_.empty()) return;
@@ -91,6 +99,40 @@ class LookupGrid2 {
 
   float maxDistance() const { return max_distance_; }
   std::size_t cellCount() const { return cells_.size(); }
+  std::size_t size() const { return points_.size(); }
+  const std::vector<Vec>& points() const { return points_; }
+  /// Changes at every build, insert and remove (see detail::MapKey).
+  std::uint64_t revision() const { return revision_; }
+
+  /// Adds map point `p` as index size() and updates the cells it is now nearest to; a point
+  /// beyond the grid first grows it. Throws on a non-finite point (the map is unchanged).
+  void insert(const Vec& p) {
+    if (!p.allFinite()) throw Error("lookup grid: cannot insert a non-finite point");
+    if (cells_.empty() && points_.empty()) {
+      build({p}, max_distance_);
+      return;
+    }
+    growToCover(p);
+    points_.push_back(p);
+    revision_ = detail::nextSearchRevision();
+    Cells g{*this};
+    detail::insertSite(g, static_cast<std::int32_t>(points_.size() - 1), scratch_);
+  }
+
+  /// Removes map point k; the last point takes index k (as in ReferenceMap::removePoint).
+  void remove(std::int32_t k) {
+    if (k < 0 || static_cast<std::size_t>(k) >= points_.size())
+      throw Error("lookup grid: no point " + std::to_string(k) + " to remove");
+    Cells g{*this};
+    detail::removeSite(g, k, scratch_);
+    const auto last = static_cast<std::int32_t>(points_.size() - 1);
+    if (k != last) {
+      detail::relabelSite(g, last, k, scratch_);
+      points_[static_cast<std::size_t>(k)] = points_.back();
+    }
+    points_.pop_back();
+    revision_ = detail::nextSearchRevision();
+  }
   std::size_t memoryBytes() const { return cells_.size() * sizeof(std::int32_t); }
 
   Nearest nearest(const Vec& q) const {
@@ -121,8 +163,93 @@ class LookupGrid2 {
                          (static_cast<float>(j) + 0.5f) * resolution);
   }
 
+  /// The grid as drl/search/dynamic_brushfire.hpp sees it.
+  struct Cells {
+    using Vec = LookupGrid2::Vec;
+    LookupGrid2& grid;
+    bool cellOf(const Vec& p, std::size_t& cell) const {
+      const float fi = std::floor((p.x() - grid.origin_.x()) / grid.resolution);
+      const float fj = std::floor((p.y() - grid.origin_.y()) / grid.resolution);
+      if (!(fi >= 0.0f && fj >= 0.0f && fi < static_cast<float>(grid.width_) &&
+            fj < static_cast<float>(grid.height_)))
+        return false;
+      cell = grid.index(static_cast<std::int32_t>(fi), static_cast<std::int32_t>(fj));
+      return true;
+    }
+    template <class F>
+    void forNeighbours(std::size_t cell, F f) const {
+      const auto ci = static_cast<std::int32_t>(cell % static_cast<std::size_t>(grid.width_));
+      const auto cj = static_cast<std::int32_t>(cell / static_cast<std::size_t>(grid.width_));
+      for (std::int32_t nj = std::max(cj - 1, 0); nj <= std::min(cj + 1, grid.height_ - 1); ++nj)
+        for (std::int32_t ni = std::max(ci - 1, 0); ni <= std::min(ci + 1, grid.width_ - 1); ++ni)
+          if (ni != ci || nj != cj) f(grid.index(ni, nj));
+    }
+    template <class F>
+    void forCellsWithinReach(const Vec& p, F f) const {
+      const float r = std::sqrt(reachSquared()) + grid.resolution;
+      const auto lo = ((p - grid.origin_).array() - r) / grid.resolution;
+      const auto hi = ((p - grid.origin_).array() + r) / grid.resolution;
+      const auto i0 = static_cast<std::int32_t>(std::max(0.0f, std::floor(lo.x())));
+      const auto j0 = static_cast<std::int32_t>(std::max(0.0f, std::floor(lo.y())));
+      const auto i1 = static_cast<std::int32_t>(
+          std::min<float>(static_cast<float>(grid.width_ - 1), std::floor(hi.x())));
+      const auto j1 = static_cast<std::int32_t>(
+          std::min<float>(static_cast<float>(grid.height_ - 1), std::floor(hi.y())));
+      for (std::int32_t j = j0; j <= j1; ++j)
+        for (std::int32_t i = i0; i <= i1; ++i) f(grid.index(i, j));
+    }
+    std::int32_t site(std::size_t cell) const { return grid.cells_[cell]; }
+    void setSite(std::size_t cell, std::int32_t k) { grid.cells_[cell] = k; }
+    Vec centre(std::size_t cell) const {
+      const auto w = static_cast<std::size_t>(grid.width_);
+      return grid.center(static_cast<std::int32_t>(cell % w), static_cast<std::int32_t>(cell / w));
+    }
+    const Vec& sitePoint(std::int32_t k) const { return grid.points_[static_cast<std::size_t>(k)]; }
+    float reachSquared() const {
+      const float reach = grid.max_distance_ + 1.5f * grid.resolution;
+      return reach * reach;
+    }
+  };
+
+  /// Grows the grid (keeping its cells) so that `p` and everything within reach of it lie
+  /// inside, with a margin that makes growth rare for a map that keeps growing (SLAM).
+  void growToCover(const Vec& p) {
+    const float reach = max_distance_ + 1.5f * resolution;
+    const Vec lo = p - Vec::Constant(reach), hi = p + Vec::Constant(reach);
+    const Vec old_hi = origin_ + Vec(static_cast<float>(width_) * resolution,
+                                     static_cast<float>(height_) * resolution);
+    if ((lo.array() >= origin_.array()).all() && (hi.array() < old_hi.array()).all()) return;
+    const float margin = std::max(2.0f, 0.25f * (old_hi - origin_).maxCoeff());
+    const Vec new_lo = origin_.cwiseMin(lo - Vec::Constant(margin));
+    const Vec new_hi = old_hi.cwiseMax(hi + Vec::Constant(margin));
+    // Whole cells, so the old cells keep their centres.
+    const auto shift_i =
+        static_cast<std::int32_t>(std::ceil((origin_.x() - new_lo.x()) / resolution));
+    const auto shift_j =
+        static_cast<std::int32_t>(std::ceil((origin_.y() - new_lo.y()) / resolution));
+    const double w = std::ceil((new_hi.x() - origin_.x()) / resolution) + shift_i;
+    const double h = std::ceil((new_hi.y() - origin_.y()) / resolution) + shift_j;
+    if (w * h > 4.0e8) {
+      throw Error("lookup grid: growing the map past 400 M cells; use a coarser grid");
+    }
+    const auto nw = static_cast<std::int32_t>(w), nh = static_cast<std::int32_t>(h);
+    std::vector<std::int32_t> grown(static_cast<std::size_t>(nw) * static_cast<std::size_t>(nh),
+                                    -1);
+    for (std::int32_t j = 0; j < height_; ++j)
+      for (std::int32_t i = 0; i < width_; ++i)
+        grown[static_cast<std::size_t>(j + shift_j) * static_cast<std::size_t>(nw) +
+              static_cast<std::size_t>(i + shift_i)] = cells_[index(i, j)];
+    cells_.swap(grown);
+    origin_ -=
+        Vec(static_cast<float>(shift_i) * resolution, static_cast<float>(shift_j) * resolution);
+    width_ = nw;
+    height_ = nh;
+  }
+
   std::vector<Vec> points_;
   std::vector<std::int32_t> cells_;
+  detail::BrushfireScratch scratch_;
+  std::uint64_t revision_ = 0;
   Vec origin_ = Vec::Zero();
   std::int32_t width_ = 0, height_ = 0;
   float max_distance_ = 1.0f;

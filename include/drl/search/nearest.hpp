@@ -5,11 +5,22 @@
 //   Nearest nearest(const Vec& query) const;   // index < 0 when nothing is within range
 // Registration policies are templated on it, so the lookup is inlined in the hot loop.
 
+#include <atomic>
 #include <concepts>
 #include <cstdint>
 #include <vector>
 
 namespace drl {
+
+namespace detail {
+/// A number no earlier call returned (in this process); 0 is never returned. Search
+/// structures draw one at every build and every in-place update, so caches of per-map data
+/// (detail::MapKey) notice a changed map in O(1).
+inline std::uint64_t nextSearchRevision() {
+  static std::atomic<std::uint64_t> last{0};
+  return last.fetch_add(1, std::memory_order_relaxed) + 1;
+}
+}  // namespace detail
 
 struct Nearest {
   std::int32_t index = -1;

@@ -8,6 +8,7 @@
 // search structures.
 
 #include <Eigen/Core>
+#include <cstdint>
 #include <string>
 #include <utility>
 #include <vector>
@@ -35,6 +36,32 @@ struct ReferenceMap {
       throw Error(std::string(Dim == 2 ? "planar" : "spatial") + " map: the map has no points");
     }
     search.build(points, max_distance);
+  }
+
+  /// In-place updates for maps that change (drl/mapping/), when the search structure has
+  /// them (LookupGrid2, VoxelHash3): O(cells that change), never a rebuild. The normal is
+  /// stored when the map has normals. removePoint moves the last point to index k, so every
+  /// index stays dense and the search structure's indices stay those of `points`.
+  void insertPoint(const Vec& p, const Vec& normal = Vec::Zero()) requires requires(Search& s) {
+    s.insert(p);
+  }
+  {
+    const bool with_normals = hasNormals() || (points.empty() && normal != Vec::Zero());
+    search.insert(p);  // first: it throws on a point it cannot take, leaving the map as it was
+    points.push_back(p);
+    if (with_normals) normals.push_back(normal);
+  }
+  void removePoint(std::size_t k) requires requires(Search& s) { s.remove(std::int32_t{0}); }
+  {
+    if (k >= points.size()) throw Error("map: no point " + std::to_string(k) + " to remove");
+    search.remove(static_cast<std::int32_t>(k));
+    const bool with_normals = hasNormals();
+    points[k] = points.back();
+    points.pop_back();
+    if (with_normals) {
+      normals[k] = normals.back();
+      normals.pop_back();
+    }
   }
 
   /// A map built from any cloud with `points` and `normals` (e.g. PlanarMapCloud), moved in.

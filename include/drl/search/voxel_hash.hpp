@@ -18,16 +18,20 @@
 //
 // The stored index per voxel is computed exactly (a bounded kd-tree query from each voxel
 // centre at build time) rather than by a brushfire propagation, which in 3D can hand a voxel a
-// site that is not its nearest.
+// site that is not its nearest. A map that changes (drl/mapping/) is updated in place by
+// insert() and remove(): blocks are allocated around a new point and the wavefront of
+// drl/search/dynamic_brushfire.hpp runs over the voxels whose nearest point changes only.
 
 #include <Eigen/Core>
 #include <cmath>
 #include <cstdint>
 #include <limits>
+#include <string>
 #include <vector>
 
 #include "drl/core/error.hpp"
 #include "drl/core/voxel_table.hpp"
+#include "drl/search/dynamic_brushfire.hpp"
 #include "drl/search/kdtree.hpp"
 #include "drl/search/nearest.hpp"
 
@@ -90,30 +94,14 @@ class VoxelHash3 {
     points_ = points;
     max_distance_ = max_distance;
     inv_resolution_ = 1.0f / resolution;
+    revision_ = detail::nextSearchRevision();
     blocks_.clear();
     cells_.clear();
     block_keys_.clear();
     if (points_.empty()) return;
 
-    // A voxel must hold a point when any query inside it has a map point within max_distance:
-    // then the centre is within max_distance + half a voxel diagonal of that point.
-    const float reach = max_distance + 0.5f * std::sqrt(3.0f) * resolution;
-    for (const Vec& p : points_) {
-      if (!p.allFinite()) throw Error("voxel hash: the map has a non-finite point");
-      std::int32_t lo[3], hi[3];
-      if (!voxelOf(p - Vec::Constant(reach), lo) || !voxelOf(p + Vec::Constant(reach), hi)) {
-        throw Error("voxel hash: map extent / resolution exceeds the +-2^20 voxel key range");
-      }
-      for (std::int32_t bz = lo[2] >> kBlockBits; bz <= hi[2] >> kBlockBits; ++bz)
-        for (std::int32_t by = lo[1] >> kBlockBits; by <= hi[1] >> kBlockBits; ++by)
-          for (std::int32_t bx = lo[0] >> kBlockBits; bx <= hi[0] >> kBlockBits; ++bx) {
-            const auto next = static_cast<std::int32_t>(block_keys_.size());
-            if (blocks_.insert(packBlock(bx, by, bz), next) == next) {
-              block_keys_.push_back({bx, by, bz});
-            }
-          }
-    }
-
+    for (const Vec& p : points_) allocateBlocksAround(p);
+    const float reach = this->reach();
     KdTree3 tree;
     tree.build(points_, reach);
     cells_.assign(block_keys_.size() * static_cast<std::size_t>(kBlockVoxels), -1);
@@ -129,8 +117,41 @@ class VoxelHash3 {
         cells_[b * kBlockVoxels + static_cast<std::size_t>(local)] = tree.nearest(centre).index;
       }
     }
-    block_keys_.clear();
-    block_keys_.shrink_to_fit();
+  }
+
+  std::size_t size() const { return points_.size(); }
+  const std::vector<Vec>& points() const { return points_; }
+  /// Changes at every build, insert and remove (see detail::MapKey).
+  std::uint64_t revision() const { return revision_; }
+
+  /// Adds map point `p` as index size(): allocates the blocks within reach of it and updates
+  /// the voxels it is now nearest to. Throws on a non-finite point or one beyond the key
+  /// range (the map is unchanged).
+  void insert(const Vec& p) {
+    if (!p.allFinite()) throw Error("voxel hash: cannot insert a non-finite point");
+    if (blocks_.size() == 0) inv_resolution_ = 1.0f / resolution;  // never built
+    allocateBlocksAround(p);
+    cells_.resize(block_keys_.size() * static_cast<std::size_t>(kBlockVoxels), -1);
+    points_.push_back(p);
+    revision_ = detail::nextSearchRevision();
+    Cells g{*this};
+    detail::insertSite(g, static_cast<std::int32_t>(points_.size() - 1), scratch_);
+  }
+
+  /// Removes map point k; the last point takes index k (as in ReferenceMap::removePoint).
+  /// Blocks stay allocated (a point seen once is likely to be seen there again).
+  void remove(std::int32_t k) {
+    if (k < 0 || static_cast<std::size_t>(k) >= points_.size())
+      throw Error("voxel hash: no point " + std::to_string(k) + " to remove");
+    Cells g{*this};
+    detail::removeSite(g, k, scratch_);
+    const auto last = static_cast<std::int32_t>(points_.size() - 1);
+    if (k != last) {
+      detail::relabelSite(g, last, k, scratch_);
+      points_[static_cast<std::size_t>(k)] = points_.back();
+    }
+    points_.pop_back();
+    revision_ = detail::nextSearchRevision();
   }
 
   float maxDistance() const { return max_distance_; }
@@ -158,7 +179,7 @@ class VoxelHash3 {
   /// Bytes held: voxel cells, hash table and the copy of the map points.
   std::size_t memoryBytes() const {
     return cells_.size() * sizeof(std::int32_t) + blocks_.memoryBytes() +
-           points_.size() * sizeof(Vec);
+           block_keys_.size() * sizeof(BlockCoord) + points_.size() * sizeof(Vec);
   }
 
  private:
@@ -181,10 +202,99 @@ class VoxelHash3 {
     return true;
   }
 
+  /// A voxel must hold a point when any query inside it has a map point within max_distance:
+  /// then the centre is within max_distance + half a voxel diagonal of that point.
+  float reach() const { return max_distance_ + 0.5f * std::sqrt(3.0f) * resolution; }
+
+  void allocateBlocksAround(const Vec& p) {
+    if (!p.allFinite()) throw Error("voxel hash: the map has a non-finite point");
+    const float r = reach();
+    std::int32_t lo[3], hi[3];
+    if (!voxelOf(p - Vec::Constant(r), lo) || !voxelOf(p + Vec::Constant(r), hi)) {
+      throw Error("voxel hash: map extent / resolution exceeds the +-2^20 voxel key range");
+    }
+    for (std::int32_t bz = lo[2] >> kBlockBits; bz <= hi[2] >> kBlockBits; ++bz)
+      for (std::int32_t by = lo[1] >> kBlockBits; by <= hi[1] >> kBlockBits; ++by)
+        for (std::int32_t bx = lo[0] >> kBlockBits; bx <= hi[0] >> kBlockBits; ++bx) {
+          const auto next = static_cast<std::int32_t>(block_keys_.size());
+          if (blocks_.insert(packBlock(bx, by, bz), next) == next) {
+            block_keys_.push_back({bx, by, bz});
+          }
+        }
+  }
+
+  /// The voxels as drl/search/dynamic_brushfire.hpp sees them: cell = block * 512 + local.
+  struct Cells {
+    using Vec = VoxelHash3::Vec;
+    VoxelHash3& hash;
+    static constexpr std::int32_t kMask = kBlockSide - 1;
+    bool cellAt(std::int32_t x, std::int32_t y, std::int32_t z, std::size_t& cell) const {
+      const std::int32_t block =
+          hash.blocks_.find(packBlock(x >> kBlockBits, y >> kBlockBits, z >> kBlockBits));
+      if (block < 0) return false;
+      const std::int32_t local =
+          (x & kMask) | ((y & kMask) << kBlockBits) | ((z & kMask) << (2 * kBlockBits));
+      cell = static_cast<std::size_t>(block) * kBlockVoxels + static_cast<std::size_t>(local);
+      return true;
+    }
+    void voxel(std::size_t cell, std::int32_t v[3]) const {
+      const BlockCoord& b = hash.block_keys_[cell / kBlockVoxels];
+      const auto local = static_cast<std::int32_t>(cell % kBlockVoxels);
+      v[0] = b.x * kBlockSide + (local & kMask);
+      v[1] = b.y * kBlockSide + ((local >> kBlockBits) & kMask);
+      v[2] = b.z * kBlockSide + (local >> (2 * kBlockBits));
+    }
+    bool cellOf(const Vec& p, std::size_t& cell) const {
+      std::int32_t v[3];
+      return hash.voxelOf(p, v) && cellAt(v[0], v[1], v[2], cell);
+    }
+    template <class F>
+    void forNeighbours(std::size_t cell, F f) const {
+      std::int32_t v[3];
+      voxel(cell, v);
+      std::size_t n;
+      for (std::int32_t dz = -1; dz <= 1; ++dz)
+        for (std::int32_t dy = -1; dy <= 1; ++dy)
+          for (std::int32_t dx = -1; dx <= 1; ++dx)
+            if ((dx | dy | dz) != 0 && cellAt(v[0] + dx, v[1] + dy, v[2] + dz, n)) f(n);
+    }
+    template <class F>
+    void forCellsWithinReach(const Vec& p, F f) const {
+      const float r = hash.reach() + hash.resolution;
+      std::int32_t lo[3], hi[3];
+      if (!hash.voxelOf(p - Vec::Constant(r), lo) || !hash.voxelOf(p + Vec::Constant(r), hi))
+        return;
+      // Whole blocks: their cells are contiguous, one hash probe per block.
+      for (std::int32_t bz = lo[2] >> kBlockBits; bz <= hi[2] >> kBlockBits; ++bz)
+        for (std::int32_t by = lo[1] >> kBlockBits; by <= hi[1] >> kBlockBits; ++by)
+          for (std::int32_t bx = lo[0] >> kBlockBits; bx <= hi[0] >> kBlockBits; ++bx) {
+            const std::int32_t block = hash.blocks_.find(packBlock(bx, by, bz));
+            if (block < 0) continue;
+            const std::size_t first = static_cast<std::size_t>(block) * kBlockVoxels;
+            for (std::size_t c = first; c < first + kBlockVoxels; ++c) f(c);
+          }
+    }
+    std::int32_t site(std::size_t cell) const { return hash.cells_[cell]; }
+    void setSite(std::size_t cell, std::int32_t k) { hash.cells_[cell] = k; }
+    Vec centre(std::size_t cell) const {
+      std::int32_t v[3];
+      voxel(cell, v);
+      return (Eigen::Array3f(static_cast<float>(v[0]), static_cast<float>(v[1]),
+                             static_cast<float>(v[2])) +
+              0.5f)
+                 .matrix() *
+             hash.resolution;
+    }
+    const Vec& sitePoint(std::int32_t k) const { return hash.points_[static_cast<std::size_t>(k)]; }
+    float reachSquared() const { return hash.reach() * hash.reach(); }
+  };
+
   std::vector<Vec> points_;
   std::vector<std::int32_t> cells_;     // kBlockVoxels per block, map point index or -1
   detail::VoxelKeyTable blocks_;        // block key -> block number
-  std::vector<BlockCoord> block_keys_;  // build scratch
+  std::vector<BlockCoord> block_keys_;  // block number -> block coordinates
+  detail::BrushfireScratch scratch_;
+  std::uint64_t revision_ = 0;
   float max_distance_ = 1.0f;
   float inv_resolution_ = 20.0f;
 };

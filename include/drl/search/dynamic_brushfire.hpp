@@ -1,0 +1,148 @@
+#pragma once
+// Updating a precomputed nearest-site grid in place when sites are added or removed, instead of
+// rebuilding it: the incremental brushfire of Lau, Sprunk and Burgard, "Efficient grid-based
+// spatial representations for robot navigation in dynamic environments" (RAS 2013), on the
+// grids of LookupGrid2 (2D, dense) and VoxelHash3 (3D, hashed blocks). The cost of an update
+// follows the cells whose nearest site changes, never the size of the map.
+//
+//  - insertSite: the cells where the new site is nearer than their stored one (within reach)
+//    form one region around it; a wavefront from the site's cell claims them.
+//  - removeSite: the cells of the removed site (all within its reach) are cleared, then the
+//  wavefront restarts from
+//    the sites of the cells bordering them, each claiming the cleared cells it is nearest to.
+//  - relabelSite: the cells of one site are given another index (after a swap-remove).
+// As in the build's brushfire, "nearest" is decided cell by cell over grid neighbours, so a
+// cell may keep a site slightly further than the true nearest (well under a cell); the
+// distance a query returns is always exact (storedNearest).
+// Limit: a point that is nearest to no cell centre (a second point within the same cell as a
+// nearer one) owns no cell, so removing the point that shadows it does not bring it back.
+// The map updaters add at most one point per cell or voxel (drl/mapping/), so the maps they
+// change have no such points; a map denser than its search resolution should be thinned to
+// it before points are removed.
+//
+// The grid is any type with this interface (Cell is a flat cell index):
+//   using Vec;                                      Eigen vector of the grid's dimension
+//   bool cellOf(const Vec& p, std::size_t& cell) const;    false outside the grid
+//   template <class F> void forNeighbours(std::size_t cell, F f) const;  8 / 26 neighbours
+//   template <class F> void forCellsWithinReach(const Vec& p, F f) const;  every cell that
+//                                                  can hold a site at p (a box of reach)
+//   std::int32_t site(std::size_t cell) const;     stored point index or -1
+//   void setSite(std::size_t cell, std::int32_t k);
+//   Vec centre(std::size_t cell) const;
+//   const Vec& sitePoint(std::int32_t k) const;
+//   float reachSquared() const;                    cells further from their site stay -1
+// The scratch vectors are reused between calls (no allocation once they have grown).
+
+#include <cstddef>
+#include <cstdint>
+#include <vector>
+
+namespace drl::detail {
+
+struct BrushfireScratch {
+  std::vector<std::size_t> queue;
+  std::vector<std::size_t> region;
+  std::vector<std::int32_t> candidates;
+};
+
+template <class Grid>
+float squaredDistanceToSite(const Grid& g, std::size_t cell, std::int32_t k) {
+  return (g.centre(cell) - g.sitePoint(k)).squaredNorm();
+}
+
+/// Whether site k is nearer to `cell` than the cell's stored site (and within reach).
+template <class Grid>
+bool claims(const Grid& g, std::size_t cell, std::int32_t k) {
+  const float d = squaredDistanceToSite(g, cell, k);
+  if (d > g.reachSquared()) return false;
+  const std::int32_t current = g.site(cell);
+  return current < 0 || (current != k && d < squaredDistanceToSite(g, cell, current));
+}
+
+/// Wavefront from the queued cells: each passes its site on to the neighbours it claims.
+template <class Grid>
+void propagate(Grid& g, BrushfireScratch& s) {
+  for (std::size_t head = 0; head < s.queue.size(); ++head) {
+    const std::size_t c = s.queue[head];
+    const std::int32_t k = g.site(c);
+    if (k < 0) continue;
+    g.forNeighbours(c, [&](std::size_t n) {
+      if (claims(g, n, k)) {
+        g.setSite(n, k);
+        s.queue.push_back(n);
+      }
+    });
+  }
+  s.queue.clear();
+}
+
+/// Cells holding site k, into s.region, each marked -2 (the caller sets what they become).
+/// Every cell within reach of the site is looked at, not only those connected to its own
+/// cell: the cell-by-cell wavefront can leave a site a few cells cut off from the rest of
+/// its region, and a stale index left there would name another point after a swap-remove.
+template <class Grid>
+void collectRegion(Grid& g, std::int32_t k, BrushfireScratch& s) {
+  s.region.clear();
+  g.forCellsWithinReach(g.sitePoint(k), [&](std::size_t c) {
+    if (g.site(c) != k) return;
+    g.setSite(c, -2);
+    s.region.push_back(c);
+  });
+}
+
+template <class Grid>
+void insertSite(Grid& g, std::int32_t k, BrushfireScratch& s) {
+  std::size_t c0;
+  if (!g.cellOf(g.sitePoint(k), c0)) return;
+  auto seed = [&](std::size_t c) {
+    if (claims(g, c, k)) {
+      g.setSite(c, k);
+      s.queue.push_back(c);
+    }
+  };
+  seed(c0);
+  g.forNeighbours(c0, seed);
+  propagate(g, s);
+}
+
+/// Clears the cells of site k and gives each the nearest of the sites bordering them (the
+/// Voronoi neighbours of the removed site, which inherit its region). Each cell picks its
+/// best candidate directly rather than through a wavefront: a wavefront from the border can
+/// be blocked by a nearer site's cells before it reaches cells it should own. Site k itself
+/// is left in the caller's point list (the caller removes it afterwards).
+template <class Grid>
+void removeSite(Grid& g, std::int32_t k, BrushfireScratch& s) {
+  collectRegion(g, k, s);
+  s.candidates.clear();
+  for (std::size_t c : s.region) {
+    g.forNeighbours(c, [&](std::size_t n) {
+      const std::int32_t t = g.site(n);
+      if (t < 0) return;
+      for (std::int32_t have : s.candidates)
+        if (have == t) return;
+      s.candidates.push_back(t);
+    });
+  }
+  const float reach2 = g.reachSquared();
+  for (std::size_t c : s.region) {
+    std::int32_t best = -1;
+    float best_d = reach2;
+    for (std::int32_t t : s.candidates) {
+      const float d = squaredDistanceToSite(g, c, t);
+      if (d <= best_d) {
+        best_d = d;
+        best = t;
+      }
+    }
+    g.setSite(c, best);
+  }
+}
+
+/// The cells of site `from` now name site `to` (the same point under a new index).
+template <class Grid>
+void relabelSite(Grid& g, std::int32_t from, std::int32_t to, BrushfireScratch& s) {
+  collectRegion(g, from, s);
+  for (std::size_t c : s.region) g.setSite(c, to);
+}
+
+}  // namespace drl::detail

@@ -1,0 +1,383 @@
+// Map update (paper section 2.6): the search structures updated in place agree with rebuilt
+// ones; point integration de-duplicates and keeps NaN out; the occupancy updater clears what
+// has gone away and keeps the static map, inside a Localizer tracking a dynamic room.
+#include <algorithm>
+#include <catch2/catch.hpp>
+#include <cmath>
+#include <drl/mapping/occupancy_grid_updater.hpp>
+#include <drl/mapping/point_integration.hpp>
+#include <drl/pipeline/planar_localizer.hpp>
+#include <drl/search/kdtree.hpp>
+#include <drl/search/lookup_grid.hpp>
+#include <drl/search/voxel_hash.hpp>
+#include <random>
+#include <vector>
+
+#include "planar_scene.hpp"
+
+namespace test_map_update {
+
+namespace {
+
+/// Every query's answer against the exact nearest map point: found when the exact nearest is
+/// well inside max_distance, and never further than `slack` beyond it; counts the queries
+/// whose answer differs from a freshly built structure's.
+template <class Search, class Vec, class Rng>
+std::size_t checkAgainstExact(const Search& updated, const Search& rebuilt,
+                              const std::vector<Vec>& points, float max_distance, float slack,
+                              const Vec& lo, const Vec& hi, Rng& rng, int queries) {
+  constexpr int kDim = Vec::RowsAtCompileTime;
+  drl::KdTree<kDim> tree;
+  tree.build(points, 10.0f);
+  std::uniform_real_distribution<float> u(0.0f, 1.0f);
+  std::size_t differ = 0;
+  for (int n = 0; n < queries; ++n) {
+    Vec q;
+    for (int a = 0; a < kDim; ++a) q[a] = lo[a] + (hi[a] - lo[a]) * u(rng);
+    const drl::Nearest exact = tree.nearest(q);
+    const drl::Nearest got = updated.nearest(q);
+    const float exact_d = exact.found() ? std::sqrt(exact.squared_distance) : INFINITY;
+    if (exact_d < max_distance - slack) {
+      REQUIRE(got.found());
+    }
+    if (got.found()) {
+      REQUIRE(got.index < static_cast<std::int32_t>(points.size()));
+      // The distance returned is the exact distance to the point it names.
+      REQUIRE(std::abs(std::sqrt(got.squared_distance) -
+                       (points[static_cast<std::size_t>(got.index)] - q).norm()) < 1e-4f);
+      REQUIRE(std::sqrt(got.squared_distance) <= exact_d + slack);
+    }
+    const drl::Nearest ref = rebuilt.nearest(q);
+    if (ref.found() != got.found() ||
+        (got.found() && std::abs(ref.squared_distance - got.squared_distance) > 1e-6f))
+      ++differ;
+  }
+  return differ;
+}
+
+/// Points on a jittered lattice of `spacing` (at least a cell and a half apart, as the map
+/// updaters keep them: see the limit in drl/search/dynamic_brushfire.hpp).
+template <class Vec, class Rng>
+std::vector<Vec> jitteredLattice(const Vec& lo, const Vec& hi, float spacing, float keep,
+                                 Rng& rng) {
+  std::uniform_real_distribution<float> u(0.0f, 1.0f);
+  std::vector<Vec> out;
+  constexpr int kDim = Vec::RowsAtCompileTime;
+  Eigen::Matrix<int, kDim, 1> n, i = Eigen::Matrix<int, kDim, 1>::Zero();
+  for (int a = 0; a < kDim; ++a) n[a] = static_cast<int>((hi[a] - lo[a]) / spacing);
+  while (true) {
+    if (u(rng) < keep) {
+      Vec p;
+      for (int a = 0; a < kDim; ++a)
+        p[a] = lo[a] + spacing * (static_cast<float>(i[a]) + 0.5f + 0.2f * (u(rng) - 0.5f));
+      out.push_back(p);
+    }
+    int a = 0;
+    while (a < kDim && ++i[a] == n[a]) i[a++] = 0;
+    if (a == kDim) return out;
+  }
+}
+
+/// Random insertions (from `pool`, not yet in the map) and removals mirrored on a plain
+/// point list (removal = swap with last).
+template <class Search, class Vec, class Rng>
+void churn(Search& s, std::vector<Vec>& points, std::vector<Vec> pool, Rng& rng, int n) {
+  std::uniform_real_distribution<float> u(0.0f, 1.0f);
+  for (int k = 0; k < n && !pool.empty(); ++k) {
+    s.insert(pool.back());
+    points.push_back(pool.back());
+    pool.pop_back();
+    const auto r = static_cast<std::size_t>(u(rng) * static_cast<float>(points.size() - 1));
+    s.remove(static_cast<std::int32_t>(r));
+    points[r] = points.back();
+    points.pop_back();
+  }
+}
+
+}  // namespace
+
+TEST_CASE("lookup grid and voxel hash updated in place answer like rebuilt ones") {
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<float> u(0.0f, 1.0f);
+  SECTION("2D lookup grid") {
+    const Eigen::Vector2f lo(0, 0), hi(6, 4);
+    // Half the lattice is the map, the other half is inserted while map points are removed.
+    std::vector<Eigen::Vector2f> points, pool;
+    for (const auto& p : jitteredLattice(lo, hi, 0.04f, 0.3f, rng))
+      (u(rng) < 0.5f ? points : pool).push_back(p);
+    drl::LookupGrid2 grid;
+    grid.resolution = 0.02f;
+    grid.build(points, 0.3f);
+    std::shuffle(pool.begin(), pool.end(), rng);
+    churn(grid, points, pool, rng, 1500);
+    REQUIRE(grid.points() == points);
+    drl::LookupGrid2 rebuilt;
+    rebuilt.resolution = 0.02f;
+    rebuilt.build(points, 0.3f);
+    const float slack = 0.02f * std::sqrt(2.0f);  // one cell diagonal
+    const std::size_t differ =
+        checkAgainstExact(grid, rebuilt, points, 0.3f, slack, lo, hi, rng, 20000);
+    CHECK(differ < 200);  // < 1 %: both quantise the choice of point to the cell
+  }
+  SECTION("2D lookup grid grows for points beyond it") {
+    drl::LookupGrid2 grid;
+    grid.resolution = 0.05f;
+    grid.build({{0.0f, 0.0f}, {1.0f, 1.0f}}, 0.5f);
+    const std::uint64_t before = grid.revision();
+    grid.insert({25.0f, -7.0f});
+    CHECK(grid.revision() != before);
+    const drl::Nearest n = grid.nearest({25.1f, -7.1f});
+    REQUIRE(n.found());
+    CHECK(n.index == 2);
+    CHECK(grid.nearest({0.1f, 0.1f}).index == 0);  // old cells kept their place
+    CHECK_THROWS_WITH(grid.insert({NAN, 0.0f}), Catch::Contains("non-finite"));
+    CHECK_THROWS_WITH(grid.remove(3), Catch::Contains("no point 3"));
+    CHECK(grid.size() == 3u);
+  }
+  SECTION("3D voxel hash") {
+    const Eigen::Vector3f lo(0, 0, 0), hi(3, 2, 1.5f);
+    std::vector<Eigen::Vector3f> points, pool;
+    for (const auto& p : jitteredLattice(lo, hi, 0.1f, 0.5f, rng))
+      (u(rng) < 0.5f ? points : pool).push_back(p);
+    drl::VoxelHash3 hash;
+    hash.resolution = 0.05f;
+    hash.build(points, 0.2f);
+    std::shuffle(pool.begin(), pool.end(), rng);
+    churn(hash, points, pool, rng, 500);
+    REQUIRE(hash.points() == points);
+    drl::VoxelHash3 rebuilt;
+    rebuilt.resolution = 0.05f;
+    rebuilt.build(points, 0.2f);
+    const float slack = 0.05f * std::sqrt(3.0f);  // one voxel diagonal
+    const std::size_t differ =
+        checkAgainstExact(hash, rebuilt, points, 0.2f, slack, lo, hi, rng, 20000);
+    CHECK(differ < 400);  // < 2 %: the rebuild is exact per voxel, the update a wavefront
+  }
+}
+
+TEST_CASE("point integration adds each voxel once and never a non-finite point") {
+  drl::PlanarMap<> map;
+  // Coordinates at voxel centres, so that no point sits on a voxel boundary.
+  for (int k = 0; k <= 100; ++k) map.points.emplace_back(0.05f * k + 0.025f, 0.025f);  // 5 m wall
+  map.build(0.5f);
+  drl::PointIntegrationConfig c;
+  c.voxel_size = 0.05f;
+  std::vector<Eigen::Vector2f> cloud;
+  for (int k = 0; k <= 40; ++k) cloud.emplace_back(0.05f * k + 0.03f, 0.02f);    // on the wall
+  for (int k = 0; k <= 20; ++k) cloud.emplace_back(1.025f, 1.025f + 0.05f * k);  // a new wall
+  cloud.emplace_back(NAN, 1.0f);
+  drl::MapUpdate<Eigen::Vector2f> u;
+  u.cloud = cloud;
+
+  SECTION("outliers only: the new wall, once") {
+    drl::PointIntegration<2> up(c);
+    CHECK(up.update(map, u));
+    CHECK(map.points.size() == 101u + 21u);
+    CHECK_FALSE(up.update(map, u));  // the same scan again adds nothing
+    CHECK(map.points.size() == 101u + 21u);
+    CHECK(map.search.nearest({1.0f, 1.5f}).found());
+    for (const auto& p : map.points) CHECK(p.allFinite());
+  }
+  SECTION("inliers only: nothing new where the wall already has a point per voxel") {
+    c.mode = drl::MapUpdateMode::PointsInliers;
+    drl::PointIntegration<2> up(c);
+    up.update(map, u);
+    CHECK(map.points.size() == 101u);
+  }
+  SECTION("full: both, each voxel once") {
+    c.mode = drl::MapUpdateMode::PointsFull;
+    drl::PointIntegration<2> up(c);
+    up.update(map, u);
+    CHECK(map.points.size() == 101u + 21u);
+  }
+  SECTION("bad parameters are refused by name") {
+    c.voxel_size = 0.0f;
+    CHECK_THROWS_WITH(drl::PointIntegration<2>(c), Catch::Contains("voxel_size"));
+  }
+}
+
+namespace {
+
+/// The dynamic room: the map was drawn with the box at (2..3, 1..1.6), which has since been
+/// taken away; a cabinet was brought in at (8..8.6, 1.5..2.1); a person (0.3 m square) walks
+/// across at 1 m/s.
+std::vector<drl::test::Segment> worldAt(double t, bool with_person) {
+  std::vector<drl::test::Segment> s;
+  auto poly = [&](std::vector<Eigen::Vector2d> p) {
+    for (std::size_t i = 0; i < p.size(); ++i) s.push_back({p[i], p[(i + 1) % p.size()]});
+  };
+  poly({{0, 0}, {10, 0}, {10, 6}, {0, 6}});
+  poly({{7, 4}, {7.4, 4}, {7.4, 4.4}, {7, 4.4}});  // pillar
+  s.push_back({{5, 6}, {5, 4.5}});                 // L-shaped wall
+  s.push_back({{5, 4.5}, {6.5, 4.5}});
+  poly({{8, 1.5}, {8.6, 1.5}, {8.6, 2.1}, {8, 2.1}});  // cabinet, not in the map
+  if (with_person) {
+    const double x = 1.0 + std::fmod(t, 8.0);  // walks along y = 4.5 .. 4.8
+    poly({{x, 4.5}, {x + 0.3, 4.5}, {x + 0.3, 4.8}, {x, 4.8}});
+  }
+  return s;
+}
+
+drl::OccupancyGrid rasterize5cm(const std::vector<drl::test::Segment>& s) {
+  return drl::test::rasterize(s, 0.05);
+}
+
+struct DynamicRun {
+  double mean_error = 0.0;
+  int accepted = 0, wrong = 0, scans = 0;
+  // Of the removed box's cells whose free space a beam crossed: cleared within 5 scans of
+  // that, and at the end; of the cells in both maps: still occupied at the end.
+  double removed_cleared_within5 = 0.0, removed_cleared = 0.0, static_kept = 0.0;
+  double added_found = 0.0;
+  int removed_seen = 0;
+};
+
+/// Whether a beam from `o` to `e` (world frame) shows the free space of the removed box's
+/// cell at `centre` (resolution `res`): it passes within half a cell of the centre, on the
+/// segment, crossing the box face through the cell at 30 degrees or more (a beam running
+/// along the face does not show what is inside the cell).
+bool showsFree(const Eigen::Vector2d& o, const Eigen::Vector2d& e, const Eigen::Vector2d& centre,
+               double res) {
+  const Eigen::Vector2d d = e - o;
+  const double len = d.norm();
+  const Eigen::Vector2d u = d / len;
+  const double along = u.dot(centre - o);
+  if (along < 0.0 || along > len - res) return false;
+  const Eigen::Vector2d off = centre - o - along * u;
+  if (off.norm() > 0.5 * res) return false;
+  // The box's faces are axis-aligned: horizontal faces at y = 1 and 1.6, vertical at x = 2, 3.
+  const bool horizontal = std::abs(centre.y() - 1.0) < res || std::abs(centre.y() - 1.6) < res;
+  const bool vertical = std::abs(centre.x() - 2.0) < res || std::abs(centre.x() - 3.0) < res;
+  const double sin_h = std::abs(u.y()), sin_v = std::abs(u.x());
+  return (horizontal && sin_h >= 0.5) || (vertical && sin_v >= 0.5);
+}
+
+using Updating =
+    drl::Override<drl::PlanarPolicies<>, drl::WithMapUpdater<drl::OccupancyGridUpdater>>;
+
+/// Drives an ellipse around the room centre; tracks with `Localizer` on `map_grid`.
+template <class Localizer, class Make>
+DynamicRun drive(const drl::OccupancyGrid& map_grid, Make make, bool with_person) {
+  drl::PlanarPipelineConfig cfg;
+  Localizer loc = make(map_grid, cfg);
+  std::mt19937 rng(3);
+  std::normal_distribution<double> odo_noise(0.0, 0.005);
+  auto truth = [](double t) {
+    const double a = 0.25 * t;
+    return drl::makePose2(5.0 + 2.5 * std::cos(a), 2.7 + 1.2 * std::sin(a), a + M_PI / 2);
+  };
+  const drl::OccupancyGrid given = rasterize5cm(drl::test::roomSegments());
+  const drl::OccupancyGrid now = rasterize5cm(worldAt(0.0, false));
+  // The box's cells: occupied in the given map, free in the world.
+  std::vector<Eigen::Vector2i> removed;
+  for (int j = 0; j < given.height; ++j)
+    for (int i = 0; i < given.width; ++i)
+      if (given.at(i, j) == drl::OccupancyGrid::kOccupied &&
+          now.at(i, j) != drl::OccupancyGrid::kOccupied)
+        removed.emplace_back(i, j);
+  std::vector<int> first_seen(removed.size(), -1), cleared_at(removed.size(), -1);
+  DynamicRun r;
+  loc.setPose(drl::toPose3(truth(0.0)), 0.0);
+  drl::Pose2 odometry = truth(0.0);
+  double sum = 0.0;
+  const int scans = 250;  // 25 s at 10 Hz, most of a lap
+  for (int k = 0; k < scans; ++k) {
+    const double t = 0.1 * k;
+    const drl::Pose2 gt = truth(t);
+    if (k > 0) {  // odometry: the true step with noise
+      const drl::Pose2 step = truth(t - 0.1).inverse(Eigen::Isometry) * gt;
+      odometry =
+          odometry * step * drl::makePose2(odo_noise(rng), odo_noise(rng), 0.2 * odo_noise(rng));
+    }
+    const auto scan = drl::test::scanFrom(worldAt(t, with_person), gt, 720, 0.01, 100 + k);
+    const drl::UpdateReport rep = loc.update(scan, drl::toPose3(odometry), t);
+    ++r.scans;
+    if (!rep.accepted()) continue;
+    ++r.accepted;
+    const double err = (drl::toPose2(rep.pose).translation() - gt.translation()).norm();
+    sum += err;
+    r.wrong += err > 0.10;
+    if constexpr (Localizer::kHasMapUpdate) {
+      const drl::OccupancyGrid& g = loc.map_updater.grid();
+      for (std::size_t b = 0; b < removed.size(); ++b) {
+        const Eigen::Vector2d c = given.cellCenter(removed[b].x(), removed[b].y());
+        if (first_seen[b] < 0)
+          for (const auto& p : scan)
+            if (showsFree(gt.translation(), gt * p.head<2>().cast<double>(), c, given.resolution)) {
+              first_seen[b] = k;
+              break;
+            }
+        if (cleared_at[b] < 0 &&
+            g.at(removed[b].x(), removed[b].y()) != drl::OccupancyGrid::kOccupied)
+          cleared_at[b] = k;
+      }
+      if (k == scans - 1) {
+        std::size_t cleared = 0, kept_total = 0, kept = 0, added = 0, found = 0;
+        int seen = 0, within5 = 0;
+        for (std::size_t b = 0; b < removed.size(); ++b) {
+          cleared += g.at(removed[b].x(), removed[b].y()) != drl::OccupancyGrid::kOccupied;
+          if (first_seen[b] < 0) continue;
+          ++seen;
+          within5 += cleared_at[b] >= 0 && cleared_at[b] - first_seen[b] <= 4;
+        }
+        for (int j = 0; j < given.height; ++j)
+          for (int i = 0; i < given.width; ++i) {
+            const bool was = given.at(i, j) == drl::OccupancyGrid::kOccupied;
+            const bool is = now.at(i, j) == drl::OccupancyGrid::kOccupied;
+            const bool occupied = g.at(i, j) == drl::OccupancyGrid::kOccupied;
+            if (was && is) kept_total += 1, kept += occupied;
+            if (!was && is) added += 1, found += occupied;
+          }
+        r.removed_seen = seen;
+        r.removed_cleared_within5 = seen ? static_cast<double>(within5) / seen : 0.0;
+        r.removed_cleared = static_cast<double>(cleared) / static_cast<double>(removed.size());
+        r.static_kept = static_cast<double>(kept) / static_cast<double>(kept_total);
+        r.added_found = static_cast<double>(found) / static_cast<double>(added);
+      }
+    }
+  }
+  r.mean_error = r.accepted ? sum / r.accepted : INFINITY;
+  return r;
+}
+
+}  // namespace
+
+TEST_CASE("dynamic room, 3 DoF: the occupancy updater clears what was taken away") {
+  const drl::OccupancyGrid stale = rasterize5cm(drl::test::roomSegments());  // has the box
+  const drl::OccupancyGrid correct = rasterize5cm(worldAt(0.0, false));      // has the cabinet
+  using Static = drl::PlanarLocalizer<>;
+  auto make_static = [](const drl::OccupancyGrid& g, const drl::PlanarPipelineConfig& c) {
+    return drl::makePlanarLocalizer<Static>(g, c);
+  };
+  auto make_updating = [](const drl::OccupancyGrid& g, const drl::PlanarPipelineConfig& c) {
+    auto loc = drl::makePlanarLocalizer<drl::Localizer<Updating>>(g, c);
+    loc.map_updater = drl::OccupancyGridUpdater(g, drl::OccupancyModel{}, c.map.normal_radius);
+    return loc;
+  };
+  const DynamicRun with_correct_map = drive<Static>(correct, make_static, true);
+  const DynamicRun without_update = drive<Static>(stale, make_static, true);
+  const DynamicRun with_update = drive<drl::Localizer<Updating>>(stale, make_updating, true);
+  WARN("correct map: " << with_correct_map.accepted << "/" << with_correct_map.scans
+                       << " accepted, mean error " << with_correct_map.mean_error * 1e3 << " mm");
+  WARN("stale map, no update: " << without_update.accepted << "/" << without_update.scans
+                                << " accepted, mean error " << without_update.mean_error * 1e3
+                                << " mm");
+  WARN("stale map, occupancy update: "
+       << with_update.accepted << "/" << with_update.scans << " accepted, mean error "
+       << with_update.mean_error * 1e3 << " mm; of the box cells seen free ("
+       << with_update.removed_seen << "), cleared within 5 scans "
+       << with_update.removed_cleared_within5 * 100 << " %; box cells cleared at the end "
+       << with_update.removed_cleared * 100 << " %; static cells kept "
+       << with_update.static_kept * 100 << " %; cabinet cells added "
+       << with_update.added_found * 100 << " %");
+  CHECK(with_update.wrong == 0);
+  CHECK(without_update.wrong == 0);
+  CHECK(with_update.accepted >= with_correct_map.accepted - 2);
+  CHECK(with_update.removed_seen > 0);
+  CHECK(with_update.removed_cleared_within5 >= 0.95);
+  CHECK(with_update.removed_cleared >= 0.95);
+  CHECK(with_update.static_kept >= 0.99);
+  CHECK(with_update.mean_error <= 1.10 * with_correct_map.mean_error);
+}
+
+}  // namespace test_map_update
