@@ -6,6 +6,7 @@
 #include <drl/sim/camera_trajectory.hpp>
 #include <drl/sim/depth_dataset_simulator.hpp>
 #include <drl/sim/synthetic_scene.hpp>
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <string>
@@ -53,32 +54,51 @@ TEST_CASE("drl_localize_3d replays a simulated depth dataset") {
 #ifndef DRL_HAVE_PCL
   WARN("SKIPPED: built without PCL (maps are read through drl::pcl)");
 #else
-  const auto dir = drl::test::scratchDir("localize_3d");
-  const drl::PointCloud scene = drl::sim::makeSyntheticScene(0.02f);
-  const std::string map = (dir / "scene.ply").string();
-  writePly(map, scene);
-  const drl::sim::SurfelMap surfels = drl::sim::SurfelMap::fromCloud(scene);
-  drl::sim::CameraTrajectoryOptions o;
-  const drl::sim::CameraTrajectory path(o, surfels.min.cast<double>(), surfels.max.cast<double>());
-  drl::sim::DepthSimulationConfig c;
-  c.frames = 10;
-  c.camera.width = 160;  // small frames: this tests the program, not the accuracy
-  c.camera.height = 120;
-  const std::string data = (dir / "data").string();
-  drl::sim::simulateDepthDataset(
-      surfels, [&](double t) { return path.pose(t); }, c, data);
-  const drl::Pose3 p0 = path.pose(0.0);
-  const Eigen::Vector3d rpy = p0.linear().eulerAngles(2, 1, 0);
+  // The scene, its map file and the simulated dataset are made once for the three sections
+  // (Catch runs the test case body once per section).
+  struct Setup {
+    std::filesystem::path dir;
+    std::string map, data, pose;
+  };
+  static const Setup setup = [] {
+    Setup st;
+    st.dir = drl::test::scratchDir("localize_3d");
+    const drl::PointCloud scene = drl::sim::makeSyntheticScene(0.02f);
+    st.map = (st.dir / "scene.ply").string();
+    writePly(st.map, scene);
+    const drl::sim::SurfelMap surfels = drl::sim::SurfelMap::fromCloud(scene);
+    drl::sim::CameraTrajectoryOptions o;
+    const drl::sim::CameraTrajectory path(o, surfels.min.cast<double>(),
+                                          surfels.max.cast<double>());
+    drl::sim::DepthSimulationConfig c;
+    c.frames = 10;
+    c.camera.width = 160;  // small frames: this tests the program, not the accuracy
+    c.camera.height = 120;
+    st.data = (st.dir / "data").string();
+    drl::sim::simulateDepthDataset(
+        surfels, [&](double t) { return path.pose(t); }, c, st.data);
+    const drl::Pose3 p0 = path.pose(0.0);
+    const Eigen::Vector3d rpy = p0.linear().eulerAngles(2, 1, 0);
+    std::ostringstream pose;
+    pose.precision(12);
+    pose << p0.translation().x() << " " << p0.translation().y() << " " << p0.translation().z()
+         << " " << rpy[2] << " " << rpy[1] << " " << rpy[0];
+    st.pose = pose.str();
+    return st;
+  }();
+  const auto& dir = setup.dir;
+  const std::string &map = setup.map, &data = setup.data;
   std::ostringstream pose;
-  pose.precision(12);
-  pose << p0.translation().x() << " " << p0.translation().y() << " " << p0.translation().z() << " "
-       << rpy[2] << " " << rpy[1] << " " << rpy[0];
-  const std::string traj = (dir / "est.tum").string(), diag = (dir / "diag.csv").string();
-  CHECK(run({"--dataset", data, "--map", map, "--initial-pose", pose.str(), "--trajectory", traj,
-             "--diagnostics", diag, "--quiet", "--config",
-             DRL_SOURCE_DIR "/examples/config/spatial_default.yaml"}) == 0);
-  CHECK(lines(traj) == 10u);
-  CHECK(lines(diag) == 11u);  // header + one row per cloud
+  pose << setup.pose;
+
+  SECTION("drl_localize_3d writes a trajectory and diagnostics") {
+    const std::string traj = (dir / "est.tum").string(), diag = (dir / "diag.csv").string();
+    CHECK(run({"--dataset", data, "--map", map, "--initial-pose", pose.str(), "--trajectory", traj,
+               "--diagnostics", diag, "--quiet", "--config",
+               DRL_SOURCE_DIR "/examples/config/spatial_default.yaml"}) == 0);
+    CHECK(lines(traj) == 10u);
+    CHECK(lines(diag) == 11u);  // header + one row per cloud
+  }
 
   SECTION("drl_localize runs the 6 DoF pipeline for a point-cloud map") {
     const std::string exe = std::string(DRL_BINARY_DIR) + "/examples/drl_localize";
