@@ -1,0 +1,179 @@
+// Cost of one map update at maps of 10^4, 10^5 and 10^6 points (paper section 2.6; the cost
+// must not grow with the map): the 3 DoF occupancy updater on a building of square rooms,
+// and 6 DoF point integration into a voxel-hash map, each against rebuilding the map's search
+// structure whole after the update, which is what DRL does per update (its kd-tree rebuild).
+// Synthetic maps made here; each iteration alternates two scans so that every update changes
+// the map (an object appears, then is gone again).
+#include <benchmark/benchmark.h>
+
+#include <cmath>
+#include <cstdint>
+#include <random>
+#include <vector>
+
+#include "drl/mapping/occupancy_grid_updater.hpp"
+#include "drl/mapping/point_integration.hpp"
+#include "drl/search/lookup_grid.hpp"
+#include "drl/search/planar_map.hpp"
+#include "drl/search/reference_map.hpp"
+#include "drl/search/voxel_hash.hpp"
+
+namespace {
+
+constexpr double kRes = 0.05;    // m, grid cell
+constexpr double kRoom = 5.0;    // m, side of a room
+constexpr int kRoomCells = 100;  // kRoom / kRes
+
+/// A building of rooms x rooms square rooms, walls one cell thick: about 400 occupied cells per
+/// room.
+drl::OccupancyGrid building(int rooms) {
+  drl::OccupancyGrid g;
+  g.resolution = kRes;
+  g.width = g.height = rooms * kRoomCells + 1;
+  g.cells.assign(static_cast<std::size_t>(g.width) * g.height, drl::OccupancyGrid::kFree);
+  for (int j = 0; j < g.height; ++j)
+    for (int i = 0; i < g.width; ++i)
+      if (i % kRoomCells == 0 || j % kRoomCells == 0) g.at(i, j) = drl::OccupancyGrid::kOccupied;
+  return g;
+}
+
+/// 500 returns of a 360-degree scan from the centre of room (0, 0), on its walls, and, when
+/// `with_box`, on a 0.6 m box in front of the robot instead.
+std::vector<Eigen::Vector2f> roomScan(bool with_box) {
+  std::vector<Eigen::Vector2f> out;
+  const double c = 0.5 * kRoom;
+  for (int k = 0; k < 500; ++k) {
+    const double a = 2.0 * M_PI * k / 500;
+    const Eigen::Vector2d d(std::cos(a), std::sin(a));
+    double r = 0.5 * kRoom / std::max(std::abs(d.x()), std::abs(d.y()));
+    if (with_box && d.x() > 0.0 && std::abs(d.y() / d.x()) < 0.3 / 1.0) r = 1.0 / d.x();
+    out.push_back((Eigen::Vector2d(c, c) + r * d).cast<float>());
+  }
+  return out;
+}
+
+int roomsFor(std::int64_t points) {
+  return std::max(1, static_cast<int>(std::sqrt(points / 400.0)));
+}
+
+drl::PlanarMap<> planarMap(const drl::OccupancyGrid& g) {
+  drl::LookupGrid2 search;
+  search.resolution = static_cast<float>(kRes);
+  return drl::PlanarMap<>::fromCloud(drl::planarMapFromGrid(g, 0.1), 0.5f, search);
+}
+
+void BM_OccupancyUpdate2D(benchmark::State& state) {
+  const drl::OccupancyGrid g = building(roomsFor(state.range(0)));
+  drl::PlanarMap<> map = planarMap(g);
+  drl::OccupancyGridUpdater updater(g, drl::OccupancyModel{}, 0.1);
+  const std::vector<Eigen::Vector2f> scans[2] = {roomScan(true), roomScan(false)};
+  drl::MapUpdate<Eigen::Vector2f> u;
+  u.sensor_origin = Eigen::Vector3d(0.5 * (kRoom + kRes), 0.5 * (kRoom + kRes), 0.0);
+  std::size_t k = 0;
+  for (auto _ : state) {
+    u.cloud = scans[(k++ / 32) % 2];  // 32 scans with the box, 32 without: it comes, goes
+    benchmark::DoNotOptimize(updater.update(map, u));
+  }
+  state.counters["map_points"] = static_cast<double>(map.points.size());
+  state.counters["cells_added"] = static_cast<double>(updater.cellsAdded());
+  state.counters["cells_cleared"] = static_cast<double>(updater.cellsCleared());
+}
+BENCHMARK(BM_OccupancyUpdate2D)
+    ->Arg(10'000)
+    ->Arg(100'000)
+    ->Arg(1'000'000)
+    ->Unit(benchmark::kMicrosecond);
+
+/// The same updates, then the lookup grid rebuilt whole (the cost DRL pays per update).
+void BM_OccupancyUpdate2D_Rebuild(benchmark::State& state) {
+  const drl::OccupancyGrid g = building(roomsFor(state.range(0)));
+  drl::PlanarMap<> map = planarMap(g);
+  drl::OccupancyGridUpdater updater(g, drl::OccupancyModel{}, 0.1);
+  const std::vector<Eigen::Vector2f> scans[2] = {roomScan(true), roomScan(false)};
+  drl::MapUpdate<Eigen::Vector2f> u;
+  u.sensor_origin = Eigen::Vector3d(0.5 * (kRoom + kRes), 0.5 * (kRoom + kRes), 0.0);
+  std::size_t k = 0;
+  for (auto _ : state) {
+    u.cloud = scans[(k++ / 32) % 2];
+    updater.update(map, u);
+    map.build(0.5f);
+  }
+  state.counters["map_points"] = static_cast<double>(map.points.size());
+}
+BENCHMARK(BM_OccupancyUpdate2D_Rebuild)
+    ->Arg(10'000)
+    ->Arg(100'000)
+    ->Arg(1'000'000)
+    ->Unit(benchmark::kMicrosecond);
+
+/// A floor of `points` surfels on a 5 cm lattice, normals up, in a voxel hash of 2 cm.
+drl::ReferenceMap<3, drl::VoxelHash3> floorMap(std::int64_t points) {
+  drl::ReferenceMap<3, drl::VoxelHash3> m;
+  const int side = static_cast<int>(std::sqrt(static_cast<double>(points)));
+  for (int j = 0; j < side; ++j)
+    for (int i = 0; i < side; ++i) {
+      m.points.emplace_back(0.05f * i, 0.05f * j, 0.0f);
+      m.normals.emplace_back(0.0f, 0.0f, 1.0f);
+    }
+  m.search.resolution = 0.02f;
+  m.build(0.1f);
+  return m;
+}
+
+/// 30 000 registered points: 29 700 on the floor near the origin (inliers) and 300 on a box
+/// face that moves a little each scan (outliers, new voxels), as when an object is brought in.
+std::vector<Eigen::Vector3f> depthCloud(int scan) {
+  std::mt19937 rng(static_cast<unsigned>(scan));
+  std::uniform_real_distribution<float> u(0.0f, 1.0f);
+  std::vector<Eigen::Vector3f> out;
+  for (int k = 0; k < 29'700; ++k) out.emplace_back(3.0f * u(rng), 3.0f * u(rng), 0.003f * u(rng));
+  const float x = 1.0f + 0.02f * static_cast<float>(scan % 50);
+  for (int k = 0; k < 300; ++k) out.emplace_back(x, 1.0f + 0.5f * u(rng), 0.2f + 0.5f * u(rng));
+  return out;
+}
+
+void BM_PointIntegration3D(benchmark::State& state) {
+  auto map = floorMap(state.range(0));
+  drl::PointIntegration<3> updater;  // outliers only, 2 cm voxels: DRL's 3D SLAM setting
+  std::vector<std::vector<Eigen::Vector3f>> clouds;
+  for (int s = 0; s < 16; ++s) clouds.push_back(depthCloud(s));
+  drl::MapUpdate<Eigen::Vector3f> u;
+  u.sensor_origin = Eigen::Vector3d(1.5, -1.0, 1.0);
+  std::size_t k = 0;
+  for (auto _ : state) {
+    u.cloud = clouds[k++ % clouds.size()];
+    benchmark::DoNotOptimize(updater.update(map, u));
+  }
+  state.counters["map_points"] = static_cast<double>(map.points.size());
+}
+BENCHMARK(BM_PointIntegration3D)
+    ->Arg(10'000)
+    ->Arg(100'000)
+    ->Arg(1'000'000)
+    ->Unit(benchmark::kMillisecond);
+
+/// The same integration, then the voxel hash rebuilt whole (DRL's per-update rebuild).
+void BM_PointIntegration3D_Rebuild(benchmark::State& state) {
+  auto map = floorMap(state.range(0));
+  drl::PointIntegration<3> updater;
+  std::vector<std::vector<Eigen::Vector3f>> clouds;
+  for (int s = 0; s < 16; ++s) clouds.push_back(depthCloud(s));
+  drl::MapUpdate<Eigen::Vector3f> u;
+  u.sensor_origin = Eigen::Vector3d(1.5, -1.0, 1.0);
+  std::size_t k = 0;
+  for (auto _ : state) {
+    u.cloud = clouds[k++ % clouds.size()];
+    updater.update(map, u);
+    map.build(0.1f);
+  }
+  state.counters["map_points"] = static_cast<double>(map.points.size());
+}
+BENCHMARK(BM_PointIntegration3D_Rebuild)
+    ->Arg(10'000)
+    ->Arg(100'000)
+    ->Arg(1'000'000)
+    ->Unit(benchmark::kMillisecond);
+
+}  // namespace
+
+BENCHMARK_MAIN();
