@@ -72,6 +72,8 @@ endif()
 # sharing Eigen objects across that boundary crashes (see docs/pitfalls in ARCHITECTURE).
 add_library(drl_warnings INTERFACE)
 target_compile_options(drl_warnings INTERFACE -Wall -Wextra -Wpedantic -Werror)
+# C++20 for the project's own sources that do not link drl (the allocation counter of the tests).
+target_compile_features(drl_warnings INTERFACE cxx_std_20)
 # drl_project_options: what the tests and the programs they run compile with. DRL_SANITIZE adds
 # ASan + UBSan there only: code the test command never runs (the benchmarks, the programs no
 # test starts) links drl_warnings instead and is built, with the same warnings, unsanitized.

@@ -2,6 +2,8 @@
 // pipeline and writes the estimated trajectory (TUM) and per-update diagnostics (CSV).
 //
 //   drl_localize --dataset DIR --map MAP.yaml [--initial-pose "x y yaw"] [options]
+//                [--map-update none|points-full|points-inliers|points-outliers|occupancy]
+//                [--save-map OUT.yaml]
 //
 // Without --initial-pose the global stage (config global.method, default branch and bound)
 // finds the first pose; it also relocalizes whenever tracking is lost.
@@ -18,8 +20,6 @@
 // clang-format off
 #include "localize_planar.hpp"  // first: see its note on EIGEN_MALLOC_ALREADY_ALIGNED
 // clang-format on
-#include <algorithm>
-#include <cctype>
 #include <exception>
 #include <filesystem>
 #include <string>
@@ -27,6 +27,7 @@
 #include "drl/adapters/yaml_config.hpp"
 #include "drl/adapters/yaml_occupancy_grid.hpp"
 #include "program_options.hpp"
+#include "program_report.hpp"
 
 namespace {
 
@@ -45,10 +46,7 @@ bool spatialMapGiven(int argc, char** argv) {
     } else {
       continue;
     }
-    std::string ext = std::filesystem::path(map).extension().string();
-    std::transform(ext.begin(), ext.end(), ext.begin(),
-                   [](unsigned char c) { return std::tolower(c); });
-    return ext == ".pcd" || ext == ".ply";
+    return drl::cli::isPointCloudPath(map);
   }
   return false;
 }
@@ -77,6 +75,16 @@ void addOptions(CLI::App& app, drl::examples::PlanarOptions& o) {
                           "accepted poses, stamped with the time they refer to");
   drl::cli::addOutputFile(app, "--diagnostics", o.diagnostics, "OUT.csv",
                           "one row per update: status, metrics, stage times");
+  app.add_option("--map-update", o.map_update,
+                 "update the map from every accepted scan (paper section 2.6; overrides "
+                 "map_update.mode): none, points-full, points-inliers, points-outliers, "
+                 "occupancy (log-odds grid, rays clear what has gone away)")
+      ->check(
+          CLI::IsMember({"none", "points-full", "points-inliers", "points-outliers", "occupancy"}))
+      ->type_name("MODE");
+  drl::cli::addOutputFile(app, "--save-map", o.save_map, "OUT.yaml",
+                          "the updated map at the end, as a map_server yaml + pgm "
+                          "(needs a map update)");
   app.add_flag("--odometry-only", o.odometry_only,
                "baseline: odometry from the initial pose, no registration");
   app.add_flag("--quiet", o.quiet, "no progress line");
@@ -97,6 +105,16 @@ int main(int argc, char** argv) {
   try {
     drl::PlanarPipelineConfig cfg;
     if (!o.config.empty()) drl::loadPlanarConfig(o.config, cfg);
+    if (!o.map_update.empty()) {
+      cfg.map_update.mode =
+          *drl::enumFromName<drl::MapUpdateMode>(o.map_update, drl::kMapUpdateModeNames);
+      cfg.map_update.validate();
+    }
+    if (!o.save_map.empty() && cfg.map_update.mode == drl::MapUpdateMode::None)
+      throw drl::cli::BadInput("--save-map needs a map update (--map-update or map_update.mode)");
+    if (o.odometry_only && cfg.map_update.mode != drl::MapUpdateMode::None)
+      throw drl::cli::BadInput("--odometry-only does not update the map");
+    drl::cli::requireOutputDirectory(o.save_map);
     const drl::OccupancyGrid grid = drl::loadOccupancyGrid(o.map);
     const drl::Dataset data = drl::readDataset(o.dataset);
     if (o.scan_topics.empty()) {

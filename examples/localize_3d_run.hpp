@@ -24,8 +24,10 @@
 #include <cctype>
 #include <chrono>
 #include <cstdio>
+#include <drl/adapters/pcl_cloud_writer.hpp>
 #include <drl/adapters/pcl_io.hpp>
 #include <drl/adapters/yaml_spatial_config.hpp>
+#include <drl/mapping/spatial_map_updater.hpp>
 #include <drl/pipeline/spatial_localizer.hpp>
 #include <drl/replay/dataset.hpp>
 #include <drl/replay/tum_trajectory.hpp>
@@ -43,10 +45,12 @@ namespace drl::examples {
 
 /// Point-to-plane or point-to-point 3D ICP, as the configuration's objective says.
 using SpatialIcp = EitherRegistration<Icp3<PointToPlane>, Icp3<PointToPoint>>;
-/// The ready-made 6 DoF bundle with the objective chosen at run time in both stages.
+/// The ready-made 6 DoF bundle with the objective chosen at run time in both stages, and the
+/// map update chosen at run time (map_update.mode: none or point integration).
 struct SpatialReplayPolicies : SpatialPolicies<PointToPlane, PointToPlane, OrientationSearch> {
   using Tracking = SpatialIcp;
   using Recovery = SpatialIcp;
+  using MapUpdater = SpatialMapUpdater;
 };
 using SpatialReplayLocalizer = Localizer<SpatialReplayPolicies>;
 
@@ -55,6 +59,8 @@ namespace spatial_detail {
 struct Options {
   std::string program = "drl_localize_3d";
   std::string dataset, map, config, trajectory, diagnostics, cloud_topic;
+  std::string map_update;  // --map-update: overrides map_update.mode
+  std::string save_map;    // --save-map: the updated map, .pcd or .ply
   std::string base_frame = "camera_link";
   std::string odom_frame = "odom";
   std::optional<Pose3> initial;
@@ -71,12 +77,8 @@ inline void addOptions(CLI::App& app, Options& o) {
       ->type_name("FILE")
       ->check(CLI::Validator(
           [](std::string& s) -> std::string {
-            std::string ext = std::filesystem::path(s).extension().string();
-            std::transform(ext.begin(), ext.end(), ext.begin(),
-                           [](unsigned char c) { return std::tolower(c); });
-            return ext == ".pcd" || ext == ".ply"
-                       ? ""
-                       : "must be a .pcd or .ply point map, got '" + s + "'";
+            return cli::isPointCloudPath(s) ? ""
+                                            : "must be a .pcd or .ply point map, got '" + s + "'";
           },
           ""));
   cli::addPose(app, "--initial-pose", o.initial,
@@ -94,6 +96,13 @@ inline void addOptions(CLI::App& app, Options& o) {
                      "accepted poses of the base in the map");
   cli::addOutputFile(app, "--diagnostics", o.diagnostics, "OUT.csv",
                      "one row per update: status, metrics, stage times");
+  app.add_option("--map-update", o.map_update,
+                 "update the map from every accepted cloud (paper section 2.6; overrides "
+                 "map_update.mode): none, points-full, points-inliers, points-outliers")
+      ->check(CLI::IsMember({"none", "points-full", "points-inliers", "points-outliers"}))
+      ->type_name("MODE");
+  cli::addOutputFile(app, "--save-map", o.save_map, "OUT.pcd|OUT.ply",
+                     "the updated map at the end (needs a map update)");
   app.add_flag("--quiet", o.quiet, "no progress line");
 }
 
@@ -146,7 +155,25 @@ inline int replay(const Options& o, const SpatialPipelineConfig& cfg, const Poin
     rec.update(k, cloud.stamp, r, ms(t0, t1), ms(t1, Clock::now()));
   }
   rec.finish();
+  if (!o.save_map.empty()) {
+    // The map's points are kept relative to its origin (double-precision maps): back to the
+    // frame of the map file.
+    const auto& map = localizer.map();
+    PointCloud out;
+    out.points.reserve(map.points.size());
+    for (const Eigen::Vector3f& p : map.points)
+      out.points.push_back((p.cast<double>() + localizer.mapOrigin()).cast<float>());
+    if (map.hasNormals()) out.normals = map.normals;
+    savePointCloudFile(out, o.save_map);
+  }
   rec.printCounts(map_ms);
+  if (cfg.map_update.mode != MapUpdateMode::None) {
+    std::printf("  map update (%s): %llu points added; the map has %zu points%s%s\n",
+                mapUpdateModeName(cfg.map_update.mode),
+                static_cast<unsigned long long>(localizer.map_updater.pointsAdded()),
+                localizer.map().points.size(), o.save_map.empty() ? "" : ", saved to ",
+                o.save_map.c_str());
+  }
   rec.printTimes();
   return 0;
 }
@@ -187,6 +214,15 @@ inline int runSpatial(int argc, char** argv) {
   try {
     SpatialPipelineConfig cfg;
     if (!o.config.empty()) loadSpatialConfig(o.config, cfg);
+    if (!o.map_update.empty())
+      cfg.map_update.mode = *enumFromName<MapUpdateMode>(o.map_update, kMapUpdateModeNames);
+    if (!o.save_map.empty() && cfg.map_update.mode == MapUpdateMode::None)
+      throw cli::BadInput("--save-map needs a map update (--map-update or map_update.mode)");
+    if (!o.save_map.empty()) {
+      if (!cli::isPointCloudPath(o.save_map))
+        throw cli::BadInput("--save-map '" + o.save_map + "': must end in .pcd or .ply");
+      cli::requireOutputDirectory(o.save_map);
+    }
     const PointCloud map_cloud = loadPointCloudFile(o.map);
     if (map_cloud.empty()) throw cli::BadInput("map '" + o.map + "' has no valid point");
     const Dataset data = readDataset(o.dataset);

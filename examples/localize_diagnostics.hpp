@@ -29,6 +29,7 @@ inline void writeRegistration(std::FILE* f, const UpdateReport& r) {
 }
 
 constexpr const char* kHead = "stamp,status,stage,input_flags,reject_reasons,";
+constexpr const char* kMapUpdate = "map_update_ms,map_updated";
 constexpr const char* kRegistration =
     "points_in,points_filtered,iterations,termination,correspondences,rmse,inlier_ratio,"
     "inlier_rmse,";
@@ -42,13 +43,15 @@ enum class Diagnostics { Planar, Spatial };
 inline void writeDiagnosticsHeader(std::FILE* f, Diagnostics kind) {
   using namespace diagnostics_detail;
   const bool planar = kind == Diagnostics::Planar;
-  std::fprintf(f, "%s%s%s%s\n", kHead, planar ? "x,y,yaw," : "x,y,z,roll,pitch,yaw,", kRegistration,
+  std::fprintf(f, "%s%s%s%s%s\n", kHead, planar ? "x,y,yaw," : "x,y,z,roll,pitch,yaw,",
+               kRegistration,
                planar ? "inlier_angular_coverage,outlier_angular_dominance,correction_translation,"
                         "correction_rotation_deg,assembly_ms,filtering_ms,normals_ms,"
                         "registration_ms,validation_ms,total_ms,update_with_assembly_ms,global_ms,"
-                        "global_hypotheses,global_validated,ambiguous,best_over_rival"
+                        "global_hypotheses,global_validated,ambiguous,best_over_rival,"
                       : "correction_translation,correction_rotation_deg,load_ms,filtering_ms,"
-                        "registration_ms,validation_ms,global_ms,total_ms,cloud_to_pose_ms");
+                        "registration_ms,validation_ms,global_ms,total_ms,cloud_to_pose_ms,",
+               diagnostics_detail::kMapUpdate);
 }
 
 /// One update. `input_ms`: scan assembly (3 DoF) or cloud file read (6 DoF); `full_ms`: from
@@ -68,17 +71,19 @@ inline void writeDiagnosticsRow(std::FILE* f, Diagnostics kind, double stamp, co
   }
   writeRegistration(f, r);
   if (kind == Diagnostics::Planar) {
-    std::fprintf(f, "%.4f,%.4f,%.6f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%u,%u,%d,%.4f\n",
+    std::fprintf(f, "%.4f,%.4f,%.6f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%u,%u,%d,%.4f,",
                  v.inlier_angular_coverage, v.outlier_angular_dominance, v.correction_translation,
                  degrees(v.correction_rotation), input_ms, t.filtering * 1e3, t.normals * 1e3,
                  t.registration * 1e3, t.validation * 1e3, t.total * 1e3, full_ms, t.global * 1e3,
                  r.global.distinct, r.global.validated, r.ambiguous() ? 1 : 0,
                  std::isfinite(r.global.best_over_rival) ? r.global.best_over_rival : -1.0);
   } else {
-    std::fprintf(f, "%.6f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f\n", v.correction_translation,
+    std::fprintf(f, "%.6f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,", v.correction_translation,
                  degrees(v.correction_rotation), input_ms, t.filtering * 1e3, t.registration * 1e3,
                  t.validation * 1e3, t.global * 1e3, t.total * 1e3, full_ms);
   }
+  // map_update_ms,map_updated (the MapUpdater's time; 1 when it changed the map)
+  std::fprintf(f, "%.4f,%d\n", t.map_update * 1e3, r.map_updated ? 1 : 0);
 }
 
 }  // namespace drl::examples

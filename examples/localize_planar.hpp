@@ -9,7 +9,8 @@
 // global stage passes Eigen-allocated blocks across that boundary (see
 // tests/test_pcl_global.cpp). The definition must precede the first Eigen include, and be the
 // same in every file of the program (one definition rule).
-#if defined(__SANITIZE_ADDRESS__) && !defined(EIGEN_MALLOC_ALREADY_ALIGNED)
+#include "drl/core/address_sanitizer.hpp"  // includes nothing: may precede Eigen
+#if DRL_ADDRESS_SANITIZER && !defined(EIGEN_MALLOC_ALREADY_ALIGNED)
 #define EIGEN_MALLOC_ALREADY_ALIGNED 1
 #endif
 
@@ -27,6 +28,8 @@ namespace drl::examples {
 /// drl_localize's options for a grid map (see its --help).
 struct PlanarOptions {
   std::string dataset, map, config, trajectory, diagnostics;
+  std::string map_update;  // --map-update: overrides the parameter file's map_update.mode
+  std::string save_map;    // --save-map: the updated map as a map_server yaml + pgm
   std::vector<std::string> scan_topics;  // every laser topic of the dataset when empty
   std::string base_frame = "base_footprint";
   std::string odom_frame = "odom";

@@ -3,7 +3,8 @@
 // given global stage, the trajectory (TUM) and diagnostics (CSV) written as it goes, a summary
 // printed at the end. replayPlanar<Global> is instantiated once per global stage, each in its
 // own file (examples/drl_localize/global_*.cpp); the objectives (point-to-line or
-// point-to-point, tracking and recovery) are chosen at run time (either_registration.hpp).
+// point-to-point, tracking and recovery) are chosen at run time (either_registration.hpp), and
+// so is the map update (PlanarMapUpdater: none, point integration or occupancy).
 
 // clang-format off
 #include "localize_planar.hpp"  // first: see its note on EIGEN_MALLOC_ALREADY_ALIGNED
@@ -16,6 +17,8 @@
 #include <utility>
 #include <vector>
 
+#include "drl/io/map_server_writer.hpp"
+#include "drl/mapping/planar_map_updater.hpp"
 #include "drl/pipeline/planar_localizer.hpp"
 #include "drl/replay/scan_replay.hpp"
 #include "drl/replay/tum_trajectory.hpp"
@@ -27,11 +30,13 @@ namespace drl::examples {
 /// Point-to-line or point-to-point ICP, as the configuration's objective says.
 using PlanarIcp = EitherRegistration<Icp2<PointToLine>, Icp2<PointToPoint>>;
 
-/// The ready-made 3 DoF bundle with the objective chosen at run time in both stages.
+/// The ready-made 3 DoF bundle with the objective chosen at run time in both stages, and the
+/// map update chosen at run time (map_update.mode; none costs one test per accepted pose).
 template <class Global>
 struct PlanarReplayPolicies : PlanarPolicies<PointToLine, PointToPoint, Global> {
   using Tracking = PlanarIcp;
   using Recovery = PlanarIcp;
+  using MapUpdater = PlanarMapUpdater;
 };
 
 template <class Global>
@@ -91,6 +96,9 @@ int replayPlanar(const PlanarOptions& o, const PlanarPipelineConfig& cfg, const 
     rec.update(k, in.stamp, r, assembly, ms(t0, Clock::now()));
   }
   rec.finish();
+  // The updated map is written before the summary, so a failed write is the program's error.
+  if (!o.save_map.empty())
+    writeOccupancyGrid(localizer.map_updater.currentGrid(localizer.map()), o.save_map);
 
   rec.printCounts(map_ms);
   if (!o.initial_pose) {
@@ -104,6 +112,19 @@ int replayPlanar(const PlanarOptions& o, const PlanarPipelineConfig& cfg, const 
     std::printf("  global stage: ran in %zu updates (median %.3f ms per update), ambiguous %d\n",
                 global_ms.size(), global_ms.empty() ? 0.0 : eval::statistics(global_ms).median,
                 ambiguous);
+  }
+  if (cfg.map_update.mode != MapUpdateMode::None) {
+    std::printf("  map update (%s): ", mapUpdateModeName(cfg.map_update.mode));
+    if (const OccupancyGridUpdater* occupancy = localizer.map_updater.occupancy()) {
+      std::printf("%llu cells became occupied, %llu free",
+                  static_cast<unsigned long long>(occupancy->cellsAdded()),
+                  static_cast<unsigned long long>(occupancy->cellsCleared()));
+    } else {
+      std::printf("%llu points added",
+                  static_cast<unsigned long long>(localizer.map_updater.pointsAdded()));
+    }
+    std::printf("; the map has %zu points%s%s\n", localizer.map().points.size(),
+                o.save_map.empty() ? "" : ", saved to ", o.save_map.c_str());
   }
   rec.printTimes();
   return 0;

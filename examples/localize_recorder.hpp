@@ -66,6 +66,11 @@ class ReplayRecorder {
     val_ms_.push_back(r.timings.validation * 1e3);
     total_ms_.push_back(r.timings.total * 1e3);
     full_ms_.push_back(full_ms);
+    if (r.map_updated) {
+      map_update_ms_.push_back(r.timings.map_update * 1e3);
+    } else if (r.timings.map_update > 0.0) {
+      ++map_update_skipped_;  // the update step ran: throttled, or nothing to change
+    }
     if (traj_ && r.accepted()) writeTumLine(traj_.get(), {stamp, r.pose});
     if (diag_) writeDiagnosticsRow(diag_.get(), labels_.diagnostics, stamp, r, input_ms, full_ms);
     if (progress_ && (k % 10 == 0 || k + 1 == inputs_)) {
@@ -105,6 +110,11 @@ class ReplayRecorder {
     cli::printTimeRow("validation", val_ms_);
     cli::printTimeRow(labels_.update, total_ms_);
     cli::printTimeRow(labels_.full, full_ms_);
+    if (!map_update_ms_.empty() || map_update_skipped_ > 0) {
+      std::printf("  map update: changed the map in %zu updates (%d others left it as it was)\n",
+                  map_update_ms_.size(), map_update_skipped_);
+      if (!map_update_ms_.empty()) cli::printTimeRow("map update", map_update_ms_);
+    }
     std::printf("  peak RSS: %.1f MiB\n", cli::peakRssMiB());
   }
 
@@ -115,7 +125,9 @@ class ReplayRecorder {
   cli::OutputFile traj_, diag_;
   std::map<Status, int> counts_;
   int skipped_ = 0;
+  int map_update_skipped_ = 0;
   std::vector<double> input_ms_, filter_ms_, reg_ms_, val_ms_, total_ms_, full_ms_;
+  std::vector<double> map_update_ms_;  // updates that changed the map
 };
 
 }  // namespace drl::examples

@@ -9,6 +9,8 @@
 // and tests test for 2.
 
 #include <CLI/CLI.hpp>
+#include <algorithm>
+#include <cctype>
 #include <charconv>
 #include <cmath>
 #include <cstdio>
@@ -162,6 +164,15 @@ CLI::Option* addPose(CLI::App& app, const std::string& name, std::optional<Pose>
 inline CLI::Option* addInputFile(CLI::App& app, const std::string& name, std::string& path,
                                  const std::string& type, const std::string& help) {
   return app.add_option(name, path, help)->type_name(type)->check(CLI::ExistingFile);
+}
+
+/// Whether `path` names a point-cloud file (.pcd or .ply, any case): what selects the 6 DoF
+/// pipeline and what a 6 DoF map is saved as.
+inline bool isPointCloudPath(const std::string& path) {
+  std::string ext = std::filesystem::path(path).extension().string();
+  std::transform(ext.begin(), ext.end(), ext.begin(),
+                 [](unsigned char c) { return std::tolower(c); });
+  return ext == ".pcd" || ext == ".ply";
 }
 
 /// A file the program writes (--trajectory OUT.tum), opened up front with openOutput()

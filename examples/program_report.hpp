@@ -5,10 +5,12 @@
 // command line recorded in a dataset, and ZYX angles for printing.
 
 #include <sys/resource.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <memory>
 #include <string>
@@ -32,6 +34,18 @@ inline OutputFile openOutput(const std::string& path) {
   OutputFile f(std::fopen(path.c_str(), "w"));
   if (!f) throw BadInput("cannot write '" + path + "'");
   return f;
+}
+
+/// A file written only at the end of the run (--save-map): its directory must exist or be
+/// creatable and writable now, so a bad path fails before the work, not after it.
+inline void requireOutputDirectory(const std::string& path) {
+  if (path.empty()) return;
+  std::filesystem::path dir = std::filesystem::path(path).parent_path();
+  if (dir.empty()) dir = ".";
+  std::error_code ec;
+  std::filesystem::create_directories(dir, ec);
+  if (ec || !std::filesystem::is_directory(dir) || access(dir.c_str(), W_OK) != 0)
+    throw BadInput("cannot write '" + path + "': its directory cannot be created or written");
 }
 
 /// The summaries' table of per-update times (ms): a header, then one row per stage.

@@ -5,6 +5,7 @@ set -euo pipefail
 
 packages=(
   build-essential cmake ninja-build pkg-config
+  clang libclang-rt-14-dev  # the sanitizer build of the test command (compiles ~1.7x faster)
   libeigen3-dev        # core
   libpcl-dev           # PCL adapters, PCD/PLY IO, PCL baselines in benchmarks
   liboctomap-dev       # OctoMap component

@@ -7,7 +7,7 @@ find_package(Catch2 2 REQUIRED)
 include(Catch)
 
 add_library(drl_catch_main OBJECT catch_main.cpp allocation_counter.cpp)
-target_link_libraries(drl_catch_main PUBLIC Catch2::Catch2 drl_project_options)
+target_link_libraries(drl_catch_main PUBLIC Catch2::Catch2 drl drl_project_options)
 
 # Tests that include PCL's adapters (point clouds, PCD/PLY files, filters, MLS).
 set(drl_tests_3d_sources test_depth_simulation.cpp test_filters_3d.cpp test_localize_3d.cpp

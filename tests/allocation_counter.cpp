@@ -11,7 +11,7 @@ std::atomic<int> g_open_counts{0};
 std::atomic<long> g_allocations{0};
 }  // namespace
 
-#if !defined(__SANITIZE_ADDRESS__)
+#if !DRL_ADDRESS_SANITIZER
 // A replaced global operator new / delete pair over malloc / free (GCC's
 // -Wmismatched-new-delete cannot see that the pair is replaced together).
 #if defined(__GNUC__) && !defined(__clang__)

@@ -3,9 +3,11 @@
 // a steady state does not allocate. AddressSanitizer replaces operator new itself, so under
 // ASan the counter is not compiled and kCountsAllocations is false: tests skip the count.
 
+#include "drl/core/address_sanitizer.hpp"
+
 namespace drl::test {
 
-#if defined(__SANITIZE_ADDRESS__)
+#if DRL_ADDRESS_SANITIZER
 inline constexpr bool kCountsAllocations = false;
 #else
 inline constexpr bool kCountsAllocations = true;

@@ -108,6 +108,51 @@ TEST_CASE("the global stage's parameters load, and bad ones are errors") {
         d.localizer.global_ranking.min_ratio_over_rival);
 }
 
+TEST_CASE("the map update's parameters load, and bad ones are errors naming the key") {
+  drl::PlanarPipelineConfig c;
+  c.map_update.mode = drl::MapUpdateMode::Occupancy;
+  c.map_update.occupancy.hit = 0.9;
+  c.localizer.map_update.min_interval = 4.0;
+  drl::loadPlanarConfig(DRL_SOURCE_DIR "/examples/config/planar_default.yaml", c);
+  const drl::PlanarPipelineConfig d;
+  CHECK(c.map_update.mode == d.map_update.mode);
+  CHECK(c.map_update.occupancy.hit == d.map_update.occupancy.hit);
+  CHECK(c.map_update.occupancy.clear_width == d.map_update.occupancy.clear_width);
+  CHECK(c.map_update.points.voxel_size == d.map_update.points.voxel_size);
+  CHECK(c.localizer.map_update.min_interval == d.localizer.map_update.min_interval);
+
+  drl::loadPlanarConfig(writeYaml("mu.yaml",
+                                  "map_update:\n  mode: points-inliers\n  min_rotation_deg: 90\n"
+                                  "  voxel_size: 0.1\n  miss: 0.4\n"),
+                        c);
+  CHECK(c.map_update.mode == drl::MapUpdateMode::PointsInliers);
+  CHECK(c.localizer.map_update.min_rotation == Approx(M_PI / 2));
+  CHECK(c.map_update.points.voxel_size == Approx(0.1f));
+  CHECK(c.map_update.occupancy.miss == Approx(0.4));
+  checkRejected({{"mm.yaml", "map_update:\n  mode: octomap\n", {"map_update.mode", "occupancy"}},
+                 {"mk.yaml", "map_update:\n  hits: 0.7\n", {"map_update.", "hits"}},
+                 {"mh.yaml", "map_update:\n  mode: occupancy\n  hit: 0.4\n", {"mh.yaml", "hit"}},
+                 {"mc.yaml",
+                  "map_update:\n  mode: occupancy\n  clamp_max: 0.5\n",
+                  {"clamp_min < occupied_threshold < clamp_max"}},
+                 {"mv.yaml", "map_update:\n  mode: points-full\n  voxel_size: 0\n", {"voxel_size"}},
+                 {"mt.yaml", "map_update:\n  min_interval: -1\n", {"throttle"}}},
+                c);
+  CHECK(c.map_update.mode == drl::MapUpdateMode::PointsInliers);  // unchanged by the rejections
+
+  // 6 DoF: point integration only; the occupancy keys and mode are refused by name.
+  drl::SpatialPipelineConfig sc;
+  drl::loadSpatialConfig(
+      writeYaml("smu.yaml", "map_update:\n  mode: points-outliers\n  voxel_size: 0.05\n"), sc);
+  CHECK(sc.map_update.mode == drl::MapUpdateMode::PointsOutliers);
+  CHECK(sc.map_update.points.voxel_size == Approx(0.05f));
+  CHECK_THROWS_WITH(
+      drl::loadSpatialConfig(writeYaml("smo.yaml", "map_update:\n  mode: occupancy\n"), sc),
+      MentionsAll({"map_update.mode", "not available in 6 DoF"}));
+  CHECK_THROWS_WITH(drl::loadSpatialConfig(writeYaml("smh.yaml", "map_update:\n  hit: 0.7\n"), sc),
+                    MentionsAll({"map_update.", "hit"}));
+}
+
 TEST_CASE("parameter files override only the keys present") {
   drl::PlanarPipelineConfig c;
   drl::loadPlanarConfig(

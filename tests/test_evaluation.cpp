@@ -29,8 +29,8 @@
 #include "drl/eval/rigid_alignment.hpp"
 #include "drl/eval/statistics.hpp"
 #include "drl/eval/trajectory_evaluation.hpp"
+#include "drl/io/map_server_writer.hpp"
 #include "drl/replay/tum_trajectory.hpp"
-#include "drl/sim/occupancy_grid_writer.hpp"
 #include "test_support.hpp"
 
 namespace test_evaluation {
@@ -612,7 +612,7 @@ TEST_CASE("drl_evaluate --plot: a 1200 px wide PNG over the map (needs python3 +
   for (int i = 0; i < map.width; ++i) map.at(i, 0) = map.at(i, map.height - 1) = 100;
   for (int j = 0; j < map.height; ++j) map.at(0, j) = map.at(map.width - 1, j) = 100;
   const std::string map_yaml = (dir / "room.yaml").string();
-  drl::sim::writeOccupancyGrid(map, map_yaml);
+  drl::writeOccupancyGrid(map, map_yaml);
   const auto png = dir / "plot.png";
   const std::string inputs = quote(in.est_file) + " " + quote(in.gt_file) + in.options;
   const std::string plot = " --plot " + quote(png.string()) + " --map " + quote(map_yaml);

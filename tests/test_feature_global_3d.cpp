@@ -7,7 +7,8 @@
 // Under AddressSanitizer Eigen's aligned allocator differs from the plain malloc of Debian's
 // PCL libraries, and the feature code passes Eigen-allocated blocks across (see
 // tests/test_pcl_global.cpp). Must precede the first Eigen include.
-#if defined(__SANITIZE_ADDRESS__) && !defined(EIGEN_MALLOC_ALREADY_ALIGNED)
+#include <drl/core/address_sanitizer.hpp>  // includes nothing: may precede Eigen
+#if DRL_ADDRESS_SANITIZER && !defined(EIGEN_MALLOC_ALREADY_ALIGNED)
 #define EIGEN_MALLOC_ALREADY_ALIGNED 1
 #endif
 #include <algorithm>

@@ -15,6 +15,7 @@
 #include "test_support.hpp"
 #ifdef DRL_HAVE_PCL
 #include <drl/adapters/pcl_io.hpp>
+#include <drl/search/kdtree.hpp>
 
 #include "../examples/localize_planar.hpp"
 #endif
@@ -108,6 +109,39 @@ TEST_CASE("drl_localize_3d replays a simulated depth dataset") {
                             "' --quiet > /dev/null";
     CHECK(std::system(cmd.c_str()) == 0);
     CHECK(lines(traj2) == 10u);
+  }
+
+  SECTION("--map-update points-full integrates the clouds and --save-map writes the map") {
+    const std::string saved = (dir / "updated.pcd").string();
+    CHECK(run({"--dataset", data, "--map", map, "--initial-pose", pose.str(), "--map-update",
+               "points-full", "--save-map", saved, "--quiet"}) == 0);
+    const drl::PointCloud original = drl::loadPointCloudFile(map);
+    const drl::PointCloud updated = drl::loadPointCloudFile(saved);
+    // New points only where a cloud point's 2 cm voxel held no map point: more than the map,
+    // far fewer than the 10 clouds' points.
+    CHECK(updated.size() > original.size());
+    CHECK(updated.size() < original.size() + 10u * 160u * 120u / 4u);
+    CHECK(updated.hasNormals());
+    // Every point of the loaded map is still there.
+    drl::KdTree<3> tree;
+    tree.build(updated.points, 0.01f);
+    std::size_t kept = 0;
+    for (const Eigen::Vector3f& p : original.points) {
+      const drl::Nearest n = tree.nearest(p);
+      kept += n.found() && n.squared_distance < 1e-8f;
+    }
+    CHECK(kept == original.size());
+    // 6 DoF has no occupancy update yet: asking for it is an error, not a silent no-op.
+    CHECK(run({"--dataset", data, "--map", map, "--initial-pose", pose.str(), "--map-update",
+               "occupancy"}) == 2);
+    const std::string occupancy = drl::test::writeScratchFile(
+        "localize_3d_config", "occupancy.yaml", "map_update:\n  mode: occupancy\n");
+    CHECK(run({"--dataset", data, "--map", map, "--initial-pose", pose.str(), "--config",
+               occupancy}) == 2);
+    CHECK(run({"--dataset", data, "--map", map, "--initial-pose", pose.str(), "--save-map",
+               saved}) == 2);
+    CHECK(run({"--dataset", data, "--map", map, "--initial-pose", pose.str(), "--map-update",
+               "points-full", "--save-map", (dir / "updated.xyz").string()}) == 2);
   }
 
   SECTION("bad input exits with 2") {

@@ -1,19 +1,33 @@
 // Map update (paper section 2.6): the search structures updated in place agree with rebuilt
 // ones; point integration de-duplicates and keeps NaN out; the occupancy updater clears what
 // has gone away and keeps the static map, inside a Localizer tracking a dynamic room.
+#include <sys/wait.h>
+
 #include <algorithm>
 #include <catch2/catch.hpp>
 #include <cmath>
+#include <cstdlib>
+#include <drl/adapters/yaml_occupancy_grid.hpp>
+#include <drl/io/map_server_writer.hpp>
 #include <drl/mapping/occupancy_grid_updater.hpp>
 #include <drl/mapping/point_integration.hpp>
 #include <drl/pipeline/planar_localizer.hpp>
+#include <drl/replay/dataset.hpp>
 #include <drl/search/kdtree.hpp>
 #include <drl/search/lookup_grid.hpp>
 #include <drl/search/voxel_hash.hpp>
+#include <drl/sim/dataset_simulator.hpp>
+#include <drl/sim/synthetic_map.hpp>
+#include <drl/sim/trajectory_generator.hpp>
+#include <filesystem>
+#include <fstream>
 #include <random>
+#include <sstream>
+#include <string>
 #include <vector>
 
 #include "planar_scene.hpp"
+#include "test_support.hpp"
 
 namespace test_map_update {
 
@@ -190,6 +204,19 @@ TEST_CASE("point integration adds each voxel once and never a non-finite point")
     up.update(map, u);
     CHECK(map.points.size() == 101u + 21u);
   }
+  SECTION("a map with normals gets no point without a normal") {
+    map.normals.assign(map.points.size(), Eigen::Vector2f(0.0f, 1.0f));
+    cloud.emplace_back(3.0f, 2.0f);  // alone: no neighbour within normal_radius
+    u.cloud = cloud;
+    u.sensor_origin = Eigen::Vector3d(0.5, 1.5, 0.0);
+    drl::PointIntegration<2> up(c);
+    CHECK(up.update(map, u));
+    REQUIRE(map.hasNormals());
+    CHECK(map.points.size() == 101u + 21u);  // the new wall, not the lone point
+    for (std::size_t k = 101; k < map.points.size(); ++k) {
+      CHECK(map.normals[k].x() < -0.99f);  // the wall runs along y; the sensor is at -x
+    }
+  }
   SECTION("bad parameters are refused by name") {
     c.voxel_size = 0.0f;
     CHECK_THROWS_WITH(drl::PointIntegration<2>(c), Catch::Contains("voxel_size"));
@@ -349,10 +376,9 @@ TEST_CASE("dynamic room, 3 DoF: the occupancy updater clears what was taken away
   auto make_static = [](const drl::OccupancyGrid& g, const drl::PlanarPipelineConfig& c) {
     return drl::makePlanarLocalizer<Static>(g, c);
   };
+  // The factory gives the updater the grid and c.map_update.occupancy (DRL's values).
   auto make_updating = [](const drl::OccupancyGrid& g, const drl::PlanarPipelineConfig& c) {
-    auto loc = drl::makePlanarLocalizer<drl::Localizer<Updating>>(g, c);
-    loc.map_updater = drl::OccupancyGridUpdater(g, drl::OccupancyModel{}, c.map.normal_radius);
-    return loc;
+    return drl::makePlanarLocalizer<drl::Localizer<Updating>>(g, c);
   };
   const DynamicRun with_correct_map = drive<Static>(correct, make_static, true);
   const DynamicRun without_update = drive<Static>(stale, make_static, true);
@@ -378,6 +404,94 @@ TEST_CASE("dynamic room, 3 DoF: the occupancy updater clears what was taken away
   CHECK(with_update.removed_cleared >= 0.95);
   CHECK(with_update.static_kept >= 0.99);
   CHECK(with_update.mean_error <= 1.10 * with_correct_map.mean_error);
+}
+
+TEST_CASE("drl_localize --map-update occupancy clears a stale box and saves the map") {
+  // The world: the synthetic room. The robot circles its centre (radius 1.5 m, 12 s at 8 Hz,
+  // NAV350-like laser, noisy odometry). The map it is given also holds a 0.4 m box at the
+  // centre, which is not there: the saved map must have it cleared and keep the room.
+  const drl::OccupancyGrid world = drl::sim::makeSyntheticRoom(0.05);
+  const drl::sim::TrajectoryGenerator path(
+      drl::sim::circleCurve(1.5), drl::makePose2(6.0, 2.5, 0.0), drl::sim::SpeedLimits{}, 12.0);
+  drl::sim::SimulationConfig sim;
+  sim.duration = 12.0;
+  const drl::Dataset data = drl::sim::simulateDataset(world, drl::sim::motionOf(path), sim);
+  const auto dir = drl::test::scratchDir("map_update_program");
+  drl::writeDataset(data, (dir / "dataset").string());
+  drl::OccupancyGrid stale = world;
+  std::vector<std::pair<int, int>> box;
+  for (int j = 0; j < stale.height; ++j)
+    for (int i = 0; i < stale.width; ++i) {
+      const Eigen::Vector2d c = stale.cellCenter(i, j);
+      if (std::abs(c.x() - 6.0) < 0.2 && std::abs(c.y() - 4.0) < 0.2) {
+        REQUIRE(world.at(i, j) == drl::OccupancyGrid::kFree);
+        stale.at(i, j) = drl::OccupancyGrid::kOccupied;
+        box.emplace_back(i, j);
+      }
+    }
+  REQUIRE(box.size() == 64u);
+  drl::writeOccupancyGrid(stale, (dir / "stale.yaml").string());
+
+  const drl::StampedPose& start = data.ground_truth.front();
+  std::ostringstream pose;
+  pose.precision(17);
+  pose << start.pose.translation().x() << ' ' << start.pose.translation().y() << ' '
+       << drl::yawOf(drl::toPose2(start.pose));
+  const std::string exe = std::string(DRL_BINARY_DIR) + "/examples/drl_localize";
+  auto run = [&](const std::string& extra) {
+    const std::string cmd = "'" + exe + "' --dataset '" + (dir / "dataset").string() + "' --map '" +
+                            (dir / "stale.yaml").string() + "' --initial-pose '" + pose.str() +
+                            "' --quiet " + extra + " > '" + (dir / "out.txt").string() + "' 2>&1";
+    const int status = std::system(cmd.c_str());
+    std::ifstream out(dir / "out.txt");
+    std::stringstream text;
+    text << out.rdbuf();
+    UNSCOPED_INFO(cmd << "\n" << text.str());
+    return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  };
+  const std::string saved = (dir / "updated.yaml").string();
+  const std::string trajectory = (dir / "est.tum").string();
+  REQUIRE(run("--map-update occupancy --save-map '" + saved + "' --trajectory '" + trajectory +
+              "' --diagnostics '" + (dir / "diag.csv").string() + "'") == 0);
+  const drl::OccupancyGrid updated = drl::loadOccupancyGrid(saved);
+  REQUIRE(updated.width == stale.width);
+  REQUIRE(updated.height == stale.height);
+  std::size_t cleared = 0;
+  for (const auto& [i, j] : box) cleared += updated.at(i, j) != drl::OccupancyGrid::kOccupied;
+  std::size_t walls = 0, kept = 0, invented = 0;
+  for (int j = 0; j < world.height; ++j)
+    for (int i = 0; i < world.width; ++i) {
+      const bool wall = world.at(i, j) == drl::OccupancyGrid::kOccupied;
+      const bool occupied = updated.at(i, j) == drl::OccupancyGrid::kOccupied;
+      walls += wall;
+      kept += wall && occupied;
+      invented += !wall && occupied;
+    }
+  // The issue's bar for static geometry: >= 99 % of it kept. What erodes are cells that
+  // only partly hold an obstacle (the staircase of the 30-degree box, pillar rims): rays to
+  // the true surface pass near their centres. Cells gained are few and next to those.
+  WARN("stale box cells cleared " << cleared << " / " << box.size() << "; wall cells kept " << kept
+                                  << " / " << walls << "; occupied cells not in the world "
+                                  << invented);
+  CHECK(cleared >= 60u);
+  CHECK(kept >= walls - walls / 100);
+  CHECK(invented <= box.size() - cleared + walls / 200);
+  // Every scan tracked against the stale map, and the diagnostics name the map update.
+  std::ifstream traj(trajectory);
+  std::size_t poses = 0;
+  for (std::string line; std::getline(traj, line);) poses += !line.empty() && line[0] != '#';
+  CHECK(poses + 2 >= data.scans.at("/scan").size());
+  std::ifstream diag(dir / "diag.csv");
+  std::string header;
+  std::getline(diag, header);
+  CHECK(header.find("map_update_ms,map_updated") != std::string::npos);
+
+  // Bad input: an unknown mode, and --save-map with nothing that updates the map.
+  CHECK(run("--map-update octomap") == 2);
+  CHECK(run("--save-map '" + saved + "'") == 2);
+  // A save that cannot be written is an error (exit 2), not a success without a map.
+  CHECK(run("--map-update occupancy --save-map /proc/drl_no_such_dir/updated.yaml") == 2);
+  CHECK_FALSE(std::filesystem::exists("/proc/drl_no_such_dir/updated.yaml"));
 }
 
 }  // namespace test_map_update

@@ -9,7 +9,8 @@
 // with the wrong function (ASan "bad-free" in SHOT's getLocalRF). glibc's and ASan's malloc both
 // return 16-byte aligned blocks on x86-64, so plain malloc is right on both sides. This must come
 // before the first Eigen include of the executable.
-#if defined(__SANITIZE_ADDRESS__) && !defined(EIGEN_MALLOC_ALREADY_ALIGNED)
+#include <drl/core/address_sanitizer.hpp>  // includes nothing: may precede Eigen
+#if DRL_ADDRESS_SANITIZER && !defined(EIGEN_MALLOC_ALREADY_ALIGNED)
 #define EIGEN_MALLOC_ALREADY_ALIGNED 1
 #endif
 #include <algorithm>

@@ -188,12 +188,13 @@ TEST_CASE("minimal custom policies of every kind run through the Localizer") {
   CHECK(second.status == drl::Status::Tracking);
   CHECK(loc.observer.updates == 2);
   CHECK(loc.observer.accepted == 2);
-  CHECK(loc.map_updater.updates == 0);  // the slot exists; no update step calls it yet
+  CHECK(loc.map_updater.updates == 2);  // the update step runs after every accepted pose
   // An empty cloud fails the validator: no correspondences.
   const drl::UpdateReport empty =
       loc.update(std::vector<LidarPoint>{}, drl::Pose3::Identity(), 0.2);
   CHECK_FALSE(empty.accepted());
   CHECK(loc.observer.updates == 3);
+  CHECK(loc.map_updater.updates == 2);  // a rejected pose never updates the map
 }
 
 TEST_CASE("the global stage ranks its hypotheses as refineAndRank does") {

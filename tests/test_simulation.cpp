@@ -3,8 +3,8 @@
 #include <catch2/catch.hpp>
 #include <cmath>
 #include <cstdlib>
-#include <drl/replay/dataset.hpp>
 #include <drl/adapters/yaml_occupancy_grid.hpp>
+#include <drl/replay/dataset.hpp>
 #include <drl/sim/dataset_simulator.hpp>
 #include <drl/sim/free_space.hpp>
 #include <drl/sim/laser_simulator.hpp>
@@ -334,7 +334,7 @@ TEST_CASE("writeOccupancyGrid round-trips through loadOccupancyGrid") {
   const OccupancyGrid room = drl::sim::makeSyntheticRoom(0.05);
   CHECK(room.width == 260);
   CHECK(room.height == 180);
-  drl::sim::writeOccupancyGrid(room, (dir / "room.yaml").string());
+  drl::writeOccupancyGrid(room, (dir / "room.yaml").string());
   REQUIRE(std::filesystem::exists(dir / "room.pgm"));
   const OccupancyGrid back = drl::loadOccupancyGrid((dir / "room.yaml").string());
   CHECK(back.width == room.width);
@@ -355,7 +355,7 @@ TEST_CASE("writeOccupancyGrid round-trips through loadOccupancyGrid") {
   g.origin = makePose2(-1.25, 3.5, 0.3);
   g.at(6, 4) = OccupancyGrid::kOccupied;
   g.at(0, 0) = OccupancyGrid::kUnknown;
-  drl::sim::writeOccupancyGrid(g, (dir / "small.yaml").string());
+  drl::writeOccupancyGrid(g, (dir / "small.yaml").string());
   const OccupancyGrid b = drl::loadOccupancyGrid((dir / "small.yaml").string());
   CHECK(b.cells == g.cells);
   CHECK(b.resolution == g.resolution);

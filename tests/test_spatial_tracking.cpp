@@ -9,6 +9,7 @@
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
+#include <drl/core/address_sanitizer.hpp>
 #include <drl/eval/trajectory_evaluation.hpp>
 #include <drl/pipeline/spatial_localizer.hpp>
 #include <drl/sim/camera_trajectory.hpp>
@@ -43,7 +44,7 @@ struct PathRun {
 
 drl::sim::DepthCameraModel cameraModel() {
   drl::sim::DepthCameraModel m = drl::sim::DepthCameraModel::kinect();
-#ifdef __SANITIZE_ADDRESS__
+#if DRL_ADDRESS_SANITIZER
   // Under AddressSanitizer only: 160 x 120 frames (same field of view, 1/16 of the pixels) so
   // the three 300-frame sequences stay well under a minute. Release builds use 640 x 480.
   m.width = 160;

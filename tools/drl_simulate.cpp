@@ -257,7 +257,7 @@ int main(int argc, char** argv) {
   try {
     std::filesystem::create_directories(opt.outdir);
     if (opt.synthetic) {
-      drl::sim::writeOccupancyGrid(grid, map_path);
+      drl::writeOccupancyGrid(grid, map_path);
       // The simulation must have seen exactly the cells a consumer of map.yaml will load.
       const drl::OccupancyGrid back = drl::loadOccupancyGrid(map_path);
       if (back.cells != grid.cells || back.resolution != grid.resolution ||

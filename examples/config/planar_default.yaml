@@ -91,3 +91,25 @@ global:                         # paper section 2.3: start without a pose, reloc
     max_hypotheses: 8
     nms_translation: 0.5        # m, distinct hypotheses are at least this far apart ...
     nms_rotation_deg: 10.0      # ... or this much rotated
+
+map_update:                     # paper section 2.6, docs/map_update.md: the map follows the world
+  mode: none                    # none | points-full | points-inliers | points-outliers | occupancy
+  min_interval: 0.0             # s between map updates (0: every accepted pose)
+  min_translation: 0.0          # m moved since the last update (0: no limit)
+  min_rotation_deg: 0.0         # turned since the last update (0: no limit)
+  # points-*: DRL's point integration; a new point per voxel, so loops do not grow the map
+  voxel_size: 0.02              # m, de-duplication voxel
+  inlier_distance: 0.05         # m, a scan point nearer than this to the map is an inlier
+  normal_radius: 0.1            # m, neighbourhood of a new point's normal
+  # occupancy: log-odds per grid cell, rays clear free space (OctoMap's sensor model,
+  # DRL's values)
+  hit: 0.6                      # probability of a cell holding a return
+  miss: 0.45                    # probability of a cell a ray crosses
+  clamp_min: 0.07
+  clamp_max: 0.99
+  occupied_threshold: 0.7
+  map_occupied: 0.75            # the loaded map's occupied cells (cleared after 2 misses)
+  map_free: 0.3                 # its free cells (occupied after 5 hits)
+  max_range: 0.0                # m, returns beyond this only clear their ray (0: no limit)
+  clear_margin: 0.0             # m kept before each return (0: one cell)
+  clear_width: 0.5              # cells: a ray clears cells it passes this close to the centre

@@ -102,3 +102,13 @@ escalation:
   lost_after_time: 2.0
   max_odometry_translation: 1.0
   max_odometry_rotation_deg: 90.0
+
+map_update:                     # paper section 2.6, docs/map_update.md: the map follows the world
+  mode: none                    # none | points-full | points-inliers | points-outliers
+                                # (the 6 DoF occupancy update is not available yet)
+  min_interval: 0.0             # s between map updates (0: every accepted pose)
+  min_translation: 0.0          # m moved since the last update (0: no limit)
+  min_rotation_deg: 0.0         # turned since the last update (0: no limit)
+  voxel_size: 0.02              # m, de-duplication voxel: one new point per voxel
+  inlier_distance: 0.05         # m, a cloud point nearer than this to the map is an inlier
+  normal_radius: 0.1            # m, neighbourhood of a new point's normal

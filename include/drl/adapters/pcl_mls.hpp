@@ -20,7 +20,8 @@
 // original pointer before each aligned block, while PCL's libraries (built without ASan) do
 // not: a cloud allocated inside libpcl_surface and freed here then reads outside its block.
 // Compiling MLS into this translation unit keeps allocation and release on one side.
-#if defined(__SANITIZE_ADDRESS__) && !defined(DRL_PCL_MLS_HEADER_ONLY)
+#include "drl/core/address_sanitizer.hpp"
+#if DRL_ADDRESS_SANITIZER && !defined(DRL_PCL_MLS_HEADER_ONLY)
 #define DRL_PCL_MLS_HEADER_ONLY
 #endif
 #ifdef DRL_PCL_MLS_HEADER_ONLY
@@ -28,7 +29,9 @@
 // through SSE stores) once it is inlined into this translation unit: PCL's code, not ours to
 // fix, and -Werror would otherwise refuse it.
 #pragma GCC diagnostic push
+#if defined(__GNUC__) && !defined(__clang__)
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#endif
 #include <pcl/surface/impl/mls.hpp>
 #define DRL_PCL_MLS_POP_DIAGNOSTIC
 #endif

@@ -70,6 +70,9 @@ inline void readPlanarSections(YamlSection& top, PlanarPipelineConfig& config) {
       .degreesField("nms_rotation_deg", bc.nms_rotation);
   b.checkNoUnknownKeys();
   g.checkNoUnknownKeys();
+
+  readMapUpdate(top.section("map_update"), config.map_update, config.localizer.map_update,
+                /*occupancy_keys=*/true);
 }
 
 /// Values no key rule catches; errors name the file and the key path.

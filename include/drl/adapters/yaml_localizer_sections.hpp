@@ -1,7 +1,7 @@
 #pragma once
 // Readers for the parameter-file sections both pipelines (3 and 6 DoF) share: the ICP fields
-// every stage has, each stage's validation, DRL's escalation rules (paper section 2.5) and the
-// range and down-sampling keys of their preprocessing.
+// every stage has, each stage's validation, DRL's escalation rules (paper section 2.5), the map
+// update (section 2.6) and the range and down-sampling keys of their preprocessing.
 // The planar (yaml_config.hpp) and spatial (yaml_spatial_config.hpp) loaders add their own.
 
 #include <map>
@@ -91,6 +91,40 @@ inline void readEscalation(YamlSection s, EscalationConfig& ec) {
       .field("max_odometry_translation", ec.max_odometry_translation)
       .degreesField("max_odometry_rotation_deg", ec.max_odometry_rotation);
   s.checkNoUnknownKeys();
+}
+
+/// The map update (paper section 2.6): mode, point integration and, with `occupancy_keys`
+/// (3 DoF; the 6 DoF occupancy update does not exist yet, so its keys would do nothing), the
+/// sensor model (MapUpdateConfig); how often (MapUpdateThrottle). Values are checked by
+/// MapUpdateConfig::validate, named by key.
+inline void readMapUpdate(YamlSection s, MapUpdateConfig& mc, MapUpdateThrottle& throttle,
+                          bool occupancy_keys) {
+  std::map<std::string, MapUpdateMode> modes;
+  for (const auto& entry : kMapUpdateModeNames) modes.emplace(entry.name, entry.value);
+  s.enumField("mode", mc.mode, modes)
+      .field("min_interval", throttle.min_interval)
+      .field("min_translation", throttle.min_translation)
+      .degreesField("min_rotation_deg", throttle.min_rotation)
+      .field("voxel_size", mc.points.voxel_size)
+      .field("inlier_distance", mc.points.inlier_distance)
+      .field("normal_radius", mc.points.normal_radius);
+  OccupancyModel& o = mc.occupancy;
+  if (occupancy_keys)
+    s.field("hit", o.hit)
+        .field("miss", o.miss)
+        .field("clamp_min", o.clamp_min)
+        .field("clamp_max", o.clamp_max)
+        .field("occupied_threshold", o.occupied_threshold)
+        .field("map_occupied", o.map_occupied)
+        .field("map_free", o.map_free)
+        .field("max_range", o.max_range)
+        .field("clear_margin", o.clear_margin)
+        .field("clear_width", o.clear_width);
+  s.checkNoUnknownKeys();
+  s.validated([&] {
+    throttle.validate();
+    mc.validate();
+  });
 }
 
 }  // namespace drl::detail

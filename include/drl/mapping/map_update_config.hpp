@@ -7,11 +7,25 @@
 #include <cmath>
 #include <string>
 
+#include "drl/core/enum_names.hpp"
 #include "drl/core/error.hpp"
 
 namespace drl {
 
 enum class MapUpdateMode { None, PointsFull, PointsInliers, PointsOutliers, Occupancy };
+
+/// The modes' names in parameter files and on the command line (drl_localize --map-update).
+inline constexpr EnumName<MapUpdateMode> kMapUpdateModeNames[] = {
+    {MapUpdateMode::None, "none"},
+    {MapUpdateMode::PointsFull, "points-full"},
+    {MapUpdateMode::PointsInliers, "points-inliers"},
+    {MapUpdateMode::PointsOutliers, "points-outliers"},
+    {MapUpdateMode::Occupancy, "occupancy"},
+};
+
+inline const char* mapUpdateModeName(MapUpdateMode m) {
+  return enumName(m, kMapUpdateModeNames, "unknown");
+}
 
 /// At most one map update per min_interval seconds, and only after the robot moved at least
 /// min_translation (m) or turned min_rotation (rad) since the last one (0: no limit).
@@ -84,6 +98,28 @@ struct OccupancyModel {
       throw Error("map_update: max_range and clear_margin must be >= 0");
     if (!(clear_width > 0.0 && clear_width <= 0.75))
       throw Error("map_update: clear_width must be in (0, 0.75] cells");
+  }
+};
+
+/// The map update of a ready-made pipeline, chosen at run time (the parameter files'
+/// map_update section; how often it runs is LocalizerConfig::map_update). `points.mode` is
+/// taken from `mode` when that is one of the point-integration modes.
+struct MapUpdateConfig {
+  MapUpdateMode mode = MapUpdateMode::None;
+  OccupancyModel occupancy;
+  PointIntegrationConfig points;
+
+  /// The point integration's parameters with this mode (a point mode, or validate() throws).
+  PointIntegrationConfig pointIntegration() const {
+    PointIntegrationConfig p = points;
+    p.mode = mode;
+    return p;
+  }
+
+  void validate() const {
+    if (mode == MapUpdateMode::Occupancy) occupancy.validate();
+    if (mode != MapUpdateMode::None && mode != MapUpdateMode::Occupancy)
+      pointIntegration().validate();
   }
 };
 

@@ -12,7 +12,9 @@
 //  - the stamp of the update.
 // update() returns true when the map changed; the Localizer then re-prepares the stages that
 // precompute per-map data (and the search structure must have been updated in place, e.g.
-// drl/search/voxel_hash.hpp). The views are valid during the call only.
+// drl/search/voxel_hash.hpp). The views are valid during the call only. An updater whose mode
+// is chosen at run time may also have `bool active() const`: when it returns false the update
+// step neither calls it nor copies the cloud (drl/mapping/planar_map_updater.hpp).
 //
 //   struct CountUpdates {  // a map updater that only counts
 //     int updates = 0;

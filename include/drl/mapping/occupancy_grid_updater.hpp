@@ -23,6 +23,7 @@
 #include "drl/mapping/map_update_config.hpp"
 #include "drl/mapping/map_updater.hpp"
 #include "drl/mapping/ray_traversal.hpp"
+#include "drl/search/nearest.hpp"
 
 namespace drl {
 
@@ -84,9 +85,22 @@ class OccupancyGridUpdater {
     const double max_range = model_.max_range > 0.0 ? model_.max_range : INFINITY;
     const double margin_cells = std::max(1.0, model_.clear_margin * inv_res);
     // Hits first: a cell holding a return this scan is not also cleared by another ray.
+    // A return within one cell of a map point is that point seen again, and its cell gets the
+    // hit: range noise and wall surfaces that lie on a cell boundary would otherwise put half
+    // the returns of a wall into the free cells in front of it and thicken every wall by a
+    // cell. A return with no map point that near is new geometry and scores its own cell.
+    const float snap2 = static_cast<float>(grid_.resolution * grid_.resolution);
     for (const Eigen::Vector2f& p : u.cloud) {
       const Eigen::Vector2d e = to_grid * p.cast<double>();
       if (!e.allFinite() || (e - origin).norm() > max_range) continue;
+      const Nearest near = map.search.nearest(p);
+      std::size_t c;
+      if (near.found() && near.squared_distance <= snap2 &&
+          cellOfMapPoint(map.points[static_cast<std::size_t>(near.index)], c)) {
+        score(static_cast<int>(c % static_cast<std::size_t>(grid_.width)),
+              static_cast<int>(c / static_cast<std::size_t>(grid_.width)), hit_);
+        continue;
+      }
       int i, j;
       if (cellOfLocal(e * inv_res, i, j)) score(i, j, hit_);
     }

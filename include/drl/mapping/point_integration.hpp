@@ -60,8 +60,15 @@ class PointIntegration {
       const Vec& p = u.cloud[i];
       if (!selected_[i] || !p.allFinite()) continue;  // never a non-finite point into the map
       Key key;
-      if (!keyOf(p, key) || !voxels_.insert(key, 0u).second) continue;
-      map.insertPoint(p, with_normals ? normalAt(u, p) : Vec::Zero());
+      if (!keyOf(p, key) || voxels_.find(key) != VoxelTable<Key>::kNone) continue;
+      // In a map with normals, a point whose normal cannot be estimated (fewer than Dim
+      // neighbours within normal_radius: most likely noise) is left out: point-to-plane
+      // registration could not use it, and a saved map would lose its normals. Its voxel
+      // stays open for a later update that sees more of the surface.
+      const Vec normal = with_normals ? normalAt(u, p) : Vec::Zero();
+      if (with_normals && normal == Vec::Zero()) continue;
+      voxels_.insert(key, 0u);
+      map.insertPoint(p, normal);
       ++added_;
     }
     revision_ = map.search.revision();

@@ -225,6 +225,9 @@ void Localizer<P>::prepareStages() {
 
 template <class P>
 void Localizer<P>::updateMap(UpdateReport& report) {
+  // An updater chosen at run time may be switched off: no copy, no time reported.
+  if constexpr (requires { map_updater.active(); })
+    if (!map_updater.active()) return;
   const auto t0 = Clock::now();
   Eigen::Vector3d sensor = sensor_origin_;
   if constexpr (requires { preprocess.sensorOrigin(); }) sensor = preprocess.sensorOrigin();

@@ -8,10 +8,13 @@
 
 #include "drl/filters/grid_map_normals.hpp"
 #include "drl/global/branch_and_bound_2d.hpp"
+#include "drl/mapping/occupancy_grid_updater.hpp"
+#include "drl/mapping/planar_map_updater.hpp"
+#include "drl/mapping/point_integration.hpp"
 #include "drl/pipeline/localizer.hpp"
-#include "drl/pipeline/policies.hpp"
 #include "drl/pipeline/planar_pipeline_config.hpp"
 #include "drl/pipeline/planar_preprocessor.hpp"
+#include "drl/pipeline/policies.hpp"
 #include "drl/registration/icp_2d.hpp"
 #include "drl/search/lookup_grid.hpp"
 #include "drl/search/planar_map.hpp"
@@ -56,15 +59,35 @@ Global makePlanarGlobal(const PlanarPipelineConfig& c) {
   }
 }
 
+/// The map updater a PlanarPipelineConfig describes for the updater types drl's core knows
+/// (PlanarMapUpdater, OccupancyGridUpdater, PointIntegration<2>; the first two keep the grid
+/// the map was made from);
+/// others are default-constructed and can be assigned to the localizer's map_updater.
+template <class Updater>
+Updater makePlanarMapUpdater(const OccupancyGrid& grid, const PlanarPipelineConfig& c) {
+  if constexpr (std::is_same_v<Updater, PlanarMapUpdater>) {
+    return PlanarMapUpdater(grid, c.map_update, c.map.normal_radius);
+  } else if constexpr (std::is_same_v<Updater, OccupancyGridUpdater>) {
+    return OccupancyGridUpdater(grid, c.map_update.occupancy, c.map.normal_radius);
+  } else if constexpr (std::is_same_v<Updater, PointIntegration<2>>) {
+    return PointIntegration<2>(c.map_update.pointIntegration());
+  } else {
+    return Updater{};
+  }
+}
+
 template <class L>
 L makePlanarLocalizer(const OccupancyGrid& grid, const PlanarPipelineConfig& c,
                       typename L::GlobalType global) {
-  return L(makePlanarMap<typename L::MapType::SearchType>(grid, c),
-           makePlanarPreprocessor(c.preprocessing.min_range, c.preprocessing.max_range,
-                                  c.preprocessing.voxel_size, c.preprocessing.max_points,
-                                  c.preprocessing.seed),
-           typename L::TrackingType(c.tracking.icp), typename L::RecoveryType(c.recovery.icp),
-           std::move(global), c.localizer);
+  L localizer(makePlanarMap<typename L::MapType::SearchType>(grid, c),
+              makePlanarPreprocessor(c.preprocessing.min_range, c.preprocessing.max_range,
+                                     c.preprocessing.voxel_size, c.preprocessing.max_points,
+                                     c.preprocessing.seed),
+              typename L::TrackingType(c.tracking.icp), typename L::RecoveryType(c.recovery.icp),
+              std::move(global), c.localizer);
+  if constexpr (L::kHasMapUpdate)
+    localizer.map_updater = makePlanarMapUpdater<typename L::MapUpdaterType>(grid, c);
+  return localizer;
 }
 
 template <class L>

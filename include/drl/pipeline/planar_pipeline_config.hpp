@@ -7,6 +7,7 @@
 #include <string>
 
 #include "drl/global/branch_and_bound_config.hpp"
+#include "drl/mapping/map_update_config.hpp"
 #include "drl/pipeline/localizer_config.hpp"
 #include "drl/registration/icp_2d_config.hpp"
 #include "drl/sensors/scan_assembly_config.hpp"
@@ -60,6 +61,9 @@ struct PlanarPipelineConfig {
       Icp2Config{.max_correspondence_distance = 1.5f, .max_iterations = 150, .max_time = 0.2}};
   LocalizerConfig localizer;
   PlanarGlobalConfig global;
+  /// Which map update a PlanarMapUpdater runs, and the occupancy model of an
+  /// OccupancyGridUpdater (paper section 2.6); how often: localizer.map_update.
+  MapUpdateConfig map_update;
 };
 
 }  // namespace drl

@@ -44,10 +44,11 @@ class PlanarPreprocessor {
 /// The default 3 DoF preprocessor: ranges in [min_range, max_range], voxel leaf, at most
 /// max_points points (seeded random sample).
 inline PlanarPreprocessor<> makePlanarPreprocessor(float min_range = 0.0f, float max_range = 1e9f,
-                                                   float voxel = 0.02f, std::size_t max_points = 500,
+                                                   float voxel = 0.02f,
+                                                   std::size_t max_points = 500,
                                                    std::uint64_t seed = 42) {
-  return PlanarPreprocessor<>(DefaultPlanarChain(RangeFilter{min_range, max_range}, VoxelGrid<2>(voxel),
-                                                 RandomSample(max_points, seed)));
+  return PlanarPreprocessor<>(DefaultPlanarChain(
+      RangeFilter{min_range, max_range}, VoxelGrid<2>(voxel), RandomSample(max_points, seed)));
 }
 
 }  // namespace drl

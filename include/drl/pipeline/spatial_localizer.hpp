@@ -17,6 +17,8 @@
 #include "drl/filters/normal_estimation.hpp"
 #include "drl/filters/voxel_grid.hpp"
 #include "drl/global/orientation_search.hpp"
+#include "drl/mapping/point_integration.hpp"
+#include "drl/mapping/spatial_map_updater.hpp"
 #include "drl/pipeline/localizer.hpp"
 #include "drl/pipeline/policies.hpp"
 #include "drl/pipeline/spatial_pipeline_config.hpp"
@@ -130,6 +132,13 @@ L makeSpatialLocalizer(SpatialMap<typename L::MapType::SearchType> map,
   if constexpr (std::is_same_v<std::remove_cvref_t<decltype(loc.global)>, OrientationSearch>) {
     c.reacquisition.validate();
     loc.global.config = c.reacquisition;
+  }
+  // The map updaters drl's core knows are built from c.map_update; others stay as
+  // default-constructed and can be assigned to loc.map_updater.
+  if constexpr (std::is_same_v<typename L::MapUpdaterType, SpatialMapUpdater>) {
+    loc.map_updater = SpatialMapUpdater(c.map_update);
+  } else if constexpr (std::is_same_v<typename L::MapUpdaterType, PointIntegration<3>>) {
+    loc.map_updater = PointIntegration<3>(c.map_update.pointIntegration());
   }
   return loc;
 }

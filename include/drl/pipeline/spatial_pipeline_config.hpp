@@ -7,6 +7,7 @@
 #include <cstdint>
 
 #include "drl/global/orientation_search_config.hpp"
+#include "drl/mapping/map_update_config.hpp"
 #include "drl/pipeline/localizer_config.hpp"
 #include "drl/pipeline/spatial_preprocess_config.hpp"
 #include "drl/registration/icp_3d_config.hpp"
@@ -76,6 +77,9 @@ struct SpatialPipelineConfig {
       .global_refinement = Stage::Recovery,
       .global_ranking = {},
       .map_update = {}};
+  /// Which map update a SpatialMapUpdater runs (none or point integration; paper section
+  /// 2.6); how often: localizer.map_update.
+  MapUpdateConfig map_update;
 };
 
 }  // namespace drl

@@ -17,9 +17,9 @@
 #include <numbers>
 
 #include "drl/core/error.hpp"
-#include "drl/core/pose.hpp"
 #include "drl/core/occupancy_grid.hpp"
-#include "drl/sim/occupancy_grid_writer.hpp"
+#include "drl/core/pose.hpp"
+#include "drl/io/map_server_writer.hpp"
 
 namespace drl::sim {
 

@@ -16,10 +16,10 @@
 #include <vector>
 
 #include "drl/core/error.hpp"
-#include "drl/core/pose.hpp"
 #include "drl/core/occupancy_grid.hpp"
+#include "drl/core/pose.hpp"
 
-namespace drl::sim {
+namespace drl {
 
 /// Shortest decimal text that parses back to exactly `v` (std::to_chars round-trip form).
 inline std::string exactNumber(double v) {
@@ -36,8 +36,26 @@ inline unsigned char mapPixel(std::int8_t cell) {
   return 205;
 }
 
+namespace detail {
+
+/// Replaces `target` by the completely written `temporary` (rename within one directory is
+/// atomic on POSIX): a reader never sees half a map, and a failed write leaves the old file.
+inline void commitFile(const std::filesystem::path& temporary,
+                       const std::filesystem::path& target) {
+  std::error_code ec;
+  std::filesystem::rename(temporary, target, ec);
+  if (ec) {
+    std::filesystem::remove(temporary, ec);
+    throw Error("cannot write '" + target.string() + "': rename failed");
+  }
+}
+
+}  // namespace detail
+
 /// Writes `yaml_path` and, next to it, the image `<yaml stem>.pgm` (referenced by a relative
-/// path so the pair can be moved together). Throws drl::Error on a bad grid or a write failure.
+/// path so the pair can be moved together). Each file is written to a temporary next to it
+/// and renamed into place, image first, so an interrupted or failed save never leaves a
+/// truncated map behind. Throws drl::Error on a bad grid or a write failure, naming the file.
 inline void writeOccupancyGrid(const OccupancyGrid& grid, const std::string& yaml_path) {
   if (grid.width <= 0 || grid.height <= 0 ||
       grid.cells.size() !=
@@ -50,9 +68,14 @@ inline void writeOccupancyGrid(const OccupancyGrid& grid, const std::string& yam
   const std::filesystem::path yaml(yaml_path);
   std::filesystem::path image = yaml;
   image.replace_extension(".pgm");
-  if (yaml.has_parent_path()) std::filesystem::create_directories(yaml.parent_path());
+  if (yaml.has_parent_path()) {
+    std::error_code ec;
+    std::filesystem::create_directories(yaml.parent_path(), ec);
+    if (ec) throw Error("cannot create the directory of map file '" + yaml_path + "'");
+  }
 
-  std::ofstream pgm(image, std::ios::binary);
+  const std::filesystem::path image_tmp = image.string() + ".tmp";
+  std::ofstream pgm(image_tmp, std::ios::binary);
   if (!pgm) throw Error("cannot write map image '" + image.string() + "'");
   pgm << "P5\n# drl occupancy grid\n" << grid.width << ' ' << grid.height << "\n255\n";
   std::vector<char> row(static_cast<std::size_t>(grid.width));
@@ -63,9 +86,15 @@ inline void writeOccupancyGrid(const OccupancyGrid& grid, const std::string& yam
     pgm.write(row.data(), static_cast<std::streamsize>(row.size()));
   }
   pgm.close();
-  if (!pgm) throw Error("error writing map image '" + image.string() + "'");
+  if (!pgm) {
+    std::error_code ec;
+    std::filesystem::remove(image_tmp, ec);
+    throw Error("error writing map image '" + image.string() + "'");
+  }
+  detail::commitFile(image_tmp, image);
 
-  std::ofstream out(yaml);
+  const std::filesystem::path yaml_tmp = yaml.string() + ".tmp";
+  std::ofstream out(yaml_tmp);
   if (!out) throw Error("cannot write map file '" + yaml_path + "'");
   const Eigen::Vector2d& o = grid.origin.translation();
   out << "image: " << image.filename().string() << "\n"
@@ -76,7 +105,12 @@ inline void writeOccupancyGrid(const OccupancyGrid& grid, const std::string& yam
       << "occupied_thresh: 0.65\n"
       << "free_thresh: 0.196\n";
   out.close();
-  if (!out) throw Error("error writing map file '" + yaml_path + "'");
+  if (!out) {
+    std::error_code ec;
+    std::filesystem::remove(yaml_tmp, ec);
+    throw Error("error writing map file '" + yaml_path + "'");
+  }
+  detail::commitFile(yaml_tmp, yaml);
 }
 
-}  // namespace drl::sim
+}  // namespace drl
