@@ -62,7 +62,9 @@ drl::PlanarMap<> planarMap(const drl::OccupancyGrid& g) {
   return drl::PlanarMap<>::fromCloud(drl::planarMapFromGrid(g, 0.1), 0.5f, search);
 }
 
-void BM_OccupancyUpdate2D(benchmark::State& state) {
+/// The occupancy updates, and with `rebuild` the lookup grid rebuilt whole after each one
+/// (the cost DRL pays per update, its kd-tree rebuild).
+void occupancyUpdates(benchmark::State& state, bool rebuild) {
   const drl::OccupancyGrid g = building(roomsFor(state.range(0)));
   drl::PlanarMap<> map = planarMap(g);
   drl::OccupancyGridUpdater updater(g, drl::OccupancyModel{}, 0.1);
@@ -73,33 +75,19 @@ void BM_OccupancyUpdate2D(benchmark::State& state) {
   for (auto _ : state) {
     u.cloud = scans[(k++ / 32) % 2];  // 32 scans with the box, 32 without: it comes, goes
     benchmark::DoNotOptimize(updater.update(map, u));
+    if (rebuild) map.build(0.5f);
   }
   state.counters["map_points"] = static_cast<double>(map.points.size());
   state.counters["cells_added"] = static_cast<double>(updater.cellsAdded());
   state.counters["cells_cleared"] = static_cast<double>(updater.cellsCleared());
 }
+void BM_OccupancyUpdate2D(benchmark::State& state) { occupancyUpdates(state, false); }
+void BM_OccupancyUpdate2D_Rebuild(benchmark::State& state) { occupancyUpdates(state, true); }
 BENCHMARK(BM_OccupancyUpdate2D)
     ->Arg(10'000)
     ->Arg(100'000)
     ->Arg(1'000'000)
     ->Unit(benchmark::kMicrosecond);
-
-/// The same updates, then the lookup grid rebuilt whole (the cost DRL pays per update).
-void BM_OccupancyUpdate2D_Rebuild(benchmark::State& state) {
-  const drl::OccupancyGrid g = building(roomsFor(state.range(0)));
-  drl::PlanarMap<> map = planarMap(g);
-  drl::OccupancyGridUpdater updater(g, drl::OccupancyModel{}, 0.1);
-  const std::vector<Eigen::Vector2f> scans[2] = {roomScan(true), roomScan(false)};
-  drl::MapUpdate<Eigen::Vector2f> u;
-  u.sensor_origin = Eigen::Vector3d(0.5 * (kRoom + kRes), 0.5 * (kRoom + kRes), 0.0);
-  std::size_t k = 0;
-  for (auto _ : state) {
-    u.cloud = scans[(k++ / 32) % 2];
-    updater.update(map, u);
-    map.build(0.5f);
-  }
-  state.counters["map_points"] = static_cast<double>(map.points.size());
-}
 BENCHMARK(BM_OccupancyUpdate2D_Rebuild)
     ->Arg(10'000)
     ->Arg(100'000)
@@ -132,7 +120,9 @@ std::vector<Eigen::Vector3f> depthCloud(int scan) {
   return out;
 }
 
-void BM_PointIntegration3D(benchmark::State& state) {
+/// Point integration, and with `rebuild` the voxel hash rebuilt whole after each update
+/// (DRL's per-update rebuild).
+void pointIntegrations(benchmark::State& state, bool rebuild) {
   auto map = floorMap(state.range(0));
   drl::PointIntegration<3> updater;  // outliers only, 2 cm voxels: DRL's 3D SLAM setting
   std::vector<std::vector<Eigen::Vector3f>> clouds;
@@ -143,31 +133,17 @@ void BM_PointIntegration3D(benchmark::State& state) {
   for (auto _ : state) {
     u.cloud = clouds[k++ % clouds.size()];
     benchmark::DoNotOptimize(updater.update(map, u));
+    if (rebuild) map.build(0.1f);
   }
   state.counters["map_points"] = static_cast<double>(map.points.size());
 }
+void BM_PointIntegration3D(benchmark::State& state) { pointIntegrations(state, false); }
+void BM_PointIntegration3D_Rebuild(benchmark::State& state) { pointIntegrations(state, true); }
 BENCHMARK(BM_PointIntegration3D)
     ->Arg(10'000)
     ->Arg(100'000)
     ->Arg(1'000'000)
     ->Unit(benchmark::kMillisecond);
-
-/// The same integration, then the voxel hash rebuilt whole (DRL's per-update rebuild).
-void BM_PointIntegration3D_Rebuild(benchmark::State& state) {
-  auto map = floorMap(state.range(0));
-  drl::PointIntegration<3> updater;
-  std::vector<std::vector<Eigen::Vector3f>> clouds;
-  for (int s = 0; s < 16; ++s) clouds.push_back(depthCloud(s));
-  drl::MapUpdate<Eigen::Vector3f> u;
-  u.sensor_origin = Eigen::Vector3d(1.5, -1.0, 1.0);
-  std::size_t k = 0;
-  for (auto _ : state) {
-    u.cloud = clouds[k++ % clouds.size()];
-    updater.update(map, u);
-    map.build(0.1f);
-  }
-  state.counters["map_points"] = static_cast<double>(map.points.size());
-}
 BENCHMARK(BM_PointIntegration3D_Rebuild)
     ->Arg(10'000)
     ->Arg(100'000)

@@ -145,4 +145,18 @@ void relabelSite(Grid& g, std::int32_t from, std::int32_t to, BrushfireScratch& 
   for (std::size_t c : s.region) g.setSite(c, to);
 }
 
+/// Removes site k of a structure whose sites index `points`, keeping the indices dense as
+/// ReferenceMap::removePoint does: the last point takes index k (its cells are relabelled
+/// before its position moves).
+template <class Grid, class Vec>
+void removeSiteMovingLast(Grid& g, std::vector<Vec>& points, std::int32_t k, BrushfireScratch& s) {
+  removeSite(g, k, s);
+  const auto last = static_cast<std::int32_t>(points.size() - 1);
+  if (k != last) {
+    relabelSite(g, last, k, s);
+    points[static_cast<std::size_t>(k)] = points.back();
+  }
+  points.pop_back();
+}
+
 }  // namespace drl::detail

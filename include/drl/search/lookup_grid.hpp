@@ -124,13 +124,7 @@ class LookupGrid2 {
     if (k < 0 || static_cast<std::size_t>(k) >= points_.size())
       throw Error("lookup grid: no point " + std::to_string(k) + " to remove");
     Cells g{*this};
-    detail::removeSite(g, k, scratch_);
-    const auto last = static_cast<std::int32_t>(points_.size() - 1);
-    if (k != last) {
-      detail::relabelSite(g, last, k, scratch_);
-      points_[static_cast<std::size_t>(k)] = points_.back();
-    }
-    points_.pop_back();
+    detail::removeSiteMovingLast(g, points_, k, scratch_);
     revision_ = detail::nextSearchRevision();
   }
   std::size_t memoryBytes() const { return cells_.size() * sizeof(std::int32_t); }
