@@ -81,18 +81,14 @@ void occupancyUpdates(benchmark::State& state, bool rebuild) {
   state.counters["cells_added"] = static_cast<double>(updater.cellsAdded());
   state.counters["cells_cleared"] = static_cast<double>(updater.cellsCleared());
 }
+/// Maps of 10^4, 10^5 and 10^6 points: the cost of an update must not follow the map's size.
+void mapSizes(benchmark::internal::Benchmark* b) {
+  b->RangeMultiplier(10)->Range(10'000, 1'000'000);
+}
 void BM_OccupancyUpdate2D(benchmark::State& state) { occupancyUpdates(state, false); }
 void BM_OccupancyUpdate2D_Rebuild(benchmark::State& state) { occupancyUpdates(state, true); }
-BENCHMARK(BM_OccupancyUpdate2D)
-    ->Arg(10'000)
-    ->Arg(100'000)
-    ->Arg(1'000'000)
-    ->Unit(benchmark::kMicrosecond);
-BENCHMARK(BM_OccupancyUpdate2D_Rebuild)
-    ->Arg(10'000)
-    ->Arg(100'000)
-    ->Arg(1'000'000)
-    ->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_OccupancyUpdate2D)->Apply(mapSizes)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_OccupancyUpdate2D_Rebuild)->Apply(mapSizes)->Unit(benchmark::kMicrosecond);
 
 /// A floor of `points` surfels on a 5 cm lattice, normals up, in a voxel hash of 2 cm.
 drl::ReferenceMap<3, drl::VoxelHash3> floorMap(std::int64_t points) {
@@ -139,16 +135,8 @@ void pointIntegrations(benchmark::State& state, bool rebuild) {
 }
 void BM_PointIntegration3D(benchmark::State& state) { pointIntegrations(state, false); }
 void BM_PointIntegration3D_Rebuild(benchmark::State& state) { pointIntegrations(state, true); }
-BENCHMARK(BM_PointIntegration3D)
-    ->Arg(10'000)
-    ->Arg(100'000)
-    ->Arg(1'000'000)
-    ->Unit(benchmark::kMillisecond);
-BENCHMARK(BM_PointIntegration3D_Rebuild)
-    ->Arg(10'000)
-    ->Arg(100'000)
-    ->Arg(1'000'000)
-    ->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_PointIntegration3D)->Apply(mapSizes)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_PointIntegration3D_Rebuild)->Apply(mapSizes)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 

@@ -56,12 +56,34 @@ void checkRejected(const std::vector<BadFile>& files, drl::PlanarPipelineConfig&
 }  // namespace
 
 TEST_CASE("the documented default parameter file matches the built-in defaults") {
+  // Keys of the planar file only (the global stage, the map update) start off their defaults
+  // too, so the file must list and read them.
   drl::PlanarPipelineConfig start;
   start.recovery.objective = drl::PlanarObjective::PointToLine;
-  const auto loaded = drl::test::checkSharedDefaults(
+  start.global.method = drl::PlanarGlobalMethod::None;
+  start.global.branch_and_bound.max_hypotheses = 1;
+  start.localizer.global_ranking.min_ratio_over_rival = 3.0;
+  start.map_update.mode = drl::MapUpdateMode::Occupancy;
+  start.map_update.occupancy.hit = 0.9;
+  start.localizer.map_update.min_interval = 4.0;
+  const auto c = drl::test::checkSharedDefaults(
       DRL_SOURCE_DIR "/examples/config/planar_default.yaml", start,
-      [](const std::string& f, auto& c) { drl::loadPlanarConfig(f, c); });
-  CHECK(std::isinf(loaded.assembly.max_range));
+      [](const std::string& f, auto& config) { drl::loadPlanarConfig(f, config); });
+  CHECK(std::isinf(c.assembly.max_range));
+  const drl::PlanarPipelineConfig d;
+  CHECK(c.global.method == d.global.method);
+  CHECK(c.global.branch_and_bound.max_hypotheses == d.global.branch_and_bound.max_hypotheses);
+  CHECK(c.global.branch_and_bound.nms_rotation == Approx(d.global.branch_and_bound.nms_rotation));
+  CHECK(c.localizer.global_ranking.min_ratio_over_rival ==
+        d.localizer.global_ranking.min_ratio_over_rival);
+  CHECK(c.localizer.global_refinement == d.localizer.global_refinement);
+  CHECK(c.localizer.global_validation.min_inlier_ratio ==
+        d.localizer.global_validation.min_inlier_ratio);
+  CHECK(c.map_update.mode == d.map_update.mode);
+  CHECK(c.map_update.occupancy.hit == d.map_update.occupancy.hit);
+  CHECK(c.map_update.occupancy.clear_width == d.map_update.occupancy.clear_width);
+  CHECK(c.map_update.points.voxel_size == d.map_update.points.voxel_size);
+  CHECK(c.localizer.map_update.min_interval == d.localizer.map_update.min_interval);
 }
 
 TEST_CASE("the documented 6 DoF parameter file matches the built-in defaults where shared") {
@@ -72,22 +94,9 @@ TEST_CASE("the documented 6 DoF parameter file matches the built-in defaults whe
       [](const std::string& f, auto& c) { drl::loadSpatialConfig(f, c); });
 }
 
-TEST_CASE("the global stage's parameters load, and bad ones are errors") {
+TEST_CASE("the global stage's parameters override the defaults, and bad ones are errors") {
   drl::PlanarPipelineConfig c;
-  c.global.method = drl::PlanarGlobalMethod::None;
-  c.global.branch_and_bound.max_hypotheses = 1;
-  c.localizer.global_ranking.min_ratio_over_rival = 3.0;
-  drl::loadPlanarConfig(DRL_SOURCE_DIR "/examples/config/planar_default.yaml", c);
   const drl::PlanarPipelineConfig d;
-  CHECK(c.global.method == d.global.method);
-  CHECK(c.global.branch_and_bound.max_hypotheses == d.global.branch_and_bound.max_hypotheses);
-  CHECK(c.global.branch_and_bound.nms_rotation == Approx(d.global.branch_and_bound.nms_rotation));
-  CHECK(c.localizer.global_ranking.min_ratio_over_rival ==
-        d.localizer.global_ranking.min_ratio_over_rival);
-  CHECK(c.localizer.global_refinement == d.localizer.global_refinement);
-  CHECK(c.localizer.global_validation.min_inlier_ratio ==
-        d.localizer.global_validation.min_inlier_ratio);
-
   drl::loadPlanarConfig(writeYaml("global.yaml",
                                   "global:\n  method: features\n  refinement: recovery\n"
                                   "  branch_and_bound:\n    levels: 5\n"),
@@ -108,19 +117,8 @@ TEST_CASE("the global stage's parameters load, and bad ones are errors") {
         d.localizer.global_ranking.min_ratio_over_rival);
 }
 
-TEST_CASE("the map update's parameters load, and bad ones are errors naming the key") {
+TEST_CASE("the map update's parameters override the defaults, bad ones are errors naming the key") {
   drl::PlanarPipelineConfig c;
-  c.map_update.mode = drl::MapUpdateMode::Occupancy;
-  c.map_update.occupancy.hit = 0.9;
-  c.localizer.map_update.min_interval = 4.0;
-  drl::loadPlanarConfig(DRL_SOURCE_DIR "/examples/config/planar_default.yaml", c);
-  const drl::PlanarPipelineConfig d;
-  CHECK(c.map_update.mode == d.map_update.mode);
-  CHECK(c.map_update.occupancy.hit == d.map_update.occupancy.hit);
-  CHECK(c.map_update.occupancy.clear_width == d.map_update.occupancy.clear_width);
-  CHECK(c.map_update.points.voxel_size == d.map_update.points.voxel_size);
-  CHECK(c.localizer.map_update.min_interval == d.localizer.map_update.min_interval);
-
   drl::loadPlanarConfig(writeYaml("mu.yaml",
                                   "map_update:\n  mode: points-inliers\n  min_rotation_deg: 90\n"
                                   "  voxel_size: 0.1\n  miss: 0.4\n"),

@@ -108,29 +108,38 @@ void churn(Search& s, std::vector<Vec>& points, std::vector<Vec> pool, Rng& rng,
   }
 }
 
+/// Builds `Search` on half of a jittered lattice, churns it in place with the other half and
+/// returns how many of `queries` random queries it answers unlike a structure rebuilt on the
+/// same points (after checking every answer against the exact nearest point).
+template <class Search, class Vec, class Rng>
+std::size_t churnAgainstRebuilt(const Vec& lo, const Vec& hi, float spacing, float keep,
+                                float resolution, float max_distance, int churns, Rng& rng) {
+  std::uniform_real_distribution<float> u(0.0f, 1.0f);
+  std::vector<Vec> points, pool;
+  for (const auto& p : jitteredLattice(lo, hi, spacing, keep, rng))
+    (u(rng) < 0.5f ? points : pool).push_back(p);
+  Search updated;
+  updated.resolution = resolution;
+  updated.build(points, max_distance);
+  std::shuffle(pool.begin(), pool.end(), rng);
+  churn(updated, points, pool, rng, churns);
+  REQUIRE(updated.points() == points);
+  Search rebuilt;
+  rebuilt.resolution = resolution;
+  rebuilt.build(points, max_distance);
+  // One cell diagonal: both quantise the choice of point to the cell.
+  const float slack = resolution * std::sqrt(static_cast<float>(Vec::RowsAtCompileTime));
+  return checkAgainstExact(updated, rebuilt, points, max_distance, slack, lo, hi, rng, 20000);
+}
+
 }  // namespace
 
 TEST_CASE("lookup grid and voxel hash updated in place answer like rebuilt ones") {
   std::mt19937 rng(7);
-  std::uniform_real_distribution<float> u(0.0f, 1.0f);
   SECTION("2D lookup grid") {
-    const Eigen::Vector2f lo(0, 0), hi(6, 4);
     // Half the lattice is the map, the other half is inserted while map points are removed.
-    std::vector<Eigen::Vector2f> points, pool;
-    for (const auto& p : jitteredLattice(lo, hi, 0.04f, 0.3f, rng))
-      (u(rng) < 0.5f ? points : pool).push_back(p);
-    drl::LookupGrid2 grid;
-    grid.resolution = 0.02f;
-    grid.build(points, 0.3f);
-    std::shuffle(pool.begin(), pool.end(), rng);
-    churn(grid, points, pool, rng, 1500);
-    REQUIRE(grid.points() == points);
-    drl::LookupGrid2 rebuilt;
-    rebuilt.resolution = 0.02f;
-    rebuilt.build(points, 0.3f);
-    const float slack = 0.02f * std::sqrt(2.0f);  // one cell diagonal
-    const std::size_t differ =
-        checkAgainstExact(grid, rebuilt, points, 0.3f, slack, lo, hi, rng, 20000);
+    const std::size_t differ = churnAgainstRebuilt<drl::LookupGrid2>(
+        Eigen::Vector2f(0, 0), Eigen::Vector2f(6, 4), 0.04f, 0.3f, 0.02f, 0.3f, 1500, rng);
     CHECK(differ < 200);  // < 1 %: both quantise the choice of point to the cell
   }
   SECTION("2D lookup grid grows for points beyond it") {
@@ -149,22 +158,8 @@ TEST_CASE("lookup grid and voxel hash updated in place answer like rebuilt ones"
     CHECK(grid.size() == 3u);
   }
   SECTION("3D voxel hash") {
-    const Eigen::Vector3f lo(0, 0, 0), hi(3, 2, 1.5f);
-    std::vector<Eigen::Vector3f> points, pool;
-    for (const auto& p : jitteredLattice(lo, hi, 0.1f, 0.5f, rng))
-      (u(rng) < 0.5f ? points : pool).push_back(p);
-    drl::VoxelHash3 hash;
-    hash.resolution = 0.05f;
-    hash.build(points, 0.2f);
-    std::shuffle(pool.begin(), pool.end(), rng);
-    churn(hash, points, pool, rng, 500);
-    REQUIRE(hash.points() == points);
-    drl::VoxelHash3 rebuilt;
-    rebuilt.resolution = 0.05f;
-    rebuilt.build(points, 0.2f);
-    const float slack = 0.05f * std::sqrt(3.0f);  // one voxel diagonal
-    const std::size_t differ =
-        checkAgainstExact(hash, rebuilt, points, 0.2f, slack, lo, hi, rng, 20000);
+    const std::size_t differ = churnAgainstRebuilt<drl::VoxelHash3>(
+        Eigen::Vector3f(0, 0, 0), Eigen::Vector3f(3, 2, 1.5f), 0.1f, 0.5f, 0.05f, 0.2f, 500, rng);
     CHECK(differ < 400);  // < 2 %: the rebuild is exact per voxel, the update a wavefront
   }
 }

@@ -35,7 +35,10 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <string>
 #include <vector>
+
+#include "drl/core/error.hpp"
 
 namespace drl::detail {
 
@@ -145,11 +148,22 @@ void relabelSite(Grid& g, std::int32_t from, std::int32_t to, BrushfireScratch& 
   for (std::size_t c : s.region) g.setSite(c, to);
 }
 
+/// Appends `p` to `points` as site size() and gives it the cells it is now nearest to.
+template <class Grid, class Vec>
+void appendSite(Grid& g, std::vector<Vec>& points, const Vec& p, BrushfireScratch& s) {
+  points.push_back(p);
+  insertSite(g, static_cast<std::int32_t>(points.size() - 1), s);
+}
+
 /// Removes site k of a structure whose sites index `points`, keeping the indices dense as
 /// ReferenceMap::removePoint does: the last point takes index k (its cells are relabelled
-/// before its position moves).
+/// before its position moves). Throws, naming `structure`, when there is no point k (the
+/// structure is unchanged).
 template <class Grid, class Vec>
-void removeSiteMovingLast(Grid& g, std::vector<Vec>& points, std::int32_t k, BrushfireScratch& s) {
+void removeSiteMovingLast(Grid& g, std::vector<Vec>& points, std::int32_t k, BrushfireScratch& s,
+                          const char* structure) {
+  if (k < 0 || static_cast<std::size_t>(k) >= points.size())
+    throw Error(std::string(structure) + ": no point " + std::to_string(k) + " to remove");
   removeSite(g, k, s);
   const auto last = static_cast<std::int32_t>(points.size() - 1);
   if (k != last) {

@@ -113,18 +113,15 @@ class LookupGrid2 {
       return;
     }
     growToCover(p);
-    points_.push_back(p);
-    revision_ = detail::nextSearchRevision();
     Cells g{*this};
-    detail::insertSite(g, static_cast<std::int32_t>(points_.size() - 1), scratch_);
+    detail::appendSite(g, points_, p, scratch_);
+    revision_ = detail::nextSearchRevision();
   }
 
   /// Removes map point k; the last point takes index k (as in ReferenceMap::removePoint).
   void remove(std::int32_t k) {
-    if (k < 0 || static_cast<std::size_t>(k) >= points_.size())
-      throw Error("lookup grid: no point " + std::to_string(k) + " to remove");
     Cells g{*this};
-    detail::removeSiteMovingLast(g, points_, k, scratch_);
+    detail::removeSiteMovingLast(g, points_, k, scratch_, "lookup grid");
     revision_ = detail::nextSearchRevision();
   }
   std::size_t memoryBytes() const { return cells_.size() * sizeof(std::int32_t); }

@@ -132,19 +132,16 @@ class VoxelHash3 {
     if (blocks_.size() == 0) inv_resolution_ = 1.0f / resolution;  // never built
     allocateBlocksAround(p);
     cells_.resize(block_keys_.size() * static_cast<std::size_t>(kBlockVoxels), -1);
-    points_.push_back(p);
-    revision_ = detail::nextSearchRevision();
     Cells g{*this};
-    detail::insertSite(g, static_cast<std::int32_t>(points_.size() - 1), scratch_);
+    detail::appendSite(g, points_, p, scratch_);
+    revision_ = detail::nextSearchRevision();
   }
 
   /// Removes map point k; the last point takes index k (as in ReferenceMap::removePoint).
   /// Blocks stay allocated (a point seen once is likely to be seen there again).
   void remove(std::int32_t k) {
-    if (k < 0 || static_cast<std::size_t>(k) >= points_.size())
-      throw Error("voxel hash: no point " + std::to_string(k) + " to remove");
     Cells g{*this};
-    detail::removeSiteMovingLast(g, points_, k, scratch_);
+    detail::removeSiteMovingLast(g, points_, k, scratch_, "voxel hash");
     revision_ = detail::nextSearchRevision();
   }
 
