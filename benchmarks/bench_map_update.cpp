@@ -1,8 +1,10 @@
 // Cost of one map update at maps of 10^4, 10^5 and 10^6 points (paper section 2.6; the cost
 // must not grow with the map): the 3 DoF occupancy updater on a building of square rooms,
 // and 6 DoF point integration into a voxel-hash map, each against rebuilding the map's search
-// structure whole after the update, which is what DRL does per update (its kd-tree rebuild).
-// Synthetic maps made here; each iteration alternates two scans so that every update changes
+// structure whole after the update, which is what DRL does per update (its kd-tree rebuild);
+// the 6 DoF occupancy voxel updater with drl's hashed voxels and with OctoMap's OcTree as the
+// store, against plain OctoMap's insertPointCloud on the same clouds.
+// Synthetic maps made here; each iteration alternates scans so that every update changes
 // the map (an object appears, then is gone again).
 #include <benchmark/benchmark.h>
 
@@ -12,11 +14,18 @@
 #include <vector>
 
 #include "drl/mapping/occupancy_grid_updater.hpp"
+#include "drl/mapping/occupancy_voxel_updater.hpp"
+#include "drl/mapping/occupancy_voxels.hpp"
 #include "drl/mapping/point_integration.hpp"
 #include "drl/search/lookup_grid.hpp"
 #include "drl/search/planar_map.hpp"
 #include "drl/search/reference_map.hpp"
 #include "drl/search/voxel_hash.hpp"
+#ifdef DRL_HAVE_OCTOMAP
+#include <octomap/OcTree.h>
+
+#include "drl/adapters/octomap_occupancy.hpp"
+#endif
 
 namespace {
 
@@ -116,27 +125,101 @@ std::vector<Eigen::Vector3f> depthCloud(int scan) {
   return out;
 }
 
+/// The 16 clouds an update benchmark alternates, and their sensor origin.
+std::vector<std::vector<Eigen::Vector3f>> depthClouds() {
+  std::vector<std::vector<Eigen::Vector3f>> clouds;
+  for (int s = 0; s < 16; ++s) clouds.push_back(depthCloud(s));
+  return clouds;
+}
+const Eigen::Vector3d kDepthSensorOrigin(1.5, -1.0, 1.0);
+
+/// One updater.update(map, cloud) per iteration over the alternating depth clouds; after()
+/// follows each update (a rebuild, or nothing).
+template <class Updater, class Map, class After>
+void updateEachIteration(benchmark::State& state, Updater& updater, Map& map, After after) {
+  const auto clouds = depthClouds();
+  drl::MapUpdate<Eigen::Vector3f> u;
+  u.sensor_origin = kDepthSensorOrigin;
+  std::size_t k = 0;
+  for (auto _ : state) {
+    u.cloud = clouds[k++ % clouds.size()];
+    benchmark::DoNotOptimize(updater.update(map, u));
+    after();
+  }
+  state.counters["map_points"] = static_cast<double>(map.points.size());
+}
+
 /// Point integration, and with `rebuild` the voxel hash rebuilt whole after each update
 /// (DRL's per-update rebuild).
 void pointIntegrations(benchmark::State& state, bool rebuild) {
   auto map = floorMap(state.range(0));
   drl::PointIntegration<3> updater;  // outliers only, 2 cm voxels: DRL's 3D SLAM setting
-  std::vector<std::vector<Eigen::Vector3f>> clouds;
-  for (int s = 0; s < 16; ++s) clouds.push_back(depthCloud(s));
-  drl::MapUpdate<Eigen::Vector3f> u;
-  u.sensor_origin = Eigen::Vector3d(1.5, -1.0, 1.0);
-  std::size_t k = 0;
-  for (auto _ : state) {
-    u.cloud = clouds[k++ % clouds.size()];
-    benchmark::DoNotOptimize(updater.update(map, u));
+  updateEachIteration(state, updater, map, [&] {
     if (rebuild) map.build(0.1f);
-  }
-  state.counters["map_points"] = static_cast<double>(map.points.size());
+  });
 }
 void BM_PointIntegration3D(benchmark::State& state) { pointIntegrations(state, false); }
 void BM_PointIntegration3D_Rebuild(benchmark::State& state) { pointIntegrations(state, true); }
 BENCHMARK(BM_PointIntegration3D)->Apply(mapSizes)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_PointIntegration3D_Rebuild)->Apply(mapSizes)->Unit(benchmark::kMillisecond);
+
+/// 6 DoF occupancy: the 3 DoF occupancy updater's 3D counterpart on 5 cm voxels with a 5 m
+/// range, on the same 30 000-point clouds and floor maps as the point integration.
+drl::OccupancyModel occupancyModel3D() {
+  drl::OccupancyModel m;
+  m.max_range = 5.0;
+  return m;
+}
+
+template <class Store>
+void occupancyVoxelUpdates(benchmark::State& state, Store store) {
+  auto map = floorMap(state.range(0));
+  drl::OccupancyVoxelUpdater<Store> updater(std::move(store), occupancyModel3D());
+  updateEachIteration(state, updater, map, [] {});
+  state.counters["voxels"] = static_cast<double>(updater.store().size());
+  state.counters["points_per_s"] = benchmark::Counter(
+      static_cast<double>(state.iterations()) * 30'000.0, benchmark::Counter::kIsRate);
+}
+void BM_OccupancyVoxels3D_Hashed(benchmark::State& state) {
+  occupancyVoxelUpdates(state, drl::HashedOccupancyVoxels(occupancyModel3D()));
+}
+BENCHMARK(BM_OccupancyVoxels3D_Hashed)->Apply(mapSizes)->Unit(benchmark::kMillisecond);
+
+#ifdef DRL_HAVE_OCTOMAP
+void BM_OccupancyVoxels3D_OctoMap(benchmark::State& state) {
+  occupancyVoxelUpdates(state, drl::OctoMapOccupancyVoxels(occupancyModel3D()));
+}
+BENCHMARK(BM_OccupancyVoxels3D_OctoMap)->Apply(mapSizes)->Unit(benchmark::kMillisecond);
+
+/// Plain OctoMap on the same clouds: OcTree::insertPointCloud (which has no map to keep in
+/// step), without and with discretize (one ray per end voxel), with the same sensor model.
+void BM_OctoMapInsertPointCloud(benchmark::State& state) {
+  const drl::OccupancyModel m = occupancyModel3D();
+  octomap::OcTree tree(m.resolution);
+  tree.setProbHit(m.hit);
+  tree.setProbMiss(m.miss);
+  tree.setClampingThresMin(m.clamp_min);
+  tree.setClampingThresMax(m.clamp_max);
+  tree.setOccupancyThres(m.occupied_threshold);
+  std::vector<octomap::Pointcloud> clouds(16);
+  for (int s = 0; s < 16; ++s)
+    for (const Eigen::Vector3f& p : depthCloud(s)) clouds[s].push_back(p.x(), p.y(), p.z());
+  const Eigen::Vector3f o = kDepthSensorOrigin.cast<float>();
+  const octomap::point3d origin(o.x(), o.y(), o.z());
+  const bool discretize = state.range(0) != 0;
+  std::size_t k = 0;
+  for (auto _ : state)
+    tree.insertPointCloud(clouds[k++ % clouds.size()], origin, m.max_range, false, discretize);
+  state.counters["voxels"] = static_cast<double>(tree.getNumLeafNodes());
+  state.counters["points_per_s"] = benchmark::Counter(
+      static_cast<double>(state.iterations()) * 30'000.0, benchmark::Counter::kIsRate);
+}
+BENCHMARK(BM_OctoMapInsertPointCloud)
+    ->ArgName("discretize")
+    ->Arg(0)
+    ->Arg(1)
+    ->Unit(benchmark::kMillisecond);
+#endif
 
 }  // namespace
 

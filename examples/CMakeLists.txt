@@ -9,6 +9,10 @@ if(TARGET drl::pcl)
   drl_program_settings(drl_localize_spatial)
   target_link_libraries(drl_localize PRIVATE drl_localize_spatial)
   target_link_libraries(drl_localize_3d PRIVATE drl_localize_spatial)
+  if(TARGET drl::octomap)  # --save-map OUT.bt / OUT.ot
+    target_link_libraries(drl_localize_spatial PUBLIC drl::octomap)
+    target_compile_definitions(drl_localize_spatial PRIVATE DRL_HAVE_OCTOMAP=1)
+  endif()
 endif()
 
 # The shortest replay program: the ready-made 3 DoF localizer, compiled in its own unit.

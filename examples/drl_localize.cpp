@@ -4,6 +4,11 @@
 //   drl_localize --dataset DIR --map MAP.yaml [--initial-pose "x y yaw"] [options]
 //                [--map-update none|points-full|points-inliers|points-outliers|occupancy]
 //                [--save-map OUT.yaml]
+//   drl_localize --dataset DIR --slam [--initial-pose "x y yaw"] [--save-map OUT.yaml]
+//
+// --slam: no map; the first scan becomes the map at the initial pose (default 0 0 0), every
+// accepted scan is integrated by the occupancy updater, which grows the grid as the robot
+// explores (docs/map_update.md).
 //
 // Without --initial-pose the global stage (config global.method, default branch and bound)
 // finds the first pose; it also relocalizes whenever tracking is lost.
@@ -55,11 +60,14 @@ void addOptions(CLI::App& app, drl::examples::PlanarOptions& o) {
   app.add_option("--dataset", o.dataset, "dataset written by rosbag_to_dataset or drl_simulate")
       ->required()
       ->type_name("DIR");
-  app.add_option("--map", o.map,
-                 "ROS map_server occupancy grid (a .pcd / .ply point map runs the 6 DoF "
-                 "pipeline: see drl_localize_3d --help)")
-      ->required()
-      ->type_name("FILE.yaml");
+  auto* map = app.add_option("--map", o.map,
+                             "ROS map_server occupancy grid (a .pcd / .ply point map runs the 6 "
+                             "DoF pipeline: see drl_localize_3d --help)")
+                  ->type_name("FILE.yaml");
+  app.add_flag("--slam", o.slam,
+               "no map: start one from the first scan at --initial-pose (default 0 0 0) and "
+               "build it with the occupancy updater as the robot explores")
+      ->excludes(map);
   drl::cli::addRepeatable(app, "--scan-topic", o.scan_topics,
                           "laser topic (repeatable: several lasers are merged; the first one "
                           "paces the updates). Default: every topic")
@@ -105,6 +113,18 @@ int main(int argc, char** argv) {
   try {
     drl::PlanarPipelineConfig cfg;
     if (!o.config.empty()) drl::loadPlanarConfig(o.config, cfg);
+    if (o.slam) {
+      if (!o.map_update.empty() && o.map_update != "occupancy")
+        throw drl::cli::BadInput("--slam builds the map with --map-update occupancy");
+      if (o.odometry_only)
+        throw drl::cli::BadInput("--slam and --odometry-only exclude each other");
+      o.map_update = "occupancy";
+      cfg.map_update.occupancy.grow = true;
+      cfg.global.method = drl::PlanarGlobalMethod::None;  // nothing to search in yet
+      if (!o.initial_pose) o.initial_pose = drl::Pose2::Identity();
+    } else if (o.map.empty()) {
+      throw drl::cli::BadInput("--map is required (or --slam)");
+    }
     if (!o.map_update.empty()) {
       cfg.map_update.mode =
           *drl::enumFromName<drl::MapUpdateMode>(o.map_update, drl::kMapUpdateModeNames);
@@ -115,7 +135,7 @@ int main(int argc, char** argv) {
     if (o.odometry_only && cfg.map_update.mode != drl::MapUpdateMode::None)
       throw drl::cli::BadInput("--odometry-only does not update the map");
     drl::cli::requireOutputDirectory(o.save_map);
-    const drl::OccupancyGrid grid = drl::loadOccupancyGrid(o.map);
+    const drl::OccupancyGrid grid = o.slam ? drl::OccupancyGrid{} : drl::loadOccupancyGrid(o.map);
     const drl::Dataset data = drl::readDataset(o.dataset);
     if (o.scan_topics.empty()) {
       for (const auto& [topic, scans] : data.scans) o.scan_topics.push_back(topic);

@@ -31,6 +31,9 @@
 #include <drl/pipeline/spatial_localizer.hpp>
 #include <drl/replay/dataset.hpp>
 #include <drl/replay/tum_trajectory.hpp>
+#ifdef DRL_HAVE_OCTOMAP
+#include <drl/adapters/octomap_occupancy.hpp>
+#endif
 #include <filesystem>
 #include <optional>
 #include <string>
@@ -55,6 +58,12 @@ struct SpatialReplayPolicies : SpatialPolicies<PointToPlane, PointToPlane, Orien
 using SpatialReplayLocalizer = Localizer<SpatialReplayPolicies>;
 
 namespace spatial_detail {
+
+/// --save-map OUT.bt / OUT.ot: the occupancy voxels as an OctoMap file.
+inline bool isOctoMapPath(const std::string& path) {
+  const std::string ext = std::filesystem::path(path).extension().string();
+  return ext == ".bt" || ext == ".ot";
+}
 
 struct Options {
   std::string program = "drl_localize_3d";
@@ -98,11 +107,14 @@ inline void addOptions(CLI::App& app, Options& o) {
                      "one row per update: status, metrics, stage times");
   app.add_option("--map-update", o.map_update,
                  "update the map from every accepted cloud (paper section 2.6; overrides "
-                 "map_update.mode): none, points-full, points-inliers, points-outliers")
-      ->check(CLI::IsMember({"none", "points-full", "points-inliers", "points-outliers"}))
+                 "map_update.mode): none, points-full, points-inliers, points-outliers, "
+                 "occupancy (log-odds voxels with free-space clearing)")
+      ->check(
+          CLI::IsMember({"none", "points-full", "points-inliers", "points-outliers", "occupancy"}))
       ->type_name("MODE");
-  cli::addOutputFile(app, "--save-map", o.save_map, "OUT.pcd|OUT.ply",
-                     "the updated map at the end (needs a map update)");
+  cli::addOutputFile(app, "--save-map", o.save_map, "OUT.pcd|OUT.ply|OUT.bt|OUT.ot",
+                     "the updated map at the end (needs a map update): its points as PCD / "
+                     "PLY, or, with --map-update occupancy, its voxels as an OctoMap file");
   app.add_flag("--quiet", o.quiet, "no progress line");
 }
 
@@ -155,7 +167,16 @@ inline int replay(const Options& o, const SpatialPipelineConfig& cfg, const Poin
     rec.update(k, cloud.stamp, r, ms(t0, t1), ms(t1, Clock::now()));
   }
   rec.finish();
-  if (!o.save_map.empty()) {
+  if (isOctoMapPath(o.save_map)) {
+#ifdef DRL_HAVE_OCTOMAP
+    // Voxels are in the map's local frame; maps with an origin (double precision) would need
+    // the origin added to every key, which OctoMap's 16-bit keys cannot hold in general.
+    if (localizer.mapOrigin() != Eigen::Vector3d::Zero())
+      throw Error("--save-map " + o.save_map + ": OctoMap files of maps with an origin (" +
+                  "double-precision coordinates) are not supported; save .pcd or .ply");
+    saveOctoMap(localizer.map_updater.occupancy()->store(), cfg.map_update.occupancy, o.save_map);
+#endif
+  } else if (!o.save_map.empty()) {
     // The map's points are kept relative to its origin (double-precision maps): back to the
     // frame of the map file.
     const auto& map = localizer.map();
@@ -168,9 +189,10 @@ inline int replay(const Options& o, const SpatialPipelineConfig& cfg, const Poin
   }
   rec.printCounts(map_ms);
   if (cfg.map_update.mode != MapUpdateMode::None) {
-    std::printf("  map update (%s): %llu points added; the map has %zu points%s%s\n",
+    std::printf("  map update (%s): %llu points added, %llu removed; the map has %zu points%s%s\n",
                 mapUpdateModeName(cfg.map_update.mode),
                 static_cast<unsigned long long>(localizer.map_updater.pointsAdded()),
+                static_cast<unsigned long long>(localizer.map_updater.pointsRemoved()),
                 localizer.map().points.size(), o.save_map.empty() ? "" : ", saved to ",
                 o.save_map.c_str());
   }
@@ -219,8 +241,17 @@ inline int runSpatial(int argc, char** argv) {
     if (!o.save_map.empty() && cfg.map_update.mode == MapUpdateMode::None)
       throw cli::BadInput("--save-map needs a map update (--map-update or map_update.mode)");
     if (!o.save_map.empty()) {
-      if (!cli::isPointCloudPath(o.save_map))
-        throw cli::BadInput("--save-map '" + o.save_map + "': must end in .pcd or .ply");
+      if (spatial_detail::isOctoMapPath(o.save_map)) {
+#ifndef DRL_HAVE_OCTOMAP
+        throw cli::BadInput("--save-map '" + o.save_map +
+                            "': this build has no OctoMap (drl::octomap); save .pcd or .ply");
+#endif
+        if (cfg.map_update.mode != MapUpdateMode::Occupancy)
+          throw cli::BadInput("--save-map '" + o.save_map +
+                              "': an OctoMap file needs --map-update occupancy");
+      } else if (!cli::isPointCloudPath(o.save_map)) {
+        throw cli::BadInput("--save-map '" + o.save_map + "': must end in .pcd, .ply, .bt or .ot");
+      }
       cli::requireOutputDirectory(o.save_map);
     }
     const PointCloud map_cloud = loadPointCloudFile(o.map);

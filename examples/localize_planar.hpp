@@ -36,6 +36,7 @@ struct PlanarOptions {
   std::optional<Pose2> initial_pose;  // none: the global stage finds the first pose
   bool quiet = false;
   bool odometry_only = false;  // baseline: dead reckoning from the initial pose, no registration
+  bool slam = false;           // --slam: no map; the first scan starts one (slamSeedGrid)
   double merge_window = 0.2;   // s: other lasers' scans older than this are not merged
 };
 

@@ -19,6 +19,7 @@
 
 #include "drl/io/map_server_writer.hpp"
 #include "drl/mapping/planar_map_updater.hpp"
+#include "drl/mapping/slam_seed_grid.hpp"
 #include "drl/pipeline/planar_localizer.hpp"
 #include "drl/replay/scan_replay.hpp"
 #include "drl/replay/tum_trajectory.hpp"
@@ -60,7 +61,19 @@ int replayPlanar(const PlanarOptions& o, const PlanarPipelineConfig& cfg, const 
     throw cli::BadInput("scan topic '" + o.scan_topics.front() + "' has no scans");
 
   const auto t_map = Clock::now();
-  L localizer = makePlanarLocalizer<L>(grid, cfg, std::move(global));
+  // --slam: the first scan that can be assembled becomes the map, at the initial pose.
+  OccupancyGrid seed;
+  if (o.slam) {
+    for (std::size_t k = 0; k < replay.size() && seed.cells.empty(); ++k) {
+      try {
+        seed = slamSeedGrid(replay.input(k).cloud->points, *o.initial_pose,
+                            cfg.map_update.slam_resolution);
+      } catch (const TransformError&) {
+      }
+    }
+    if (seed.cells.empty()) throw cli::BadInput("--slam: no scan could be assembled");
+  }
+  L localizer = makePlanarLocalizer<L>(o.slam ? seed : grid, cfg, std::move(global));
   localizer.tracking.useFirst(cfg.tracking.objective == PlanarObjective::PointToLine);
   localizer.recovery.useFirst(cfg.recovery.objective == PlanarObjective::PointToLine);
   const double map_ms = ms(t_map, Clock::now());
@@ -125,6 +138,11 @@ int replayPlanar(const PlanarOptions& o, const PlanarPipelineConfig& cfg, const 
     }
     std::printf("; the map has %zu points%s%s\n", localizer.map().points.size(),
                 o.save_map.empty() ? "" : ", saved to ", o.save_map.c_str());
+    if (o.slam) {
+      const OccupancyGrid& built = localizer.map_updater.occupancy()->grid();
+      std::printf("  slam: map of %d x %d cells of %.3f m (started at %d x %d)\n", built.width,
+                  built.height, built.resolution, seed.width, seed.height);
+    }
   }
   rec.printTimes();
   return 0;

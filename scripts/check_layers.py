@@ -6,6 +6,10 @@ include its own folder and any folder of a lower rank, never a sibling of the sa
   core < io, sensors, filters < search < registration < validation < global, mapping
        < pipeline < adapters < replay < eval < sim (tooling, tools/include)
 
+It also fails on a header that uses Eigen without including an Eigen header, itself or through
+the drl headers it includes: the header check (tests/headers) compiles each header alone but
+with <Eigen/Core> precompiled in front of it, so it could not see that mistake.
+
 Usage: check_layers.py [ROOT]   (ROOT defaults to the repository this script is in)
 """
 import pathlib
@@ -28,6 +32,7 @@ RANK = {
 # Libraries that only adapters (and tooling above them) may include.
 ADAPTER_ONLY = ("pcl/", "octomap/", "yaml-cpp/", "ros/", "tf2", "pybind11/", "png.h")
 INCLUDE = re.compile(r'^\s*#\s*include\s*[<"]([^>"]+)[>"]', re.M)
+COMMENT = re.compile(r'//[^\n]*|/\*.*?\*/', re.S)
 
 
 def headers(root):
@@ -43,6 +48,8 @@ def main():
     root = pathlib.Path(sys.argv[1] if len(sys.argv) > 1 else pathlib.Path(__file__).parent.parent)
     errors = []
     graph = {}
+    external = {}  # per header: the non-drl headers it includes itself
+    uses_eigen = {}
     known = dict(headers(root))
     for name, path in known.items():
         layer = name.split("/")[1]
@@ -51,6 +58,8 @@ def main():
             continue
         text = path.read_text()
         graph[name] = []
+        external[name] = set()
+        uses_eigen[name] = "Eigen::" in COMMENT.sub("", text)
         for line_no, line in enumerate(text.splitlines(), 1):
             m = INCLUDE.match(line)
             if not m:
@@ -69,6 +78,8 @@ def main():
             elif target.startswith(ADAPTER_ONLY) and RANK[layer] < RANK["adapters"]:
                 errors.append(f"{path}:{line_no}: '{layer}' includes <{target}>: third-party "
                               "libraries belong in adapters/")
+            else:
+                external[name].add(target)
     # Circles (includes of one folder among themselves are allowed, loops are not).
     state = {}
 
@@ -85,6 +96,25 @@ def main():
     for node in graph:
         if node not in state:
             visit(node, [node])
+    # Eigen reached through the header's own includes, transitively.
+    reach = {}
+
+    def externals(node, seen):
+        if node in reach:
+            return reach[node]
+        seen.add(node)
+        found = set(external.get(node, ()))
+        for nxt in graph.get(node, []):
+            if nxt not in seen:
+                found |= externals(nxt, seen)
+        reach[node] = found
+        return found
+
+    for name, path in known.items():
+        if uses_eigen.get(name) and not any(
+                t.startswith("Eigen/") for t in externals(name, set())):
+            errors.append(f"{path}: uses Eigen but includes no Eigen header (nor does any drl "
+                          "header it includes)")
     for e in errors:
         print(e)
     print(f"check_layers: {len(known)} headers, {sum(map(len, graph.values()))} drl includes, "

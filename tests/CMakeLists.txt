@@ -8,6 +8,10 @@ include(Catch)
 
 add_library(drl_catch_main OBJECT catch_main.cpp allocation_counter.cpp)
 target_link_libraries(drl_catch_main PUBLIC Catch2::Catch2 drl drl_project_options)
+# Catch2's main is a minute of compiling under the sanitizers and none of it is drl's code:
+# it is compiled without them (and unoptimised; an uninstrumented unit links into a
+# sanitized executable).
+set_source_files_properties(catch_main.cpp PROPERTIES COMPILE_OPTIONS "-fno-sanitize=all;-O0")
 
 # Tests that include PCL's adapters (point clouds, PCD/PLY files, filters, MLS).
 set(drl_tests_3d_sources test_depth_simulation.cpp test_filters_3d.cpp test_localize_3d.cpp
@@ -43,6 +47,10 @@ foreach(group IN LISTS drl_test_groups)
   if(NOT group STREQUAL "drl_tests_core")
     target_link_libraries(${group} PRIVATE drl::pcl)
     target_compile_definitions(${group} PRIVATE DRL_HAVE_PCL=1)
+  endif()
+  if(TARGET drl::octomap)
+    target_link_libraries(${group} PRIVATE drl::octomap)
+    target_compile_definitions(${group} PRIVATE DRL_HAVE_OCTOMAP=1)
   endif()
   # Real recordings live outside the repository; tests needing them skip when it is absent.
   target_compile_definitions(${group} PRIVATE DRL_SHARED_DIR="${DRL_SHARED_DIR}"

@@ -138,17 +138,26 @@ TEST_CASE("the map update's parameters override the defaults, bad ones are error
                 c);
   CHECK(c.map_update.mode == drl::MapUpdateMode::PointsInliers);  // unchanged by the rejections
 
-  // 6 DoF: point integration only; the occupancy keys and mode are refused by name.
+  // 6 DoF: point integration and occupancy voxels.
   drl::SpatialPipelineConfig sc;
   drl::loadSpatialConfig(
       writeYaml("smu.yaml", "map_update:\n  mode: points-outliers\n  voxel_size: 0.05\n"), sc);
   CHECK(sc.map_update.mode == drl::MapUpdateMode::PointsOutliers);
   CHECK(sc.map_update.points.voxel_size == Approx(0.05f));
+  drl::loadSpatialConfig(writeYaml("smo.yaml",
+                                   "map_update:\n  mode: occupancy\n  resolution: 0.1\n"
+                                   "  hit: 0.7\n"),
+                         sc);
+  CHECK(sc.map_update.mode == drl::MapUpdateMode::Occupancy);
+  CHECK(sc.map_update.occupancy.resolution == Approx(0.1));
+  CHECK(sc.map_update.occupancy.hit == Approx(0.7));
   CHECK_THROWS_WITH(
-      drl::loadSpatialConfig(writeYaml("smo.yaml", "map_update:\n  mode: occupancy\n"), sc),
-      MentionsAll({"map_update.mode", "not available in 6 DoF"}));
-  CHECK_THROWS_WITH(drl::loadSpatialConfig(writeYaml("smh.yaml", "map_update:\n  hit: 0.7\n"), sc),
-                    MentionsAll({"map_update.", "hit"}));
+      drl::loadSpatialConfig(writeYaml("smr.yaml", "map_update:\n  resolution: 0\n"), sc),
+      MentionsAll({"smr.yaml", "resolution"}));
+  // 3 DoF occupancy lives in the grid's cells: no voxel size there.
+  CHECK_THROWS_WITH(
+      drl::loadPlanarConfig(writeYaml("pmr.yaml", "map_update:\n  resolution: 0.1\n"), c),
+      MentionsAll({"map_update.", "resolution"}));
 }
 
 TEST_CASE("parameter files override only the keys present") {

@@ -19,6 +19,9 @@
 
 #include "../examples/localize_planar.hpp"
 #endif
+#ifdef DRL_HAVE_OCTOMAP
+#include <octomap/OcTree.h>
+#endif
 
 namespace test_localize_3d {
 
@@ -59,7 +62,7 @@ TEST_CASE("drl_localize_3d replays a simulated depth dataset") {
   // (Catch runs the test case body once per section).
   struct Setup {
     std::filesystem::path dir;
-    std::string map, data, pose;
+    std::string map, data, pose, fast;
   };
   static const Setup setup = [] {
     Setup st;
@@ -85,10 +88,14 @@ TEST_CASE("drl_localize_3d replays a simulated depth dataset") {
     pose << p0.translation().x() << " " << p0.translation().y() << " " << p0.translation().z()
          << " " << rpy[2] << " " << rpy[1] << " " << rpy[0];
     st.pose = pose.str();
+    // The runs that test the program rather than the documented parameters use a 4 cm
+    // nearest-point hash: 8 times fewer voxels to precompute under the sanitizers.
+    st.fast = (st.dir / "fast.yaml").string();
+    std::ofstream(st.fast) << "map:\n  search_resolution: 0.04\n";
     return st;
   }();
   const auto& dir = setup.dir;
-  const std::string &map = setup.map, &data = setup.data;
+  const std::string &map = setup.map, &data = setup.data, &fast = setup.fast;
   std::ostringstream pose;
   pose << setup.pose;
 
@@ -106,7 +113,7 @@ TEST_CASE("drl_localize_3d replays a simulated depth dataset") {
     const std::string traj2 = (dir / "est2.tum").string();
     const std::string cmd = "'" + exe + "' --dataset '" + data + "' --map '" + map +
                             "' --initial-pose '" + pose.str() + "' --trajectory '" + traj2 +
-                            "' --quiet > /dev/null";
+                            "' --config '" + fast + "' --quiet > /dev/null";
     CHECK(std::system(cmd.c_str()) == 0);
     CHECK(lines(traj2) == 10u);
   }
@@ -114,7 +121,7 @@ TEST_CASE("drl_localize_3d replays a simulated depth dataset") {
   SECTION("--map-update points-full integrates the clouds and --save-map writes the map") {
     const std::string saved = (dir / "updated.pcd").string();
     CHECK(run({"--dataset", data, "--map", map, "--initial-pose", pose.str(), "--map-update",
-               "points-full", "--save-map", saved, "--quiet"}) == 0);
+               "points-full", "--save-map", saved, "--config", fast, "--quiet"}) == 0);
     const drl::PointCloud original = drl::loadPointCloudFile(map);
     const drl::PointCloud updated = drl::loadPointCloudFile(saved);
     // New points only where a cloud point's 2 cm voxel held no map point: more than the map,
@@ -131,13 +138,28 @@ TEST_CASE("drl_localize_3d replays a simulated depth dataset") {
       kept += n.found() && n.squared_distance < 1e-8f;
     }
     CHECK(kept == original.size());
-    // 6 DoF has no occupancy update yet: asking for it is an error, not a silent no-op.
+    // Occupancy: the voxels saved as an OctoMap file (this scene is static: the map's voxels
+    // stay occupied); an OctoMap file needs the occupancy mode.
+    const std::string bt = (dir / "updated.bt").string();
+#ifdef DRL_HAVE_OCTOMAP
     CHECK(run({"--dataset", data, "--map", map, "--initial-pose", pose.str(), "--map-update",
-               "occupancy"}) == 2);
+               "occupancy", "--save-map", bt, "--config", fast, "--quiet"}) == 0);
+    octomap::OcTree octree(0.05);
+    REQUIRE(octree.readBinary(bt));
+    std::size_t occupied = 0;
+    for (auto it = octree.begin_leafs(); it != octree.end_leafs(); ++it)
+      occupied += octree.isNodeOccupied(*it);
+    CHECK(occupied > 1000u);  // the floor alone covers 8 000 voxels of 5 cm
+    CHECK(run({"--dataset", data, "--map", map, "--initial-pose", pose.str(), "--map-update",
+               "points-full", "--save-map", bt}) == 2);
+#else
+    CHECK(run({"--dataset", data, "--map", map, "--initial-pose", pose.str(), "--map-update",
+               "occupancy", "--save-map", bt}) == 2);  // no OctoMap in this build
+#endif
     const std::string occupancy = drl::test::writeScratchFile(
-        "localize_3d_config", "occupancy.yaml", "map_update:\n  mode: occupancy\n");
+        "localize_3d_config", "occupancy.yaml", "map_update:\n  mode: occupancy\n  hit: 0.3\n");
     CHECK(run({"--dataset", data, "--map", map, "--initial-pose", pose.str(), "--config",
-               occupancy}) == 2);
+               occupancy}) == 2);  // hit must be > 0.5
     CHECK(run({"--dataset", data, "--map", map, "--initial-pose", pose.str(), "--save-map",
                saved}) == 2);
     CHECK(run({"--dataset", data, "--map", map, "--initial-pose", pose.str(), "--map-update",
@@ -152,7 +174,7 @@ TEST_CASE("drl_localize_3d replays a simulated depth dataset") {
     CHECK(run({"--dataset", data, "--map", map, "--initial-pose", pose.str(), "--cloud-topic",
                "/x"}) == 2);
     CHECK(run({"--dataset", data, "--map", map, "--initial-pose", pose.str(), "--base-frame",
-               "nope"}) == 2);
+               "nope", "--config", fast}) == 2);
     CHECK(run({"--dataset", (dir / "missing").string(), "--map", map, "--initial-pose",
                pose.str()}) == 2);
     CHECK(run({"--dataset", data, "--map", map, "--initial-pose", pose.str(), "--frobnicate"}) ==

@@ -1,7 +1,6 @@
 // Map update (paper section 2.6): the search structures updated in place agree with rebuilt
 // ones; point integration de-duplicates and keeps NaN out; the occupancy updater clears what
 // has gone away and keeps the static map, inside a Localizer tracking a dynamic room.
-#include <sys/wait.h>
 
 #include <algorithm>
 #include <catch2/catch.hpp>
@@ -26,6 +25,7 @@
 #include <string>
 #include <vector>
 
+#include "circling_room_program.hpp"
 #include "planar_scene.hpp"
 #include "test_support.hpp"
 
@@ -405,14 +405,9 @@ TEST_CASE("drl_localize --map-update occupancy clears a stale box and saves the 
   // The world: the synthetic room. The robot circles its centre (radius 1.5 m, 12 s at 8 Hz,
   // NAV350-like laser, noisy odometry). The map it is given also holds a 0.4 m box at the
   // centre, which is not there: the saved map must have it cleared and keep the room.
-  const drl::OccupancyGrid world = drl::sim::makeSyntheticRoom(0.05);
-  const drl::sim::TrajectoryGenerator path(
-      drl::sim::circleCurve(1.5), drl::makePose2(6.0, 2.5, 0.0), drl::sim::SpeedLimits{}, 12.0);
-  drl::sim::SimulationConfig sim;
-  sim.duration = 12.0;
-  const drl::Dataset data = drl::sim::simulateDataset(world, drl::sim::motionOf(path), sim);
-  const auto dir = drl::test::scratchDir("map_update_program");
-  drl::writeDataset(data, (dir / "dataset").string());
+  const drl::test::CirclingRoomRun room = drl::test::circlingRoomRun("map_update_program");
+  const drl::OccupancyGrid& world = room.world;
+  const auto& dir = room.dir;
   drl::OccupancyGrid stale = world;
   std::vector<std::pair<int, int>> box;
   for (int j = 0; j < stale.height; ++j)
@@ -427,22 +422,9 @@ TEST_CASE("drl_localize --map-update occupancy clears a stale box and saves the 
   REQUIRE(box.size() == 64u);
   drl::writeOccupancyGrid(stale, (dir / "stale.yaml").string());
 
-  const drl::StampedPose& start = data.ground_truth.front();
-  std::ostringstream pose;
-  pose.precision(17);
-  pose << start.pose.translation().x() << ' ' << start.pose.translation().y() << ' '
-       << drl::yawOf(drl::toPose2(start.pose));
-  const std::string exe = std::string(DRL_BINARY_DIR) + "/examples/drl_localize";
   auto run = [&](const std::string& extra) {
-    const std::string cmd = "'" + exe + "' --dataset '" + (dir / "dataset").string() + "' --map '" +
-                            (dir / "stale.yaml").string() + "' --initial-pose '" + pose.str() +
-                            "' --quiet " + extra + " > '" + (dir / "out.txt").string() + "' 2>&1";
-    const int status = std::system(cmd.c_str());
-    std::ifstream out(dir / "out.txt");
-    std::stringstream text;
-    text << out.rdbuf();
-    UNSCOPED_INFO(cmd << "\n" << text.str());
-    return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+    return room.localize("--map '" + (dir / "stale.yaml").string() + "' --initial-pose '" +
+                         room.start_pose + "' " + extra);
   };
   const std::string saved = (dir / "updated.yaml").string();
   const std::string trajectory = (dir / "est.tum").string();
@@ -475,7 +457,7 @@ TEST_CASE("drl_localize --map-update occupancy clears a stale box and saves the 
   std::ifstream traj(trajectory);
   std::size_t poses = 0;
   for (std::string line; std::getline(traj, line);) poses += !line.empty() && line[0] != '#';
-  CHECK(poses + 2 >= data.scans.at("/scan").size());
+  CHECK(poses + 2 >= room.data.scans.at("/scan").size());
   std::ifstream diag(dir / "diag.csv");
   std::string header;
   std::getline(diag, header);

@@ -113,3 +113,5 @@ map_update:                     # paper section 2.6, docs/map_update.md: the map
   max_range: 0.0                # m, returns beyond this only clear their ray (0: no limit)
   clear_margin: 0.0             # m kept before each return (0: one cell)
   clear_width: 0.5              # cells: a ray clears cells it passes this close to the centre
+  grow: false                   # extend the grid where rays leave it (drl_localize --slam: on)
+  slam_resolution: 0.01         # m, cells of the map drl_localize --slam builds (13 bytes each)

@@ -104,11 +104,23 @@ escalation:
   max_odometry_rotation_deg: 90.0
 
 map_update:                     # paper section 2.6, docs/map_update.md: the map follows the world
-  mode: none                    # none | points-full | points-inliers | points-outliers
-                                # (the 6 DoF occupancy update is not available yet)
+  mode: none                    # none | points-full | points-inliers | points-outliers | occupancy
   min_interval: 0.0             # s between map updates (0: every accepted pose)
   min_translation: 0.0          # m moved since the last update (0: no limit)
   min_rotation_deg: 0.0         # turned since the last update (0: no limit)
+  # points-*: DRL's point integration; a new point per voxel, so loops do not grow the map
   voxel_size: 0.02              # m, de-duplication voxel: one new point per voxel
   inlier_distance: 0.05         # m, a cloud point nearer than this to the map is an inlier
-  normal_radius: 0.1            # m, neighbourhood of a new point's normal
+  normal_radius: 0.1            # m, neighbourhood of a new point's normal (also occupancy)
+  # occupancy: log-odds voxels, rays clear free space (OctoMap's sensor model, DRL's values)
+  resolution: 0.05              # m, occupancy voxel
+  hit: 0.6                      # probability of a voxel holding a return
+  miss: 0.45                    # probability of a voxel a ray crosses
+  clamp_min: 0.07
+  clamp_max: 0.99
+  occupied_threshold: 0.7
+  map_occupied: 0.75            # the loaded map's voxels (cleared after 2 misses)
+  map_free: 0.3                 # (3 DoF maps only: a point map has no free space)
+  max_range: 0.0                # m, returns beyond this only clear their ray (0: no limit)
+  clear_margin: 0.0             # m kept before each return (0: one voxel)
+  clear_width: 0.5              # voxels: a ray clears voxels it passes this close to the centre

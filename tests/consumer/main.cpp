@@ -1,15 +1,17 @@
-// Uses core types, a PCL cloud through the adapter, the transform buffer and a map_server map
-// through drl::io from the installed headers; exits non-zero if anything computes wrongly.
+// Uses core types, a PCL cloud through the adapter, the transform buffer, a map_server map
+// through drl::io and OctoMap's OcTree through drl::octomap, from the installed headers; exits
+// non-zero if anything computes wrongly.
 #include <pcl/point_types.h>
 
 #include <cmath>
 #include <cstdio>
-#include <filesystem>
-#include <fstream>
+#include <drl/adapters/octomap_occupancy.hpp>
 #include <drl/adapters/pcl_cloud.hpp>
 #include <drl/adapters/yaml_occupancy_grid.hpp>
 #include <drl/core/pose.hpp>
 #include <drl/core/transform_buffer.hpp>
+#include <filesystem>
+#include <fstream>
 
 int main() {
   pcl::PointCloud<pcl::PointNormal> cloud;
@@ -38,6 +40,15 @@ int main() {
   if (grid.width != 2 || grid.height != 1 || grid.at(0, 0) != drl::OccupancyGrid::kOccupied ||
       grid.at(1, 0) != drl::OccupancyGrid::kFree)
     return 3;
+  // One voxel scored as a hit in an OcTree store, from unknown: 0.6, 0.69, then 0.77, over
+  // the 0.7 occupancy threshold.
+  drl::OctoMapOccupancyVoxels voxels{drl::OccupancyModel{}};
+  const drl::VoxelKey key(3, -2, 1);
+  const float hit = static_cast<float>(drl::OccupancyModel::logit(0.6));
+  if (voxels.add(key, hit) != drl::VoxelState::Free) return 4;  // 0.6 < 0.7
+  if (voxels.add(key, hit) != drl::VoxelState::Free) return 5;  // 0.69 < 0.7
+  if (voxels.add(key, hit) != drl::VoxelState::Occupied) return 6;
+  if (voxels.state(drl::VoxelKey(0, 0, 0)) != drl::VoxelState::Unknown) return 7;
   std::printf("drl consumer: ok\n");
   return 0;
 }

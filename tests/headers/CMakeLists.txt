@@ -29,6 +29,10 @@ endforeach()
 add_library(drl_header_check OBJECT ${drl_header_sources})
 # Unused inline code is not emitted at -O0: the cost is parsing the header.
 target_compile_options(drl_header_check PRIVATE -O0 -g0)
+# Parsing <Eigen/Core> was half of each unit's time (2.4 of 4.3 s): it is parsed once, as a
+# precompiled header. What this hides, a header that uses Eigen without including it, is caught
+# by scripts/check_layers.py (the drl_layers test) instead.
+target_precompile_headers(drl_header_check PRIVATE <Eigen/Core>)
 # drl_warnings, not drl_project_options: whether a header compiles alone has nothing to do with
 # the sanitizers, and their flags made this check half again as expensive.
 target_link_libraries(drl_header_check PRIVATE drl_tooling drl_warnings)

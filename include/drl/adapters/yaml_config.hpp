@@ -72,7 +72,7 @@ inline void readPlanarSections(YamlSection& top, PlanarPipelineConfig& config) {
   g.checkNoUnknownKeys();
 
   readMapUpdate(top.section("map_update"), config.map_update, config.localizer.map_update,
-                /*occupancy_keys=*/true);
+                /*dimension=*/2);
 }
 
 /// Values no key rule catches; errors name the file and the key path.

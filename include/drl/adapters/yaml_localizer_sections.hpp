@@ -93,12 +93,11 @@ inline void readEscalation(YamlSection s, EscalationConfig& ec) {
   s.checkNoUnknownKeys();
 }
 
-/// The map update (paper section 2.6): mode, point integration and, with `occupancy_keys`
-/// (3 DoF; the 6 DoF occupancy update does not exist yet, so its keys would do nothing), the
-/// sensor model (MapUpdateConfig); how often (MapUpdateThrottle). Values are checked by
-/// MapUpdateConfig::validate, named by key.
+/// The map update (paper section 2.6) of a `dimension` (2 or 3) pipeline: mode, point
+/// integration and the occupancy sensor model (MapUpdateConfig; the voxel size in 3D only);
+/// how often (MapUpdateThrottle). Values are checked by MapUpdateConfig::validate, named by key.
 inline void readMapUpdate(YamlSection s, MapUpdateConfig& mc, MapUpdateThrottle& throttle,
-                          bool occupancy_keys) {
+                          int dimension) {
   std::map<std::string, MapUpdateMode> modes;
   for (const auto& entry : kMapUpdateModeNames) modes.emplace(entry.name, entry.value);
   s.enumField("mode", mc.mode, modes)
@@ -109,17 +108,19 @@ inline void readMapUpdate(YamlSection s, MapUpdateConfig& mc, MapUpdateThrottle&
       .field("inlier_distance", mc.points.inlier_distance)
       .field("normal_radius", mc.points.normal_radius);
   OccupancyModel& o = mc.occupancy;
-  if (occupancy_keys)
-    s.field("hit", o.hit)
-        .field("miss", o.miss)
-        .field("clamp_min", o.clamp_min)
-        .field("clamp_max", o.clamp_max)
-        .field("occupied_threshold", o.occupied_threshold)
-        .field("map_occupied", o.map_occupied)
-        .field("map_free", o.map_free)
-        .field("max_range", o.max_range)
-        .field("clear_margin", o.clear_margin)
-        .field("clear_width", o.clear_width);
+  s.field("hit", o.hit)
+      .field("miss", o.miss)
+      .field("clamp_min", o.clamp_min)
+      .field("clamp_max", o.clamp_max)
+      .field("occupied_threshold", o.occupied_threshold)
+      .field("map_occupied", o.map_occupied)
+      .field("map_free", o.map_free)
+      .field("max_range", o.max_range)
+      .field("clear_margin", o.clear_margin)
+      .field("clear_width", o.clear_width);
+  // 3 DoF occupancy lives in the map's own grid cells; 6 DoF in voxels of this size.
+  if (dimension == 3) s.field("resolution", o.resolution);
+  if (dimension == 2) s.field("grow", o.grow).field("slam_resolution", mc.slam_resolution);
   s.checkNoUnknownKeys();
   s.validated([&] {
     throttle.validate();

@@ -2,8 +2,8 @@
 // Loads a SpatialPipelineConfig (6 DoF) from a YAML parameter file: the sections only the 6 DoF
 // pipeline has (preprocessing, map, re-acquisition); the shared ones (and map_update, without
 // the occupancy keys) come from yaml_localizer_sections.hpp and the key rules from
-// yaml_section.hpp (every key must be known, keys present override the defaults). examples/config/spatial_default.yaml lists every
-// key with its default.
+// yaml_section.hpp (every key must be known, keys present override the defaults).
+// examples/config/spatial_default.yaml lists every key with its default.
 
 #include <map>
 #include <string>
@@ -67,7 +67,7 @@ inline void readSpatialSections(YamlSection& top, SpatialPipelineConfig& config)
 
   readEscalation(top.section("escalation"), config.localizer.escalation);
   readMapUpdate(top.section("map_update"), config.map_update, config.localizer.map_update,
-                /*occupancy_keys=*/false);
+                /*dimension=*/3);
 }
 
 /// Values no key rule catches; errors name the file.
@@ -76,9 +76,6 @@ inline void checkSpatialValues(const YamlSection& top, const SpatialPipelineConf
   top.validated([&] { config.reacquisition.validate(); });
   top.require(config.map.search_resolution > 0.0f, "map.search_resolution must be positive");
   top.require(config.map.voxel_size >= 0.0f, "map.voxel_size must be >= 0");
-  top.require(config.map_update.mode != MapUpdateMode::Occupancy,
-              "map_update.mode occupancy is not available in 6 DoF yet (points-full, "
-              "points-inliers, points-outliers)");
 }
 
 }  // namespace detail

@@ -75,6 +75,8 @@ struct OccupancyModel {
   double max_range = 0.0;      // m, returns further away clear their ray only (0: no limit)
   double clear_margin = 0.0;   // m, cells this close to the return are not cleared (0: one cell)
   double clear_width = 0.5;    // cells: a ray clears a cell it passes this close to the centre
+  double resolution = 0.05;    // m, 6 DoF occupancy voxels (3 DoF uses the map's grid cells)
+  bool grow = false;           // 3 DoF: extend the grid where rays leave it (SLAM: always)
 
   static double logit(double p) { return std::log(p / (1.0 - p)); }
 
@@ -98,6 +100,8 @@ struct OccupancyModel {
       throw Error("map_update: max_range and clear_margin must be >= 0");
     if (!(clear_width > 0.0 && clear_width <= 0.75))
       throw Error("map_update: clear_width must be in (0, 0.75] cells");
+    if (!(resolution > 0.0 && resolution < 1.0e3))
+      throw Error("map_update: resolution must be in (0, 1000) m");
   }
 };
 
@@ -108,6 +112,7 @@ struct MapUpdateConfig {
   MapUpdateMode mode = MapUpdateMode::None;
   OccupancyModel occupancy;
   PointIntegrationConfig points;
+  double slam_resolution = 0.01;  // m, cells of the grid a 3 DoF SLAM run builds
 
   /// The point integration's parameters with this mode (a point mode, or validate() throws).
   PointIntegrationConfig pointIntegration() const {
@@ -117,6 +122,8 @@ struct MapUpdateConfig {
   }
 
   void validate() const {
+    if (!(slam_resolution > 0.0 && slam_resolution < 1.0e3))
+      throw Error("map_update: slam_resolution must be in (0, 1000) m");
     if (mode == MapUpdateMode::Occupancy) occupancy.validate();
     if (mode != MapUpdateMode::None && mode != MapUpdateMode::Occupancy)
       pointIntegration().validate();

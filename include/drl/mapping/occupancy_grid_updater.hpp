@@ -18,11 +18,12 @@
 #include <vector>
 
 #include "drl/core/error.hpp"
+#include "drl/core/grid_growth.hpp"
 #include "drl/core/occupancy_grid.hpp"
 #include "drl/filters/grid_map_normals.hpp"
 #include "drl/mapping/map_update_config.hpp"
 #include "drl/mapping/map_updater.hpp"
-#include "drl/mapping/ray_traversal.hpp"
+#include "drl/mapping/ray_misses.hpp"
 #include "drl/search/nearest.hpp"
 
 namespace drl {
@@ -77,6 +78,7 @@ class OccupancyGridUpdater {
       scan_ = 1;
     }
     changed_.clear();
+    if (model_.grow) growFor(u);
     const Pose2 to_grid = grid_.origin.inverse(Eigen::Isometry);
     const double inv_res = 1.0 / grid_.resolution;
     const Eigen::Vector2d origin = to_grid * u.sensor_origin.head<2>();
@@ -123,23 +125,15 @@ class OccupancyGridUpdater {
       //    row: one crossing a line of cells (a removed wall, seen through) passes one or two,
       //    one running along it (grazing) passes many.
       const Eigen::Vector2d dir = (end - o) / cells;
-      run_.clear();
-      auto clear_run = [&] {
-        if (run_.size() <= 2)
-          for (const Eigen::Vector2i& c : run_) missNearCentre(c, o, dir);
-        run_.clear();
-      };
-      detail::traverseRay<2>(o, o + dir * stop, [&](const Eigen::Vector2i& c) {
-        if (!grid_.inside(c.x(), c.y())) return true;
-        if (log_odds_[index(c.x(), c.y())] >= occupied_) {
-          run_.push_back(c);
-        } else {
-          clear_run();
-          missNearCentre(c, o, dir);
-        }
-        return true;
-      });
-      clear_run();
+      auto miss = [&](const Eigen::Vector2i& c) { missNearCentre(c, o, dir); };
+      detail::scoreRayMisses<2>(
+          o, o + dir * stop, run_,
+          [&](const Eigen::Vector2i& c) {
+            if (!grid_.inside(c.x(), c.y())) return detail::RayCell::Outside;
+            return log_odds_[index(c.x(), c.y())] >= occupied_ ? detail::RayCell::Occupied
+                                                               : detail::RayCell::Other;
+          },
+          miss, miss);
     }
     if (changed_.empty()) return false;
     apply(map);
@@ -147,6 +141,42 @@ class OccupancyGridUpdater {
   }
 
  private:
+  /// With model.grow: extends the grid (unknown cells) so the sensor and every return within
+  /// max_range lie inside; rare (the growth adds a margin), O(grid) when it happens.
+  void growFor(const MapUpdate<Eigen::Vector2f>& u) {
+    const Pose2 to_grid = grid_.origin.inverse(Eigen::Isometry);
+    const Eigen::Vector2d origin = to_grid * u.sensor_origin.head<2>();
+    if (!origin.allFinite()) return;
+    const double max_range = model_.max_range > 0.0 ? model_.max_range : INFINITY;
+    Eigen::Vector2d lo = origin, hi = origin;
+    for (const Eigen::Vector2f& p : u.cloud) {
+      Eigen::Vector2d e = to_grid * p.cast<double>();
+      if (!e.allFinite()) continue;
+      const double range = (e - origin).norm();
+      if (range > max_range) e = origin + (e - origin) * (max_range / range);
+      lo = lo.cwiseMin(e);
+      hi = hi.cwiseMax(e);
+    }
+    const double inv = 1.0 / grid_.resolution;
+    auto cell = [&](const Eigen::Vector2d& v) {
+      const Eigen::Vector2d c = (v * inv).array().floor();
+      return Eigen::Vector2i(static_cast<int>(std::clamp(c.x(), -1e9, 1e9)),
+                             static_cast<int>(std::clamp(c.y(), -1e9, 1e9)));
+    };
+    const detail::GridGrowth g =
+        detail::growthToHold(grid_.width, grid_.height, cell(lo), cell(hi),
+                             static_cast<int>(std::ceil(2.0 * inv)), 4.0e8, "occupancy updater");
+    if (g.width == grid_.width && g.height == grid_.height) return;
+    detail::regrid(grid_.cells, grid_.width, grid_.height, g, OccupancyGrid::kUnknown);
+    detail::regrid(log_odds_, grid_.width, grid_.height, g, 0.0f);
+    detail::regrid(scored_, grid_.width, grid_.height, g, std::uint32_t{0});
+    detail::regrid(point_of_cell_, grid_.width, grid_.height, g, std::int32_t{-1});
+    grid_.origin =
+        grid_.origin * makePose2(-g.shift_i * grid_.resolution, -g.shift_j * grid_.resolution, 0.0);
+    grid_.width = g.width;
+    grid_.height = g.height;
+  }
+
   std::size_t index(int i, int j) const {
     return static_cast<std::size_t>(j) * static_cast<std::size_t>(grid_.width) +
            static_cast<std::size_t>(i);

@@ -16,9 +16,9 @@
 #include <vector>
 
 #include "drl/core/voxel_table.hpp"
-#include "drl/filters/pca_normal.hpp"
 #include "drl/mapping/map_update_config.hpp"
 #include "drl/mapping/map_updater.hpp"
+#include "drl/mapping/registered_normal.hpp"
 #include "drl/search/nearest.hpp"
 
 namespace drl {
@@ -65,7 +65,8 @@ class PointIntegration {
       // neighbours within normal_radius: most likely noise) is left out: point-to-plane
       // registration could not use it, and a saved map would lose its normals. Its voxel
       // stays open for a later update that sees more of the surface.
-      const Vec normal = with_normals ? normalAt(u, p) : Vec::Zero();
+      const Vec normal =
+          with_normals ? registeredPointNormal<Dim>(u, p, config_.normal_radius) : Vec::Zero();
       if (with_normals && normal == Vec::Zero()) continue;
       voxels_.insert(key, 0u);
       map.insertPoint(p, normal);
@@ -96,22 +97,6 @@ class PointIntegration {
       if (keyOf(p, key)) voxels_.insert(key, 0u);
     bound_ = true;
     revision_ = map.search.revision();
-  }
-
-  /// PCA normal of the registered points within normal_radius of p, facing the sensor; zero
-  /// with fewer than Dim neighbours. A linear scan: the integrated points are the few that
-  /// landed in new voxels, the registered cloud a preprocessed scan.
-  Vec normalAt(const MapUpdate<Vec>& u, const Vec& p) const {
-    const float r2 = config_.normal_radius * config_.normal_radius;
-    PcaAccumulator<Dim> acc;
-    for (const Vec& q : u.cloud)
-      if ((q - p).squaredNorm() <= r2) acc.add((q - p).template cast<double>());
-    if (acc.count() < static_cast<std::size_t>(Dim)) return Vec::Zero();
-    Eigen::Matrix<double, Dim, 1> n = pcaNormal<Dim>(acc.covariance()).normal;
-    const Eigen::Matrix<double, Dim, 1> to_sensor =
-        u.sensor_origin.template head<Dim>() - p.template cast<double>();
-    if (n.dot(to_sensor) < 0.0) n = -n;
-    return n.template cast<float>();
   }
 
   PointIntegrationConfig config_;

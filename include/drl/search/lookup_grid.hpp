@@ -21,6 +21,7 @@
 #include <vector>
 
 #include "drl/core/error.hpp"
+#include "drl/core/grid_growth.hpp"
 #include "drl/search/dynamic_brushfire.hpp"
 #include "drl/search/nearest.hpp"
 
@@ -206,35 +207,19 @@ class LookupGrid2 {
   /// inside, with a margin that makes growth rare for a map that keeps growing (SLAM).
   void growToCover(const Vec& p) {
     const float reach = max_distance_ + 1.5f * resolution;
-    const Vec lo = p - Vec::Constant(reach), hi = p + Vec::Constant(reach);
-    const Vec old_hi = origin_ + Vec(static_cast<float>(width_) * resolution,
-                                     static_cast<float>(height_) * resolution);
-    if ((lo.array() >= origin_.array()).all() && (hi.array() < old_hi.array()).all()) return;
-    const float margin = std::max(2.0f, 0.25f * (old_hi - origin_).maxCoeff());
-    const Vec new_lo = origin_.cwiseMin(lo - Vec::Constant(margin));
-    const Vec new_hi = old_hi.cwiseMax(hi + Vec::Constant(margin));
-    // Whole cells, so the old cells keep their centres.
-    const auto shift_i =
-        static_cast<std::int32_t>(std::ceil((origin_.x() - new_lo.x()) / resolution));
-    const auto shift_j =
-        static_cast<std::int32_t>(std::ceil((origin_.y() - new_lo.y()) / resolution));
-    const double w = std::ceil((new_hi.x() - origin_.x()) / resolution) + shift_i;
-    const double h = std::ceil((new_hi.y() - origin_.y()) / resolution) + shift_j;
-    if (w * h > 4.0e8) {
-      throw Error("lookup grid: growing the map past 400 M cells; use a coarser grid");
-    }
-    const auto nw = static_cast<std::int32_t>(w), nh = static_cast<std::int32_t>(h);
-    std::vector<std::int32_t> grown(static_cast<std::size_t>(nw) * static_cast<std::size_t>(nh),
-                                    -1);
-    for (std::int32_t j = 0; j < height_; ++j)
-      for (std::int32_t i = 0; i < width_; ++i)
-        grown[static_cast<std::size_t>(j + shift_j) * static_cast<std::size_t>(nw) +
-              static_cast<std::size_t>(i + shift_i)] = cells_[index(i, j)];
-    cells_.swap(grown);
+    auto cell = [&](const Vec& q) {
+      return Eigen::Vector2i(static_cast<int>(std::floor((q.x() - origin_.x()) / resolution)),
+                             static_cast<int>(std::floor((q.y() - origin_.y()) / resolution)));
+    };
+    const detail::GridGrowth g = detail::growthToHold(
+        width_, height_, cell(p - Vec::Constant(reach)), cell(p + Vec::Constant(reach)),
+        static_cast<int>(std::ceil(2.0f / resolution)), 4.0e8, "lookup grid");
+    if (g.width == width_ && g.height == height_) return;
+    detail::regrid(cells_, width_, height_, g, std::int32_t{-1});
     origin_ -=
-        Vec(static_cast<float>(shift_i) * resolution, static_cast<float>(shift_j) * resolution);
-    width_ = nw;
-    height_ = nh;
+        Vec(static_cast<float>(g.shift_i) * resolution, static_cast<float>(g.shift_j) * resolution);
+    width_ = g.width;
+    height_ = g.height;
   }
 
   std::vector<Vec> points_;
