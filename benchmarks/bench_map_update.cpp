@@ -8,6 +8,7 @@
 // the map (an object appears, then is gone again).
 #include <benchmark/benchmark.h>
 
+#include <chrono>
 #include <cmath>
 #include <cstdint>
 #include <random>
@@ -134,12 +135,24 @@ std::vector<std::vector<Eigen::Vector3f>> depthClouds() {
 const Eigen::Vector3d kDepthSensorOrigin(1.5, -1.0, 1.0);
 
 /// One updater.update(map, cloud) per iteration over the alternating depth clouds; after()
-/// follows each update (a rebuild, or nothing).
+/// follows each update (a rebuild, or nothing). The steady state is timed: one untimed pass
+/// over the clouds first, whose first update (an updater's one-time indexing of the map it
+/// is given, O(map)) is reported as first_update_ms.
 template <class Updater, class Map, class After>
 void updateEachIteration(benchmark::State& state, Updater& updater, Map& map, After after) {
   const auto clouds = depthClouds();
   drl::MapUpdate<Eigen::Vector3f> u;
   u.sensor_origin = kDepthSensorOrigin;
+  for (std::size_t k = 0; k < clouds.size(); ++k) {
+    const auto start = std::chrono::steady_clock::now();
+    u.cloud = clouds[k];
+    benchmark::DoNotOptimize(updater.update(map, u));
+    after();
+    if (k == 0)
+      state.counters["first_update_ms"] =
+          std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start)
+              .count();
+  }
   std::size_t k = 0;
   for (auto _ : state) {
     u.cloud = clouds[k++ % clouds.size()];

@@ -401,6 +401,58 @@ TEST_CASE("dynamic room, 3 DoF: the occupancy updater clears what was taken away
   CHECK(with_update.mean_error <= 1.10 * with_correct_map.mean_error);
 }
 
+TEST_CASE("bounded map: ten laps of point integration grow the map little after the first") {
+  // Localization mode with DRL's point integration (outliers, 2 cm voxel de-duplication):
+  // the same ellipse driven ten times in the room whose map lacks the cabinet (720 beams,
+  // 1 cm noise, noisy odometry). The first lap adds the cabinet; driving the loop again must
+  // not keep growing the map (the issue's bound: 5 % over the nine laps after the first).
+  using PointsUpdating =
+      drl::Override<drl::PlanarPolicies<>, drl::WithMapUpdater<drl::PointIntegration<2>>>;
+  const std::vector<drl::test::Segment> world = worldAt(0.0, false);
+  drl::PlanarPipelineConfig cfg;
+  cfg.map_update.mode = drl::MapUpdateMode::PointsOutliers;
+  auto loc = drl::makePlanarLocalizer<drl::Localizer<PointsUpdating>>(
+      rasterize5cm(drl::test::roomSegments()), cfg);
+  std::mt19937 rng(11);
+  std::normal_distribution<double> odo_noise(0.0, 0.005);
+  auto truth = [](double t) {
+    const double a = 0.25 * t;
+    return drl::makePose2(5.0 + 2.5 * std::cos(a), 2.7 + 1.2 * std::sin(a), a + M_PI / 2);
+  };
+  constexpr int kScansPerLap = 63;  // 25.1 s a lap at 2.5 Hz
+  constexpr double kDt = 2.0 * M_PI / 0.25 / kScansPerLap;
+  const std::size_t given_points = loc.map().points.size();
+  std::vector<std::size_t> after_lap;
+  loc.setPose(drl::toPose3(truth(0.0)), 0.0);
+  drl::Pose2 odometry = truth(0.0);
+  int accepted = 0, scans = 0;
+  for (int lap = 0; lap < 10; ++lap) {
+    for (int s = 0; s < kScansPerLap; ++s, ++scans) {
+      const double t = kDt * scans;
+      const drl::Pose2 gt = truth(t);
+      if (scans > 0) {
+        const drl::Pose2 step = truth(t - kDt).inverse(Eigen::Isometry) * gt;
+        odometry =
+            odometry * step * drl::makePose2(odo_noise(rng), odo_noise(rng), 0.2 * odo_noise(rng));
+      }
+      const auto scan = drl::test::scanFrom(world, gt, 720, 0.01, 5000 + scans);
+      const drl::UpdateReport rep = loc.update(scan, drl::toPose3(odometry), t);
+      if (!rep.accepted()) continue;
+      ++accepted;
+      CHECK((drl::toPose2(rep.pose).translation() - gt.translation()).norm() < 0.05);
+    }
+    after_lap.push_back(loc.map().points.size());
+  }
+  const double growth = static_cast<double>(after_lap.back() - after_lap.front()) /
+                        static_cast<double>(after_lap.front());
+  WARN("bounded map: " << accepted << "/" << scans << " accepted; map points: given "
+                       << given_points << ", after lap 1 " << after_lap.front() << ", after lap 10 "
+                       << after_lap.back() << " (+" << growth * 100 << " % after lap 1)");
+  CHECK(accepted >= scans - 2);
+  CHECK(after_lap.front() >= given_points + 20);  // the first lap integrated the cabinet
+  CHECK(growth <= 0.05);
+}
+
 TEST_CASE("drl_localize --map-update occupancy clears a stale box and saves the map") {
   // The world: the synthetic room. The robot circles its centre (radius 1.5 m, 12 s at 8 Hz,
   // NAV350-like laser, noisy odometry). The map it is given also holds a 0.4 m box at the
