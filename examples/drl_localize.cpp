@@ -83,13 +83,8 @@ void addOptions(CLI::App& app, drl::examples::PlanarOptions& o) {
                           "accepted poses, stamped with the time they refer to");
   drl::cli::addOutputFile(app, "--diagnostics", o.diagnostics, "OUT.csv",
                           "one row per update: status, metrics, stage times");
-  app.add_option("--map-update", o.map_update,
-                 "update the map from every accepted scan (paper section 2.6; overrides "
-                 "map_update.mode): none, points-full, points-inliers, points-outliers, "
-                 "occupancy (log-odds grid, rays clear what has gone away)")
-      ->check(
-          CLI::IsMember({"none", "points-full", "points-inliers", "points-outliers", "occupancy"}))
-      ->type_name("MODE");
+  drl::cli::addMapUpdateMode(app, o.map_update, "scan",
+                             "log-odds grid, rays clear what has gone away");
   drl::cli::addOutputFile(app, "--save-map", o.save_map, "OUT.yaml",
                           "the updated map at the end, as a map_server yaml + pgm "
                           "(needs a map update)");

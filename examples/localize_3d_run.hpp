@@ -105,13 +105,7 @@ inline void addOptions(CLI::App& app, Options& o) {
                      "accepted poses of the base in the map");
   cli::addOutputFile(app, "--diagnostics", o.diagnostics, "OUT.csv",
                      "one row per update: status, metrics, stage times");
-  app.add_option("--map-update", o.map_update,
-                 "update the map from every accepted cloud (paper section 2.6; overrides "
-                 "map_update.mode): none, points-full, points-inliers, points-outliers, "
-                 "occupancy (log-odds voxels with free-space clearing)")
-      ->check(
-          CLI::IsMember({"none", "points-full", "points-inliers", "points-outliers", "occupancy"}))
-      ->type_name("MODE");
+  cli::addMapUpdateMode(app, o.map_update, "cloud", "log-odds voxels with free-space clearing");
   cli::addOutputFile(app, "--save-map", o.save_map, "OUT.pcd|OUT.ply|OUT.bt|OUT.ot",
                      "the updated map at the end (needs a map update): its points as PCD / "
                      "PLY, or, with --map-update occupancy, its voxels as an OctoMap file");

@@ -190,4 +190,20 @@ CLI::Option* addRepeatable(CLI::App& app, const std::string& name, std::vector<T
   return app.add_option(name, values, help)->expected(1)->allow_extra_args(false)->take_all();
 }
 
+/// --map-update MODE (paper section 2.6), overriding the parameter file's map_update.mode;
+/// `updated` names what is integrated ("scan" or "cloud"), `occupancy` what the occupancy
+/// mode keeps.
+inline CLI::Option* addMapUpdateMode(CLI::App& app, std::string& mode, const std::string& updated,
+                                     const std::string& occupancy) {
+  return app
+      .add_option("--map-update", mode,
+                  "update the map from every accepted " + updated +
+                      " (paper section 2.6; overrides map_update.mode): none, points-full, "
+                      "points-inliers, points-outliers, occupancy (" +
+                      occupancy + ")")
+      ->check(
+          CLI::IsMember({"none", "points-full", "points-inliers", "points-outliers", "occupancy"}))
+      ->type_name("MODE");
+}
+
 }  // namespace drl::cli
