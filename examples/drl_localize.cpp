@@ -38,8 +38,8 @@ namespace {
 
 constexpr const char* kProgram = "drl_localize";
 
-/// A point-cloud map (.pcd / .ply) selects the 6 DoF pipeline, whose options differ: decided
-/// before parsing, from the value of --map.
+/// A point-cloud or OctoMap map (.pcd / .ply / .bt / .ot) selects the 6 DoF pipeline, whose options
+/// differ: decided before parsing, from the value of --map.
 bool spatialMapGiven(int argc, char** argv) {
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
@@ -51,7 +51,7 @@ bool spatialMapGiven(int argc, char** argv) {
     } else {
       continue;
     }
-    return drl::cli::isPointCloudPath(map);
+    return drl::cli::isSpatialMapPath(map);
   }
   return false;
 }

@@ -32,6 +32,7 @@
 #include <drl/replay/dataset.hpp>
 #include <drl/replay/tum_trajectory.hpp>
 #ifdef DRL_HAVE_OCTOMAP
+#include <drl/adapters/octomap_map_file.hpp>
 #include <drl/adapters/octomap_occupancy.hpp>
 #endif
 #include <filesystem>
@@ -59,10 +60,9 @@ using SpatialReplayLocalizer = Localizer<SpatialReplayPolicies>;
 
 namespace spatial_detail {
 
-/// --save-map OUT.bt / OUT.ot: the occupancy voxels as an OctoMap file.
+/// --map / --save-map FILE.bt or FILE.ot: an OctoMap file (drl::octomap).
 inline bool isOctoMapPath(const std::string& path) {
-  const std::string ext = std::filesystem::path(path).extension().string();
-  return ext == ".bt" || ext == ".ot";
+  return cli::isSpatialMapPath(path) && !cli::isPointCloudPath(path);
 }
 
 struct Options {
@@ -81,13 +81,17 @@ inline void addOptions(CLI::App& app, Options& o) {
                  "dataset with a cloud stream (drl_simulate_depth, rosbag_to_dataset)")
       ->required()
       ->type_name("DIR");
-  app.add_option("--map", o.map, "point map, .pcd or .ply (normals used when present)")
+  app.add_option("--map", o.map,
+                 "point map, .pcd or .ply (normals used when present), or an OctoMap file, .bt "
+                 "or .ot (the centres of its occupied voxels)")
       ->required()
       ->type_name("FILE")
       ->check(CLI::Validator(
           [](std::string& s) -> std::string {
-            return cli::isPointCloudPath(s) ? ""
-                                            : "must be a .pcd or .ply point map, got '" + s + "'";
+            return cli::isSpatialMapPath(s)
+                       ? ""
+                       : "must be a .pcd or .ply point map or a .bt or .ot OctoMap, got '" + s +
+                             "'";
           },
           ""));
   cli::addPose(app, "--initial-pose", o.initial,
@@ -248,7 +252,18 @@ inline int runSpatial(int argc, char** argv) {
       }
       cli::requireOutputDirectory(o.save_map);
     }
-    const PointCloud map_cloud = loadPointCloudFile(o.map);
+    PointCloud map_cloud;
+    if (spatial_detail::isOctoMapPath(o.map)) {
+#ifdef DRL_HAVE_OCTOMAP
+      // A .ot file holds log-odds, classified with the parameters' occupancy threshold.
+      map_cloud = loadOctoMapFile(o.map, cfg.map_update.occupancy.occupied_threshold).occupied;
+#else
+      throw cli::BadInput("--map '" + o.map +
+                          "': this build has no OctoMap (drl::octomap); use a .pcd or .ply map");
+#endif
+    } else {
+      map_cloud = loadPointCloudFile(o.map);
+    }
     if (map_cloud.empty()) throw cli::BadInput("map '" + o.map + "' has no valid point");
     const Dataset data = readDataset(o.dataset);
     return spatial_detail::replay(o, cfg, map_cloud, data, spatial_detail::cloudTopic(o, data));

@@ -175,6 +175,13 @@ inline bool isPointCloudPath(const std::string& path) {
   return ext == ".pcd" || ext == ".ply";
 }
 
+/// A map for the 6 DoF pipeline: a point cloud (.pcd / .ply) or an OctoMap file (.bt / .ot,
+/// read through drl::octomap).
+inline bool isSpatialMapPath(const std::string& path) {
+  const std::string ext = std::filesystem::path(path).extension().string();
+  return isPointCloudPath(path) || ext == ".bt" || ext == ".ot";
+}
+
 /// A file the program writes (--trajectory OUT.tum), opened up front with openOutput()
 /// (program_report.hpp) so that a bad path fails before the work.
 inline CLI::Option* addOutputFile(CLI::App& app, const std::string& name, std::string& path,

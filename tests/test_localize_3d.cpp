@@ -1,7 +1,9 @@
 // drl_localize_3d's run function (examples/localize_3d_run.hpp, the object code drl_localize
 // links) on a short simulated depth dataset of the built-in synthetic scene: a trajectory and
 // diagnostics come out, bad input exits with 2.
+#include <algorithm>
 #include <catch2/catch.hpp>
+#include <cmath>
 #include <cstdlib>
 #include <drl/sim/camera_trajectory.hpp>
 #include <drl/sim/depth_dataset_simulator.hpp>
@@ -15,6 +17,8 @@
 #include "test_support.hpp"
 #ifdef DRL_HAVE_PCL
 #include <drl/adapters/pcl_io.hpp>
+#include <drl/replay/dataset.hpp>
+#include <drl/replay/tum_trajectory.hpp>
 #include <drl/search/kdtree.hpp>
 
 #include "../examples/localize_planar.hpp"
@@ -150,6 +154,37 @@ TEST_CASE("drl_localize_3d replays a simulated depth dataset") {
     for (auto it = octree.begin_leafs(); it != octree.end_leafs(); ++it)
       occupied += octree.isNodeOccupied(*it);
     CHECK(occupied > 1000u);  // the floor alone covers 8 000 voxels of 5 cm
+    // The saved voxels as the map (their centres), with the validation scaled to the voxel
+    // (a cloud point lies up to half a voxel from the nearest centre: measured inlier RMSE
+    // 3.2 cm at 5 cm). Tracking stays within one voxel of the ground truth: the map is
+    // quantised, and this scene's surfaces lie on voxel faces, the worst case (half a voxel
+    // on each axis, 4.3 cm); a voxel misplaced by the loader would add a whole one.
+    const std::string voxel_config = drl::test::writeScratchFile(
+        "localize_3d_voxel_map", "voxel_map.yaml",
+        "map:\n  search_resolution: 0.04\n"
+        "tracking_validation:\n  inlier_distance: 0.08\n  max_inlier_rmse: 0.04\n"
+        "recovery_validation:\n  inlier_distance: 0.08\n  max_inlier_rmse: 0.04\n");
+    const std::string traj_bt = (dir / "est_bt.tum").string();
+    CHECK(run({"--dataset", data, "--map", bt, "--initial-pose", pose.str(), "--trajectory",
+               traj_bt, "--config", voxel_config, "--quiet"}) == 0);
+    const drl::Trajectory estimated = drl::readTumTrajectory(traj_bt);
+    const drl::Trajectory truth = drl::readDataset(data).ground_truth;
+    REQUIRE(estimated.size() == 10u);
+    REQUIRE_FALSE(truth.empty());
+    double worst = 0.0;
+    for (const drl::StampedPose& e : estimated) {
+      const auto closest = std::min_element(
+          truth.begin(), truth.end(), [&](const drl::StampedPose& a, const drl::StampedPose& b) {
+            return std::abs(a.stamp - e.stamp) < std::abs(b.stamp - e.stamp);
+          });
+      worst = std::max(worst, (e.pose.translation() - closest->pose.translation()).norm());
+    }
+    INFO("worst position error against the .bt map: " << worst << " m");
+    CHECK(worst < 0.05);
+    std::ofstream(dir / "truncated.bt", std::ios::binary)
+        << "# Octomap OcTree binary file\nid OcTree\nsize 5\nres 0.05\ndata\n\x03";
+    CHECK(run({"--dataset", data, "--map", (dir / "truncated.bt").string(), "--initial-pose",
+               pose.str()}) == 2);
     CHECK(run({"--dataset", data, "--map", map, "--initial-pose", pose.str(), "--map-update",
                "points-full", "--save-map", bt}) == 2);
 #else

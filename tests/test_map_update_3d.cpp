@@ -2,18 +2,25 @@
 // voxels and with OctoMap's OcTree as the store.
 #include <catch2/catch.hpp>
 #include <cmath>
+#include <drl/io/octomap_file_check.hpp>
 #include <drl/mapping/occupancy_voxel_updater.hpp>
 #include <drl/mapping/occupancy_voxels.hpp>
 #include <drl/search/spatial_map.hpp>
 #include <drl/search/voxel_hash.hpp>
 #include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <memory>
 #include <random>
+#include <set>
+#include <string>
+#include <tuple>
 #include <utility>
 #include <vector>
 
 #include "test_support.hpp"
 #ifdef DRL_HAVE_OCTOMAP
+#include <drl/adapters/octomap_map_file.hpp>
 #include <drl/adapters/octomap_occupancy.hpp>
 #endif
 
@@ -136,5 +143,162 @@ TEST_CASE("occupancy voxels: the hashed store and OctoMap's agree, and bad input
   bad.hit = 0.4;
   CHECK_THROWS_WITH(drl::HashedOccupancyVoxels(bad), Catch::Contains("hit"));
 }
+
+namespace {
+
+// A .bt file by hand: `levels` inner nodes down child 0 of each level, then a node whose child
+// 0 is an occupied leaf. 15 levels put the leaf at OctoMap's finest level (depth 16); 16 go
+// one level deeper than OctoMap's keys reach.
+std::string chainBinaryTree(int levels, std::size_t nodes_in_header) {
+  std::string bytes = "# Octomap OcTree binary file\nid OcTree\nsize " +
+                      std::to_string(nodes_in_header) + "\nres 0.1\ndata\n";
+  for (int level = 0; level < levels; ++level) bytes += std::string{'\x03', '\x00'};  // 11
+  bytes += std::string{'\x02', '\x00'};  // child 0: occupied leaf (OctoMap's "01": bit 1 set)
+  return bytes;
+}
+
+std::string readBytes(const std::filesystem::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
+}  // namespace
+
+TEST_CASE("OctoMap files: the node stream is checked before OctoMap reads it") {
+  // A single occupied voxel at the end of 16 levels: 16 inner nodes and the leaf.
+  const std::string good = chainBinaryTree(15, 17);
+  const drl::OctoMapFileHeader h = drl::checkOctoMapFile(good, "chain.bt");
+  CHECK(h.binary);
+  CHECK(h.nodes == 17u);
+  CHECK(h.resolution == 0.1);
+  CHECK_THROWS_WITH(drl::checkOctoMapFile(chainBinaryTree(16, 18), "deep.bt"),
+                    Catch::Contains("deep.bt") && Catch::Contains("deeper than"));
+  CHECK_THROWS_WITH(drl::checkOctoMapFile(chainBinaryTree(15, 18), "count.bt"),
+                    Catch::Contains("says 18 nodes, the data holds 17"));
+  CHECK_THROWS_WITH(drl::checkOctoMapFile(good + "x", "stray.bt"),
+                    Catch::Contains("1 stray bytes"));
+  // Every truncation is refused, in the header or inside the node stream.
+  for (std::size_t n = 0; n < good.size(); ++n)
+    CHECK_THROWS_WITH(drl::checkOctoMapFile(std::string_view(good).substr(0, n), "cut.bt"),
+                      Catch::Contains("cut.bt"));
+  const auto edited = [&](const std::string& from, const std::string& to) {
+    std::string bytes = good;
+    bytes.replace(bytes.find(from), from.size(), to);
+    return bytes;
+  };
+  CHECK_THROWS_WITH(drl::checkOctoMapFile(edited("# Octomap", "# Octopus"), "a.bt"),
+                    Catch::Contains("line 1: not an OctoMap file"));
+  CHECK_THROWS_WITH(drl::checkOctoMapFile(edited("id OcTree", "id ColorOcTree"), "a.bt"),
+                    Catch::Contains("ColorOcTree"));
+  CHECK_THROWS_WITH(drl::checkOctoMapFile(edited("id OcTree\n", ""), "a.bt"),
+                    Catch::Contains("no 'id' line"));
+  CHECK_THROWS_WITH(drl::checkOctoMapFile(edited("res 0.1", "res 0"), "a.bt"),
+                    Catch::Contains("line 4: res '0'"));
+  CHECK_THROWS_WITH(drl::checkOctoMapFile(edited("res 0.1", "res nan"), "a.bt"),
+                    Catch::Contains("res 'nan'"));
+  CHECK_THROWS_WITH(drl::checkOctoMapFile(edited("size 17", "size -17"), "a.bt"),
+                    Catch::Contains("size '-17' is not a node count"));
+  CHECK_THROWS_WITH(drl::checkOctoMapFile(edited("size 17", "size 17k"), "a.bt"),
+                    Catch::Contains("size '17k'"));
+  CHECK_THROWS_WITH(drl::checkOctoMapFile(edited("size 17\n", "size 17\ncolour 1\n"), "a.bt"),
+                    Catch::Contains("line 4: unknown header keyword 'colour'"));
+  CHECK_THROWS_WITH(drl::checkOctoMapFile(edited("data\n", "dat\n"), "a.bt"),
+                    Catch::Contains("unknown header keyword 'dat'"));
+#ifdef DRL_HAVE_OCTOMAP
+  // The hand-made file reads in OctoMap as the voxel drl says it is: key 0 on every axis,
+  // centre (0 - 2^15 + 0.5) * 0.1 m.
+  const std::filesystem::path dir = drl::test::scratchDir("octomap_files");
+  std::ofstream(dir / "chain.bt", std::ios::binary) << good;
+  const drl::OctoMapMap chain = drl::loadOctoMapFile(dir / "chain.bt");
+  REQUIRE(chain.occupied.size() == 1u);
+  CHECK(chain.occupied.points[0].isApprox(Eigen::Vector3f::Constant(-3276.75f)));
+  CHECK(chain.free_voxels == 0u);
+#endif
+}
+
+#ifdef DRL_HAVE_OCTOMAP
+TEST_CASE("OctoMap files load as point maps voxel for voxel; bad files are a clear error") {
+  // Occupied voxels: a floor patch and a 2x2x2 block aligned to its parent (OctoMap prunes it
+  // into one leaf one level up, which the loader expands again); free voxels above the floor.
+  const drl::OccupancyModel model;
+  drl::OctoMapOccupancyVoxels store(model);
+  std::set<std::tuple<int, int, int>> occupied;
+  for (int y = 0; y < 10; ++y)
+    for (int x = -5; x < 5; ++x) {
+      store.seedOccupied(drl::VoxelKey(x, y, 0));
+      occupied.emplace(x, y, 0);
+      for (int z = 1; z < 4; ++z) store.add(drl::VoxelKey(x, y, z), -1.0f);
+    }
+  for (int z = 4; z < 6; ++z)
+    for (int y = 20; y < 22; ++y)
+      for (int x = 20; x < 22; ++x) {
+        store.seedOccupied(drl::VoxelKey(x, y, z));
+        occupied.emplace(x, y, z);
+      }
+  bool pruned = false;
+  for (auto it = store.tree().begin_leafs(); it != store.tree().end_leafs(); ++it)
+    pruned |= it.getDepth() < store.tree().getTreeDepth();
+  REQUIRE(pruned);
+  const std::filesystem::path dir = drl::test::scratchDir("octomap_maps");
+  for (const char* name : {"map.bt", "map.ot"}) {
+    INFO(name);
+    store.save(dir / name);
+    const drl::OctoMapMap map = drl::loadOctoMapFile(dir / name, model.occupied_threshold);
+    CHECK(map.resolution == model.resolution);
+    CHECK(map.free_voxels == 300u);
+    std::set<std::tuple<int, int, int>> loaded;
+    for (const Eigen::Vector3f& p : map.occupied.points) {
+      const Eigen::Vector3f k = p / static_cast<float>(model.resolution);
+      loaded.emplace(static_cast<int>(std::floor(k.x())), static_cast<int>(std::floor(k.y())),
+                     static_cast<int>(std::floor(k.z())));
+      // a voxel centre, not a corner
+      CHECK((k - k.array().floor().matrix() - Eigen::Vector3f::Constant(0.5f)).norm() < 1e-3f);
+    }
+    CHECK(map.occupied.size() == occupied.size());
+    CHECK(loaded == occupied);
+  }
+  // Every truncation of the saved files is refused, naming the file: OctoMap itself reads a
+  // truncated .ot as a smaller tree without an error.
+  for (const char* name : {"map.bt", "map.ot"}) {
+    const std::string bytes = readBytes(dir / name);
+    const std::filesystem::path cut = dir / (std::string("cut") + name);
+    std::size_t refused = 0, tried = 0;
+    for (std::size_t n = 0; n < bytes.size(); n += 7) {
+      std::ofstream(cut, std::ios::binary) << bytes.substr(0, n);
+      ++tried;
+      try {
+        (void)drl::loadOctoMapFile(cut);
+      } catch (const drl::Error& e) {
+        refused += std::string(e.what()).find(cut.string()) != std::string::npos;
+      }
+    }
+    CHECK(refused == tried);
+  }
+  // A log-odds that is not a number in a .ot file; a .bt file named .ot; no occupied voxel;
+  // a missing file, a directory, another extension.
+  std::string ot = readBytes(dir / "map.ot");
+  const drl::OctoMapFileHeader header = drl::checkOctoMapFile(ot, "map.ot");
+  const float nan = NAN;
+  ot.replace(header.data_offset, sizeof nan, reinterpret_cast<const char*>(&nan), sizeof nan);
+  std::ofstream(dir / "nan.ot", std::ios::binary) << ot;
+  CHECK_THROWS_WITH(drl::loadOctoMapFile(dir / "nan.ot"), Catch::Contains("non-finite log-odds"));
+  std::filesystem::copy_file(dir / "map.bt", dir / "renamed.ot");
+  CHECK_THROWS_WITH(drl::loadOctoMapFile(dir / "renamed.ot"),
+                    Catch::Contains("a binary tree in a file named .ot"));
+  drl::OctoMapOccupancyVoxels free_only(model);
+  free_only.add(drl::VoxelKey(1, 2, 3), -1.0f);
+  free_only.save(dir / "free.bt");
+  CHECK_THROWS_WITH(drl::loadOctoMapFile(dir / "free.bt"), Catch::Contains("no occupied voxel"));
+  CHECK_THROWS_WITH(drl::loadOctoMapFile(dir / "absent.bt"), Catch::Contains("no such file"));
+  std::filesystem::create_directories(dir / "folder.bt");
+  CHECK_THROWS_WITH(drl::loadOctoMapFile(dir / "folder.bt"), Catch::Contains("not a regular file"));
+  std::filesystem::copy_file(dir / "map.bt", dir / "map.pcd");
+  CHECK_THROWS_WITH(drl::loadOctoMapFile(dir / "map.pcd"), Catch::Contains("end in .bt or .ot"));
+  // The bound on expanded voxels (a few bytes of pruned leaves can describe a solid
+  // kilometre) is an error, not a partial map.
+  CHECK_THROWS_WITH(drl::loadOctoMapFile(dir / "map.bt", 0.5, 50),
+                    Catch::Contains("more than 50 occupied voxels"));
+}
+#endif
 
 }  // namespace test_map_update_3d
