@@ -4,11 +4,16 @@ drl_add_programs()
 
 # The 6 DoF program (runSpatial) is compiled once and linked by drl_localize (for .pcd / .ply
 # maps), drl_localize_3d and the tests that call it as a function (tests/test_localize_3d.cpp).
+# The map's MLS smoothing (map.mls_radius) is compiled once too (shared/map_smoothing.hpp).
 if(TARGET drl::pcl)
+  add_library(drl_map_smoothing OBJECT shared/map_smoothing.cpp)
+  drl_program_settings(drl_map_smoothing)
+  target_link_libraries(drl_map_smoothing PUBLIC drl::pcl)
   add_library(drl_localize_spatial OBJECT shared/localize_spatial.cpp)
   drl_program_settings(drl_localize_spatial)
-  target_link_libraries(drl_localize PRIVATE drl_localize_spatial)
-  target_link_libraries(drl_localize_3d PRIVATE drl_localize_spatial)
+  foreach(program drl_localize drl_localize_3d)
+    target_link_libraries(${program} PRIVATE drl_localize_spatial drl_map_smoothing)
+  endforeach()
   if(TARGET drl::octomap)  # --save-map OUT.bt / OUT.ot
     target_link_libraries(drl_localize_spatial PUBLIC drl::octomap)
     target_compile_definitions(drl_localize_spatial PRIVATE DRL_HAVE_OCTOMAP=1)

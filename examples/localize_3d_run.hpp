@@ -42,6 +42,7 @@
 
 #include "either_registration.hpp"
 #include "localize_recorder.hpp"
+#include "shared/map_smoothing.hpp"
 #include "program_options.hpp"
 #include "program_report.hpp"
 
@@ -136,7 +137,17 @@ inline int replay(const Options& o, const SpatialPipelineConfig& cfg, const Poin
   const bool have_odom = tf.hasFrame(o.odom_frame);
 
   const auto t_map = Clock::now();
-  SpatialReplayLocalizer localizer = makeSpatialLocalizer<SpatialReplayLocalizer>(map_cloud, cfg);
+  // map.mls_radius: the map's points smoothed first (the time counts as building the map).
+  PointCloud smoothed;
+  if (cfg.map.mls_radius > 0.0) {
+    smoothed = smoothMap(map_cloud, cfg.map);
+    if (smoothed.empty())
+      throw cli::BadInput("map '" + o.map + "': MLS smoothing left no point (map.mls_radius " +
+                          std::to_string(cfg.map.mls_radius) +
+                          " m holds fewer than 3 neighbours of any point)");
+  }
+  SpatialReplayLocalizer localizer = makeSpatialLocalizer<SpatialReplayLocalizer>(
+      cfg.map.mls_radius > 0.0 ? smoothed : map_cloud, cfg);
   localizer.tracking.useFirst(cfg.tracking.objective == SpatialObjective::PointToPlane);
   localizer.recovery.useFirst(cfg.recovery.objective == SpatialObjective::PointToPlane);
   const double map_ms = ms(t_map, Clock::now());
@@ -186,6 +197,10 @@ inline int replay(const Options& o, const SpatialPipelineConfig& cfg, const Poin
     savePointCloudFile(out, o.save_map);
   }
   rec.printCounts(map_ms);
+  if (cfg.map.mls_radius > 0.0)
+    std::printf("  map smoothed by MLS (radius %g m, order %d): %zu -> %zu points\n",
+                cfg.map.mls_radius, cfg.map.mls_polynomial_order, map_cloud.size(),
+                smoothed.size());
   if (cfg.map_update.mode != MapUpdateMode::None) {
     std::printf("  map update (%s): %llu points added, %llu removed; the map has %zu points%s%s\n",
                 mapUpdateModeName(cfg.map_update.mode),

@@ -63,12 +63,17 @@ foreach(group IN LISTS drl_test_groups)
   # of CPU, four in one unit about 1.4 times one. Each file keeps its helpers apart by putting
   # everything after its includes in a namespace named after the file (test_<name>).
   set_target_properties(${group} PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 4)
+  # A test name ctest cannot pass back to Catch (a ';' splits it) would match no test case
+  # and pass without running: that is a failure.
   catch_discover_tests(${group} TEST_PREFIX "${group}: " WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}
-                       PROPERTIES ENVIRONMENT "DRL_TOOLS_DIR=${PROJECT_BINARY_DIR}/tools")
+                       PROPERTIES ENVIRONMENT "DRL_TOOLS_DIR=${PROJECT_BINARY_DIR}/tools"
+                                  FAIL_REGULAR_EXPRESSION "No test cases matched")
 endforeach()
 # test_localize_3d calls the 6 DoF program as a function: the object code drl_localize links.
+# MLS (the map's smoothing, tested in test_filters_3d) in its one unit: see
+# examples/shared/map_smoothing.hpp.
 if(TARGET drl_localize_spatial)
-  target_link_libraries(drl_tests_3d PRIVATE drl_localize_spatial CLI11::CLI11)
+  target_link_libraries(drl_tests_3d PRIVATE drl_localize_spatial drl_map_smoothing CLI11::CLI11)
 endif()
 # The programs the tests run (through DRL_TOOLS_DIR / DRL_BINARY_DIR) are built with them.
 add_custom_target(drl_tests)

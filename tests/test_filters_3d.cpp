@@ -16,7 +16,7 @@
 #include <random>
 #include <vector>
 #ifdef DRL_HAVE_PCL
-#include <drl/adapters/pcl_mls.hpp>
+#include "../examples/shared/map_smoothing.hpp"
 #endif
 
 namespace test_filters_3d {
@@ -351,9 +351,10 @@ TEST_CASE("MLS smoothing flattens a noisy plane") {
     map.points.push_back(p + V3(0, 0, 0.004f * static_cast<float>(drl::sim::standardNormal(rng))));
     map.normals.emplace_back(0, 0, -1);  // the smoothed normals must follow this orientation
   }
-  drl::MlsOptions options;
-  options.search_radius = 0.04;
-  const drl::PointCloud smooth = drl::smoothMls(map, options);
+  // Through the programs' map smoothing (map.mls_radius), the one unit that compiles PCL's MLS.
+  drl::SpatialMapConfig options;
+  options.mls_radius = 0.04;
+  const drl::PointCloud smooth = drl::examples::smoothMap(map, options);
   REQUIRE(smooth.size() > map.size() * 95 / 100);
   REQUIRE(smooth.hasNormals());
   double before = 0.0, after = 0.0;
@@ -369,7 +370,11 @@ TEST_CASE("MLS smoothing flattens a noisy plane") {
   after = std::sqrt(after / static_cast<double>(smooth.size()));
   INFO("rms height before " << before << ", after " << after);
   CHECK(after < 0.4 * before);
-  CHECK_THROWS_AS(drl::smoothMls(map, drl::MlsOptions{0.0, 2, true}), drl::Error);
+  options.mls_radius = 0.0;
+  CHECK_THROWS_AS(drl::examples::smoothMap(map, options), drl::Error);
+  options.mls_radius = 0.04;
+  options.mls_polynomial_order = 7;
+  CHECK_THROWS_AS(drl::examples::smoothMap(map, options), drl::Error);
 }
 #endif
 

@@ -7,6 +7,7 @@
 #include <cstdlib>
 #include <drl/sim/camera_trajectory.hpp>
 #include <drl/sim/depth_dataset_simulator.hpp>
+#include <drl/sim/random.hpp>
 #include <drl/sim/synthetic_scene.hpp>
 #include <filesystem>
 #include <fstream>
@@ -47,6 +48,30 @@ void writePly(const std::string& path, const drl::PointCloud& c) {
     const Eigen::Vector3f n = c.hasNormals() ? c.normals[i] : Eigen::Vector3f::UnitZ();
     out << c.points[i].transpose() << " " << n.transpose() << "\n";
   }
+}
+
+struct PositionErrors {
+  double mean = 0.0, worst = 0.0;
+};
+
+/// Position error of each pose of a TUM trajectory against the dataset's ground truth at the
+/// nearest stamp; requires the 10 poses of the test's 10 clouds.
+PositionErrors positionErrors(const std::string& tum, const std::string& dataset) {
+  const drl::Trajectory estimated = drl::readTumTrajectory(tum);
+  const drl::Trajectory truth = drl::readDataset(dataset).ground_truth;
+  REQUIRE(estimated.size() == 10u);
+  REQUIRE_FALSE(truth.empty());
+  PositionErrors errors;
+  for (const drl::StampedPose& e : estimated) {
+    const auto closest = std::min_element(
+        truth.begin(), truth.end(), [&](const drl::StampedPose& a, const drl::StampedPose& b) {
+          return std::abs(a.stamp - e.stamp) < std::abs(b.stamp - e.stamp);
+        });
+    const double error = (e.pose.translation() - closest->pose.translation()).norm();
+    errors.mean += error / static_cast<double>(estimated.size());
+    errors.worst = std::max(errors.worst, error);
+  }
+  return errors;
 }
 
 std::size_t lines(const std::string& path) {
@@ -167,18 +192,8 @@ TEST_CASE("drl_localize_3d replays a simulated depth dataset") {
     const std::string traj_bt = (dir / "est_bt.tum").string();
     CHECK(run({"--dataset", data, "--map", bt, "--initial-pose", pose.str(), "--trajectory",
                traj_bt, "--config", voxel_config, "--quiet"}) == 0);
-    const drl::Trajectory estimated = drl::readTumTrajectory(traj_bt);
-    const drl::Trajectory truth = drl::readDataset(data).ground_truth;
-    REQUIRE(estimated.size() == 10u);
-    REQUIRE_FALSE(truth.empty());
-    double worst = 0.0;
-    for (const drl::StampedPose& e : estimated) {
-      const auto closest = std::min_element(
-          truth.begin(), truth.end(), [&](const drl::StampedPose& a, const drl::StampedPose& b) {
-            return std::abs(a.stamp - e.stamp) < std::abs(b.stamp - e.stamp);
-          });
-      worst = std::max(worst, (e.pose.translation() - closest->pose.translation()).norm());
-    }
+    const PositionErrors bt_errors = positionErrors(traj_bt, data);
+    const double worst = bt_errors.worst;
     INFO("worst position error against the .bt map: " << worst << " m");
     CHECK(worst < 0.05);
     std::ofstream(dir / "truncated.bt", std::ios::binary)
@@ -199,6 +214,35 @@ TEST_CASE("drl_localize_3d replays a simulated depth dataset") {
                saved}) == 2);
     CHECK(run({"--dataset", data, "--map", map, "--initial-pose", pose.str(), "--map-update",
                "points-full", "--save-map", (dir / "updated.xyz").string()}) == 2);
+  }
+
+  SECTION("map.mls_radius smooths a noisy map before tracking") {
+    // The map's points moved along their normals by 1 cm of noise (a map built from depth
+    // frames has thick walls). Measured: 4.0 mm mean position error against the clean map,
+    // 8.9 mm against the noisy one, 3.5 mm against the noisy one smoothed.
+    drl::PointCloud noisy = drl::loadPointCloudFile(map);
+    auto rng = drl::sim::makeRng(11, 0);
+    for (std::size_t i = 0; i < noisy.size(); ++i)
+      noisy.points[i] +=
+          0.01f * static_cast<float>(drl::sim::standardNormal(rng)) * noisy.normals[i];
+    const std::string noisy_map = (dir / "noisy.ply").string();
+    writePly(noisy_map, noisy);
+    const std::string smooth = drl::test::writeScratchFile(
+        "localize_3d_mls", "mls.yaml", "map:\n  search_resolution: 0.04\n  mls_radius: 0.06\n");
+    const auto mean_error = [&](const std::string& config) {
+      const std::string traj = (dir / "mls.tum").string();
+      CHECK(run({"--dataset", data, "--map", noisy_map, "--initial-pose", pose.str(), "--config",
+                 config, "--trajectory", traj, "--quiet"}) == 0);
+      return positionErrors(traj, data).mean;
+    };
+    const double raw = mean_error(fast), smoothed = mean_error(smooth);
+    INFO("mean position error against the noisy map " << raw << " m, smoothed " << smoothed
+                                                      << " m");
+    CHECK(smoothed < 0.6 * raw);
+    const std::string bad = drl::test::writeScratchFile("localize_3d_mls_bad", "mls_bad.yaml",
+                                                        "map:\n  mls_radius: -0.1\n");
+    CHECK(run({"--dataset", data, "--map", map, "--initial-pose", pose.str(), "--config", bad}) ==
+          2);
   }
 
   SECTION("bad input exits with 2") {

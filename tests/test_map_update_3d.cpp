@@ -217,7 +217,7 @@ TEST_CASE("OctoMap files: the node stream is checked before OctoMap reads it") {
 }
 
 #ifdef DRL_HAVE_OCTOMAP
-TEST_CASE("OctoMap files load as point maps voxel for voxel; bad files are a clear error") {
+TEST_CASE("OctoMap files load as point maps voxel for voxel, and bad files are a clear error") {
   // Occupied voxels: a floor patch and a 2x2x2 block aligned to its parent (OctoMap prunes it
   // into one leaf one level up, which the loader expands again); free voxels above the floor.
   const drl::OccupancyModel model;

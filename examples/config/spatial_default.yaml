@@ -15,6 +15,8 @@ preprocessing:                  # sensor cloud (paper section 2.2), one fused pa
   seed: 42
 
 map:
+  mls_radius: 0.0               # m, MLS smoothing of the map's points first (3-5 x their spacing); 0 = off
+  mls_polynomial_order: 2       # 0 = local plane, 2 = quadratic surface
   voxel_size: 0.0               # m, map downsampling; 0 keeps the file's points and normals
   normal_neighbours: 16         # PCA normals when the map file has none
   search_resolution: 0.02       # m, voxel of the precomputed nearest-point hash

@@ -5,6 +5,7 @@
 // yaml_section.hpp (every key must be known, keys present override the defaults).
 // examples/config/spatial_default.yaml lists every key with its default.
 
+#include <cmath>
 #include <map>
 #include <string>
 #include <vector>
@@ -39,7 +40,9 @@ inline void readSpatialSections(YamlSection& top, SpatialPipelineConfig& config)
   p.checkNoUnknownKeys();
 
   auto m = top.section("map");
-  m.field("voxel_size", config.map.voxel_size)
+  m.field("mls_radius", config.map.mls_radius)
+      .field("mls_polynomial_order", config.map.mls_polynomial_order)
+      .field("voxel_size", config.map.voxel_size)
       .field("normal_neighbours", config.map.normal_neighbours)
       .field("search_resolution", config.map.search_resolution);
   m.checkNoUnknownKeys();
@@ -76,6 +79,10 @@ inline void checkSpatialValues(const YamlSection& top, const SpatialPipelineConf
   top.validated([&] { config.reacquisition.validate(); });
   top.require(config.map.search_resolution > 0.0f, "map.search_resolution must be positive");
   top.require(config.map.voxel_size >= 0.0f, "map.voxel_size must be >= 0");
+  top.require(std::isfinite(config.map.mls_radius) && config.map.mls_radius >= 0.0,
+              "map.mls_radius must be >= 0 (0: no smoothing)");
+  top.require(config.map.mls_polynomial_order >= 0 && config.map.mls_polynomial_order <= 5,
+              "map.mls_polynomial_order must be in 0 .. 5");
 }
 
 }  // namespace detail

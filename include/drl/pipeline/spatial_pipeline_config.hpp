@@ -17,7 +17,12 @@ namespace drl {
 enum class SpatialObjective { PointToPlane, PointToPoint };
 
 struct SpatialMapConfig {
-  float voxel_size = 0.0f;               // m, map downsampling before anything else; 0 = keep all
+  // Moving-least-squares smoothing of the map file's points (thick, noisy walls of a map built
+  // from depth frames), before anything else: a PCL step, applied where the map is loaded
+  // through drl::pcl (drl_localize_3d; drl/adapters/pcl_mls.hpp). 0 = off.
+  double mls_radius = 0.0;               // m, neighbourhood of the fit (3 - 5 x the point spacing)
+  int mls_polynomial_order = 2;          // 0 = local plane, 2 = quadratic surface
+  float voxel_size = 0.0f;               // m, map downsampling (after MLS); 0 = keep all
   std::uint32_t normal_neighbours = 16;  // PCA normals when the map file has none
   float search_resolution = 0.02f;       // m, voxel of the precomputed nearest-point hash
 };
