@@ -42,9 +42,9 @@
 
 #include "either_registration.hpp"
 #include "localize_recorder.hpp"
-#include "shared/map_smoothing.hpp"
 #include "program_options.hpp"
 #include "program_report.hpp"
+#include "shared/map_smoothing.hpp"
 
 namespace drl::examples {
 

@@ -55,6 +55,10 @@ int replayPlanar(const PlanarOptions& o, const PlanarPipelineConfig& cfg, const 
   ScanAssemblyConfig ac = cfg.assembly;
   ac.target_frame = o.base_frame;
   ac.fixed_frame = o.odom_frame;
+  // map_update.no_return_range: the assembler places the ends of the beams that returned
+  // nothing, the occupancy updater clears along them.
+  if (cfg.map_update.mode == MapUpdateMode::Occupancy)
+    ac.no_return_range = static_cast<float>(cfg.map_update.occupancy.no_return_range);
   ScanReplay replay(data, o.scan_topics, ac);
   replay.merge_window = o.merge_window;
   if (replay.size() == 0)
@@ -102,6 +106,7 @@ int replayPlanar(const PlanarOptions& o, const PlanarPipelineConfig& cfg, const 
       rec.pose(in.stamp, *odom_origin * in.odometry);
       continue;
     }
+    localizer.map_updater.setNoReturnBeams(*in.no_return_ends);
     const UpdateReport r = localizer.update(*in.cloud, in.odometry, in.stamp);
     if (r.ambiguous()) ++ambiguous;
     if (r.accepted() && !first_pose) first_pose = k;

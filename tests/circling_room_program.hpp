@@ -12,6 +12,7 @@
 #include <drl/sim/trajectory_generator.hpp>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <sstream>
 #include <string>
 
@@ -40,10 +41,13 @@ struct CirclingRoomRun {
   }
 };
 
-/// The circling run written to scratch directory `name`.
-inline CirclingRoomRun circlingRoomRun(const std::string& name) {
+/// The circling run written to scratch directory `name`; `edit_world` may change the room
+/// the scans are simulated in (e.g. open a door in it).
+inline CirclingRoomRun circlingRoomRun(const std::string& name,
+                                       const std::function<void(OccupancyGrid&)>& edit_world = {}) {
   CirclingRoomRun run;
   run.world = sim::makeSyntheticRoom(0.05);
+  if (edit_world) edit_world(run.world);
   const sim::TrajectoryGenerator path(sim::circleCurve(1.5), makePose2(6.0, 2.5, 0.0),
                                       sim::SpeedLimits{}, 12.0);
   sim::SimulationConfig config;

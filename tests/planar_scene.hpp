@@ -23,9 +23,9 @@ inline std::vector<Segment> roomSegments() {
     if (closed) s.push_back({p.back(), p.front()});
   };
   poly({{0, 0}, {10, 0}, {10, 6}, {0, 6}}, true);
-  poly({{2, 1}, {3, 1}, {3, 1.6}, {2, 1.6}}, true);          // box
-  poly({{7, 4}, {7.4, 4}, {7.4, 4.4}, {7, 4.4}}, true);      // pillar
-  poly({{5, 6}, {5, 4.5}, {6.5, 4.5}}, false);               // L-shaped wall
+  poly({{2, 1}, {3, 1}, {3, 1.6}, {2, 1.6}}, true);      // box
+  poly({{7, 4}, {7.4, 4}, {7.4, 4.4}, {7, 4.4}}, true);  // pillar
+  poly({{5, 6}, {5, 4.5}, {6.5, 4.5}}, false);           // L-shaped wall
   return s;
 }
 
@@ -51,7 +51,8 @@ inline OccupancyGrid rasterize(const std::vector<Segment>& segs, double res = 0.
 }
 
 /// Distance along a ray to the nearest segment (infinity when none).
-inline double castRay(const std::vector<Segment>& segs, const Eigen::Vector2d& o, const Eigen::Vector2d& d) {
+inline double castRay(const std::vector<Segment>& segs, const Eigen::Vector2d& o,
+                      const Eigen::Vector2d& d) {
   double best = std::numeric_limits<double>::infinity();
   for (const auto& s : segs) {
     const Eigen::Vector2d e = s.b - s.a;
@@ -67,7 +68,8 @@ inline double castRay(const std::vector<Segment>& segs, const Eigen::Vector2d& o
 
 /// A 360 degree scan (points in the robot frame) from `pose`, with Gaussian range noise.
 inline std::vector<Eigen::Vector3f> scanFrom(const std::vector<Segment>& segs, const Pose2& pose,
-                                             int beams = 720, double noise = 0.0, unsigned seed = 1) {
+                                             int beams = 720, double noise = 0.0,
+                                             unsigned seed = 1) {
   std::mt19937 rng(seed);
   std::normal_distribution<double> n(0.0, noise > 0 ? noise : 1.0);
   std::vector<Eigen::Vector3f> out;
@@ -77,7 +79,8 @@ inline std::vector<Eigen::Vector3f> scanFrom(const std::vector<Segment>& segs, c
     double r = castRay(segs, pose.translation(), d);
     if (!std::isfinite(r) || r > 30.0) continue;
     if (noise > 0) r += n(rng);
-    out.emplace_back(static_cast<float>(r * std::cos(a)), static_cast<float>(r * std::sin(a)), 0.0f);
+    out.emplace_back(static_cast<float>(r * std::cos(a)), static_cast<float>(r * std::sin(a)),
+                     0.0f);
   }
   return out;
 }

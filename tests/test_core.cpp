@@ -7,7 +7,6 @@
 
 namespace test_core {
 
-
 TEST_CASE("SE(2) and SE(3) helpers round-trip") {
   const drl::Pose2 p = drl::makePose2(1.0, -2.0, 3.0);
   CHECK(drl::yawOf(p) == Approx(3.0));
@@ -57,7 +56,8 @@ TEST_CASE("transform buffer interpolates along a chain and refuses extrapolation
   tf.setStatic("base", "laser", drl::makePose3(0.5, 0, 2.0, 0, 0, 0));
   tf.add("odom", "base", 10.0, drl::toPose3(drl::makePose2(0, 0, 0)));
   tf.add("odom", "base", 12.0, drl::toPose3(drl::makePose2(2, 0, std::numbers::pi / 2)));
-  tf.add("/odom", "/base", 11.0, drl::toPose3(drl::makePose2(1, 0, std::numbers::pi / 4)));  // out of order, leading '/'
+  tf.add("/odom", "/base", 11.0,
+         drl::toPose3(drl::makePose2(1, 0, std::numbers::pi / 4)));  // out of order, leading '/'
 
   const drl::Pose3 odom_laser = tf.lookup("odom", "laser", 11.5);
   // base at t=11.5: x = 1.5, yaw = 3pi/8 ; laser is 0.5 ahead of base along its heading.
@@ -79,7 +79,8 @@ TEST_CASE("transform buffer interpolates along a chain and refuses extrapolation
 
   tf.add("world", "elsewhere", 0.0, drl::Pose3::Identity());
   CHECK_THROWS_AS(tf.lookup("odom", "elsewhere", 11.0), drl::TransformError);
-  CHECK_THROWS_AS(tf.add("laser", "odom", 11.0, drl::Pose3::Identity()), drl::TransformError);  // cycle
+  CHECK_THROWS_AS(tf.add("laser", "odom", 11.0, drl::Pose3::Identity()),
+                  drl::TransformError);  // cycle
   drl::Pose3 bad = drl::Pose3::Identity();
   bad.translation().x() = std::nan("");
   CHECK_THROWS_AS(tf.add("odom", "base", 13.0, bad), drl::TransformError);

@@ -39,7 +39,9 @@ drl::PlanarPipelineConfig untimedConfig() {
   return c;
 }
 
-Localizer makeLocalizer() { return drl::makePlanarLocalizer<Localizer>(world().grid, untimedConfig()); }
+Localizer makeLocalizer() {
+  return drl::makePlanarLocalizer<Localizer>(world().grid, untimedConfig());
+}
 
 }  // namespace
 
@@ -57,7 +59,8 @@ TEST_CASE("initial pose off by 0.3 m and 10 degrees converges within 5 updates")
     const double t = 0.125 * k;
     const auto scan = drl::test::scanFrom(world().segs, truthAt(t), 1440, 0.005, k + 1);
     const auto r = loc.update(scan, odom0_inv * drl::toPose3(truthAt(t)), t);
-    INFO("update " << k << " status " << drl::toString(r.status) << " error " << err(r.pose, truthAt(t)));
+    INFO("update " << k << " status " << drl::toString(r.status) << " error "
+                   << err(r.pose, truthAt(t)));
     CHECK(drl::isFinite(r.pose));
     if (r.accepted() && err(r.pose, truthAt(t)) < 0.05 && first_good < 0) first_good = k;
   }
@@ -78,7 +81,7 @@ TEST_CASE("tracking along a path: occlusion and clutter") {
     const double t = 0.125 * k;
     auto scan = drl::test::scanFrom(world().segs, truthAt(t), 1440, 0.005, k);
     const bool blocked = k > 10 && k <= 25;  // a 90-degree sector of beams blocked
-    const bool clutter = k > 25;            // 30 % of the points replaced by fake obstacles
+    const bool clutter = k > 25;             // 30 % of the points replaced by fake obstacles
     if (blocked) {
       std::erase_if(scan, [](const Eigen::Vector3f& p) {
         const double a = std::atan2(p.y(), p.x());
@@ -113,7 +116,8 @@ TEST_CASE("tracking along a path: occlusion and clutter") {
 
 TEST_CASE("a 1 m odometry jump is recovered") {
   Localizer loc = makeLocalizer();
-  loc.config.escalation.max_odometry_translation = 5.0;  // believe the jump, so recovery must fix it
+  loc.config.escalation.max_odometry_translation =
+      5.0;  // believe the jump, so recovery must fix it
   loc.setPose(drl::toPose3(truthAt(0.0)), 0.0);
   const drl::Pose3 odom0_inv = drl::toPose3(truthAt(0.0)).inverse();
   const drl::Pose3 jump = drl::toPose3(drl::makePose2(1.0, 0.0, 0.0));
@@ -125,9 +129,10 @@ TEST_CASE("a 1 m odometry jump is recovered") {
     const auto scan = drl::test::scanFrom(world().segs, truthAt(t), 1440, 0.005, k);
     const auto r = loc.update(scan, odom, t);
     INFO("update " << k << " status " << drl::toString(r.status) << " tracking reasons "
-                    << drl::rejectReasonsToString(r.tracking_validation.reasons) << " final reasons "
-                    << drl::rejectReasonsToString(r.validation.reasons) << " inliers " << r.validation.inlier_ratio
-                    << " correction " << r.validation.correction_translation);
+                   << drl::rejectReasonsToString(r.tracking_validation.reasons) << " final reasons "
+                   << drl::rejectReasonsToString(r.validation.reasons) << " inliers "
+                   << r.validation.inlier_ratio << " correction "
+                   << r.validation.correction_translation);
     if (k == 4) {
       CHECK(r.status == drl::Status::Recovered);
       recovered = r.status == drl::Status::Recovered;

@@ -401,6 +401,110 @@ TEST_CASE("dynamic room, 3 DoF: the occupancy updater clears what was taken away
   CHECK(with_update.mean_error <= 1.10 * with_correct_map.mean_error);
 }
 
+namespace {
+
+/// The room without furniture but for a pillar and an L-shaped wall; its right wall has a
+/// 1.5 m doorway (y 2.25 .. 3.75), closed by a door in the map and open in the world, onto
+/// space with nothing within the laser's range.
+std::vector<drl::test::Segment> doorRoom(bool door_closed) {
+  std::vector<drl::test::Segment> s = {
+      {{0, 0}, {10, 0}},     {{0, 0}, {0, 6}},   {{0, 6}, {10, 6}},     {{10, 0}, {10, 2.25}},
+      {{10, 3.75}, {10, 6}}, {{5, 6}, {5, 4.5}}, {{5, 4.5}, {6.5, 4.5}}};
+  for (const auto& [a, b] : {std::pair{Eigen::Vector2d(7, 4), Eigen::Vector2d(7.4, 4)},
+                             {{7.4, 4}, {7.4, 4.4}},
+                             {{7.4, 4.4}, {7, 4.4}},
+                             {{7, 4.4}, {7, 4}}})
+    s.push_back({a, b});
+  if (door_closed) s.push_back({{10, 2.25}, {10, 3.75}});
+  return s;
+}
+
+struct DoorRun {
+  int accepted = 0, wrong = 0, scans = 0;
+  double door_cleared = 0.0, static_kept = 0.0;
+};
+
+/// Drives the dynamic room's ellipse with an 8 m laser against the map with the door closed;
+/// beams with no return within 8 m give their ends at 8 m (as ScanAssembler does with
+/// no_return_range 8), handed to the updater before each update.
+DoorRun driveThroughDoorway(double no_return_range) {
+  const drl::OccupancyGrid given = rasterize5cm(doorRoom(true));
+  const drl::OccupancyGrid now = rasterize5cm(doorRoom(false));
+  drl::PlanarPipelineConfig cfg;
+  cfg.map_update.occupancy.no_return_range = no_return_range;
+  auto loc = drl::makePlanarLocalizer<drl::Localizer<Updating>>(given, cfg);
+  const std::vector<drl::test::Segment> world = doorRoom(false);
+  std::mt19937 rng(7);
+  std::normal_distribution<double> noise(0.0, 0.01);
+  auto truth = [](double t) {
+    const double a = 0.25 * t;
+    return drl::makePose2(5.0 + 2.5 * std::cos(a), 2.7 + 1.2 * std::sin(a), a + M_PI / 2);
+  };
+  loc.setPose(drl::toPose3(truth(0.0)), 0.0);
+  DoorRun r;
+  std::vector<Eigen::Vector3f> scan, ends;
+  for (int k = 0; k < 120; ++k) {
+    const double t = 0.1 * k;
+    const drl::Pose2 gt = truth(t);
+    scan.clear();
+    ends.clear();
+    for (int i = 0; i < 720; ++i) {
+      const double a = 2.0 * M_PI * i / 720;
+      const Eigen::Vector2d d = gt.linear() * Eigen::Vector2d(std::cos(a), std::sin(a));
+      const double range = drl::test::castRay(world, gt.translation(), d);
+      const Eigen::Vector3f beam(static_cast<float>(std::cos(a)), static_cast<float>(std::sin(a)),
+                                 0.0f);
+      if (range <= 8.0)
+        scan.push_back(static_cast<float>(range + noise(rng)) * beam);
+      else
+        ends.push_back(8.0f * beam);
+    }
+    loc.map_updater.setNoReturnBeams(ends);
+    const drl::UpdateReport rep = loc.update(scan, drl::toPose3(gt), t);  // exact odometry
+    ++r.scans;
+    if (!rep.accepted()) continue;
+    ++r.accepted;
+    r.wrong += (drl::toPose2(rep.pose).translation() - gt.translation()).norm() > 0.05;
+  }
+  std::size_t door = 0, cleared = 0, kept_cells = 0, kept = 0;
+  const drl::OccupancyGrid& g = loc.map_updater.grid();
+  for (int j = 0; j < given.height; ++j)
+    for (int i = 0; i < given.width; ++i) {
+      if (given.at(i, j) != drl::OccupancyGrid::kOccupied) continue;
+      const bool occupied_now = g.at(i, j) == drl::OccupancyGrid::kOccupied;
+      if (now.at(i, j) != drl::OccupancyGrid::kOccupied) {
+        ++door;
+        cleared += !occupied_now;
+      } else {
+        ++kept_cells;
+        kept += occupied_now;
+      }
+    }
+  REQUIRE(door > 20);  // the door: 1.5 m of 5 cm cells
+  r.door_cleared = static_cast<double>(cleared) / static_cast<double>(door);
+  r.static_kept = static_cast<double>(kept) / static_cast<double>(kept_cells);
+  return r;
+}
+
+}  // namespace
+
+TEST_CASE("a door opened onto space beyond the laser's range: beams with no return clear it") {
+  // Every beam through the open doorway returns nothing: only no_return_range clears the door.
+  const DoorRun with = driveThroughDoorway(8.0), without = driveThroughDoorway(0.0);
+  WARN("no_return_range 8 m: " << with.accepted << "/" << with.scans << " accepted, door "
+                               << with.door_cleared * 100 << " % cleared, static cells kept "
+                               << with.static_kept * 100 << " %; off: door "
+                               << without.door_cleared * 100 << " % cleared, static kept "
+                               << without.static_kept * 100 << " %");
+  CHECK(with.wrong == 0);
+  CHECK(without.wrong == 0);
+  CHECK(with.accepted >= with.scans - 2);
+  CHECK(with.door_cleared >= 0.95);
+  CHECK(without.door_cleared <= 0.05);
+  CHECK(with.static_kept >= 0.99);
+  CHECK(without.static_kept >= 0.99);
+}
+
 TEST_CASE("bounded map: ten laps of point integration grow the map little after the first") {
   // Localization mode with DRL's point integration (outliers, 2 cm voxel de-duplication):
   // the same ellipse driven ten times in the room whose map lacks the cabinet (720 beams,
@@ -521,6 +625,53 @@ TEST_CASE("drl_localize --map-update occupancy clears a stale box and saves the 
   // A save that cannot be written is an error (exit 2), not a success without a map.
   CHECK(run("--map-update occupancy --save-map /proc/drl_no_such_dir/updated.yaml") == 2);
   CHECK_FALSE(std::filesystem::exists("/proc/drl_no_such_dir/updated.yaml"));
+}
+
+TEST_CASE("drl_localize: map_update.no_return_range clears a door opened onto the outside") {
+  // In the world the room's right wall has a doorway (y 1.0 .. 2.2) onto nothing: the beams
+  // through it return nothing (+inf). The map has the wall closed. Only with no_return_range
+  // does the saved map show the doorway open.
+  std::vector<std::pair<int, int>> door;
+  const drl::test::CirclingRoomRun room =
+      drl::test::circlingRoomRun("map_update_door", [&](drl::OccupancyGrid& world) {
+        for (int j = 0; j < world.height; ++j)
+          for (int i = 0; i < world.width; ++i) {
+            const Eigen::Vector2d c = world.cellCenter(i, j);
+            if (c.x() > 12.0 && c.y() > 1.0 && c.y() < 2.2 &&
+                world.at(i, j) == drl::OccupancyGrid::kOccupied) {
+              world.at(i, j) = drl::OccupancyGrid::kFree;
+              door.emplace_back(i, j);
+            }
+          }
+      });
+  REQUIRE(door.size() >= 40u);  // 1.2 m of a 3-cell wall
+  const auto& dir = room.dir;
+  drl::writeOccupancyGrid(drl::sim::makeSyntheticRoom(0.05), (dir / "closed.yaml").string());
+  const std::string config = (dir / "no_return.yaml").string();
+  std::ofstream(config) << "map_update:\n  no_return_range: 10.0\n";
+  auto door_cleared = [&](const std::string& extra, const std::string& saved) {
+    REQUIRE(room.localize("--map '" + (dir / "closed.yaml").string() + "' --initial-pose '" +
+                          room.start_pose + "' --map-update occupancy --save-map '" +
+                          (dir / saved).string() + "' " + extra) == 0);
+    const drl::OccupancyGrid updated = drl::loadOccupancyGrid((dir / saved).string());
+    std::size_t cleared = 0, walls = 0, kept = 0;
+    for (const auto& [i, j] : door) cleared += updated.at(i, j) != drl::OccupancyGrid::kOccupied;
+    for (std::size_t c = 0; c < room.world.cells.size(); ++c) {
+      const bool wall = room.world.cells[c] == drl::OccupancyGrid::kOccupied;
+      walls += wall;
+      kept += wall && updated.cells[c] == drl::OccupancyGrid::kOccupied;
+    }
+    return std::pair{static_cast<double>(cleared) / static_cast<double>(door.size()),
+                     static_cast<double>(kept) / static_cast<double>(walls)};
+  };
+  const auto [with, with_kept] = door_cleared("--config '" + config + "'", "with.yaml");
+  const auto [without, without_kept] = door_cleared("", "without.yaml");
+  WARN("door cells cleared: " << with * 100 << " % with no_return_range 10 m, " << without * 100
+                              << " % without; wall cells kept " << with_kept * 100 << " % / "
+                              << without_kept * 100 << " %");
+  CHECK(with >= 0.95);
+  CHECK(without <= 0.05);
+  CHECK(with_kept >= 0.99);  // the issue's bar for static geometry
 }
 
 }  // namespace test_map_update

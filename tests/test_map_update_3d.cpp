@@ -1,5 +1,6 @@
 // Map update in 6 DoF (paper section 2.6): the occupancy voxel updater, with drl's hashed
 // voxels and with OctoMap's OcTree as the store.
+#include <array>
 #include <catch2/catch.hpp>
 #include <cmath>
 #include <drl/io/octomap_file_check.hpp>
@@ -181,29 +182,23 @@ TEST_CASE("OctoMap files: the node stream is checked before OctoMap reads it") {
   for (std::size_t n = 0; n < good.size(); ++n)
     CHECK_THROWS_WITH(drl::checkOctoMapFile(std::string_view(good).substr(0, n), "cut.bt"),
                       Catch::Contains("cut.bt"));
-  const auto edited = [&](const std::string& from, const std::string& to) {
+  // Header edits: {text, replaced by, the error says}.
+  const std::vector<std::array<std::string, 3>> edits = {
+      {"# Octomap", "# Octopus", "line 1: not an OctoMap file"},
+      {"id OcTree", "id ColorOcTree", "ColorOcTree"},
+      {"id OcTree\n", "", "no 'id' line"},
+      {"res 0.1", "res 0", "line 4: res '0'"},
+      {"res 0.1", "res nan", "res 'nan'"},
+      {"size 17", "size -17", "size '-17' is not a node count"},
+      {"size 17", "size 17k", "size '17k'"},
+      {"size 17\n", "size 17\ncolour 1\n", "line 4: unknown header keyword 'colour'"},
+      {"data\n", "dat\n", "unknown header keyword 'dat'"}};
+  for (const auto& [from, to, message] : edits) {
     std::string bytes = good;
     bytes.replace(bytes.find(from), from.size(), to);
-    return bytes;
-  };
-  CHECK_THROWS_WITH(drl::checkOctoMapFile(edited("# Octomap", "# Octopus"), "a.bt"),
-                    Catch::Contains("line 1: not an OctoMap file"));
-  CHECK_THROWS_WITH(drl::checkOctoMapFile(edited("id OcTree", "id ColorOcTree"), "a.bt"),
-                    Catch::Contains("ColorOcTree"));
-  CHECK_THROWS_WITH(drl::checkOctoMapFile(edited("id OcTree\n", ""), "a.bt"),
-                    Catch::Contains("no 'id' line"));
-  CHECK_THROWS_WITH(drl::checkOctoMapFile(edited("res 0.1", "res 0"), "a.bt"),
-                    Catch::Contains("line 4: res '0'"));
-  CHECK_THROWS_WITH(drl::checkOctoMapFile(edited("res 0.1", "res nan"), "a.bt"),
-                    Catch::Contains("res 'nan'"));
-  CHECK_THROWS_WITH(drl::checkOctoMapFile(edited("size 17", "size -17"), "a.bt"),
-                    Catch::Contains("size '-17' is not a node count"));
-  CHECK_THROWS_WITH(drl::checkOctoMapFile(edited("size 17", "size 17k"), "a.bt"),
-                    Catch::Contains("size '17k'"));
-  CHECK_THROWS_WITH(drl::checkOctoMapFile(edited("size 17\n", "size 17\ncolour 1\n"), "a.bt"),
-                    Catch::Contains("line 4: unknown header keyword 'colour'"));
-  CHECK_THROWS_WITH(drl::checkOctoMapFile(edited("data\n", "dat\n"), "a.bt"),
-                    Catch::Contains("unknown header keyword 'dat'"));
+    CHECK_THROWS_WITH(drl::checkOctoMapFile(bytes, "edited.bt"),
+                      Catch::Contains("edited.bt") && Catch::Contains(message));
+  }
 #ifdef DRL_HAVE_OCTOMAP
   // The hand-made file reads in OctoMap as the voxel drl says it is: key 0 on every axis,
   // centre (0 - 2^15 + 0.5) * 0.1 m.

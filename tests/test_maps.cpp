@@ -108,28 +108,36 @@ TEST_CASE("synthetic grid with a rotated origin") {
 TEST_CASE("bad map files give errors naming the file") {
   const auto dir = drl::test::scratchDir("maps_bad");
   using Catch::Contains;
-  CHECK_THROWS_WITH(drl::loadOccupancyGrid((dir / "absent.yaml").string()), Contains("absent.yaml"));
-  writeFile(dir / "noimage.yaml", "resolution: 0.1\norigin: [0, 0, 0]\noccupied_thresh: 0.65\nfree_thresh: 0.2\n");
+  CHECK_THROWS_WITH(drl::loadOccupancyGrid((dir / "absent.yaml").string()),
+                    Contains("absent.yaml"));
+  writeFile(dir / "noimage.yaml",
+            "resolution: 0.1\norigin: [0, 0, 0]\noccupied_thresh: 0.65\nfree_thresh: 0.2\n");
   CHECK_THROWS_WITH(drl::loadOccupancyGrid((dir / "noimage.yaml").string()),
                     Contains("noimage.yaml") && Contains("image"));
   writeFile(dir / "badres.yaml",
-            "image: x.pgm\nresolution: abc\norigin: [0, 0, 0]\noccupied_thresh: 0.65\nfree_thresh: 0.2\n");
+            "image: x.pgm\nresolution: abc\norigin: [0, 0, 0]\noccupied_thresh: 0.65\nfree_thresh: "
+            "0.2\n");
   CHECK_THROWS_WITH(drl::loadOccupancyGrid((dir / "badres.yaml").string()), Contains("resolution"));
-  writeFile(dir / "badorigin.yaml",
-            "image: x.pgm\nresolution: 0.1\norigin: [0, 0]\noccupied_thresh: 0.65\nfree_thresh: 0.2\n");
+  writeFile(
+      dir / "badorigin.yaml",
+      "image: x.pgm\nresolution: 0.1\norigin: [0, 0]\noccupied_thresh: 0.65\nfree_thresh: 0.2\n");
   CHECK_THROWS_WITH(drl::loadOccupancyGrid((dir / "badorigin.yaml").string()), Contains("origin"));
   writeFile(dir / "missingimg.yaml",
-            "image: nothere.pgm\nresolution: 0.1\norigin: [0, 0, 0]\noccupied_thresh: 0.65\nfree_thresh: 0.2\n");
-  CHECK_THROWS_WITH(drl::loadOccupancyGrid((dir / "missingimg.yaml").string()), Contains("nothere.pgm"));
+            "image: nothere.pgm\nresolution: 0.1\norigin: [0, 0, 0]\noccupied_thresh: "
+            "0.65\nfree_thresh: 0.2\n");
+  CHECK_THROWS_WITH(drl::loadOccupancyGrid((dir / "missingimg.yaml").string()),
+                    Contains("nothere.pgm"));
   // Truncated image: header promises 10 x 10, only 20 bytes follow.
   writeFile(dir / "trunc.pgm", "P5\n10 10\n255\n" + std::string(20, '\xff'));
   writeFile(dir / "trunc.yaml",
-            "image: trunc.pgm\nresolution: 0.1\norigin: [0, 0, 0]\noccupied_thresh: 0.65\nfree_thresh: 0.2\n");
+            "image: trunc.pgm\nresolution: 0.1\norigin: [0, 0, 0]\noccupied_thresh: "
+            "0.65\nfree_thresh: 0.2\n");
   CHECK_THROWS_WITH(drl::loadOccupancyGrid((dir / "trunc.yaml").string()),
                     Contains("trunc.pgm") && Contains("truncated"));
   writeFile(dir / "notpgm.pgm", "GIF89a....");
   writeFile(dir / "notpgm.yaml",
-            "image: notpgm.pgm\nresolution: 0.1\norigin: [0, 0, 0]\noccupied_thresh: 0.65\nfree_thresh: 0.2\n");
+            "image: notpgm.pgm\nresolution: 0.1\norigin: [0, 0, 0]\noccupied_thresh: "
+            "0.65\nfree_thresh: 0.2\n");
   CHECK_THROWS_WITH(drl::loadOccupancyGrid((dir / "notpgm.yaml").string()), Contains("not a PGM"));
 }
 
@@ -151,7 +159,8 @@ TEST_CASE("corrupt point cloud files give clear errors") {
   using Catch::Contains;
   CHECK_THROWS_WITH(drl::loadPointCloudFile((dir / "absent.pcd").string()), Contains("absent.pcd"));
   writeFile(dir / "garbage.pcd", "this is not a point cloud\n");
-  CHECK_THROWS_WITH(drl::loadPointCloudFile((dir / "garbage.pcd").string()), Contains("garbage.pcd"));
+  CHECK_THROWS_WITH(drl::loadPointCloudFile((dir / "garbage.pcd").string()),
+                    Contains("garbage.pcd"));
   writeFile(dir / "trunc.ply",
             "ply\nformat ascii 1.0\nelement vertex 5\nproperty float x\nproperty float y\n"
             "property float z\nend_header\n1 2 3\n4 5\n");

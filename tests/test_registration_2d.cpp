@@ -94,7 +94,8 @@ void checkRecoversOffset(double noise) {
   const drl::Pose2 truth = drl::makePose2(4.0, 2.5, 0.4);
   auto source = toPlanar(drl::test::scanFrom(segs, truth, 720, noise));
   // No wall-time limit here: the result must not depend on how loaded the machine is.
-  drl::Icp2<Objective> icp({.max_correspondence_distance = 1.0f, .max_iterations = 100, .max_time = 1e9});
+  drl::Icp2<Objective> icp(
+      {.max_correspondence_distance = 1.0f, .max_iterations = 100, .max_time = 1e9});
   const drl::Pose3 guess = drl::toPose3(drl::makePose2(4.25, 2.35, 0.4 + drl::radians(6.0)));
   const drl::RegistrationResult r = icp.align(map, source, guess);
   INFO("termination " << drl::toString(r.termination) << " iterations " << r.iterations);
@@ -107,11 +108,17 @@ void checkRecoversOffset(double noise) {
 }
 
 TEST_CASE("ICP recovers a known SE(2) offset") {
-  SECTION("point-to-line, lookup grid") { checkRecoversOffset<drl::PointToLine, drl::LookupGrid2>(0.0); }
+  SECTION("point-to-line, lookup grid") {
+    checkRecoversOffset<drl::PointToLine, drl::LookupGrid2>(0.0);
+  }
   SECTION("point-to-line, kd-tree") { checkRecoversOffset<drl::PointToLine, drl::KdTree2>(0.0); }
-  SECTION("point-to-point, lookup grid") { checkRecoversOffset<drl::PointToPoint, drl::LookupGrid2>(0.0); }
+  SECTION("point-to-point, lookup grid") {
+    checkRecoversOffset<drl::PointToPoint, drl::LookupGrid2>(0.0);
+  }
   SECTION("point-to-point, kd-tree") { checkRecoversOffset<drl::PointToPoint, drl::KdTree2>(0.0); }
-  SECTION("point-to-line with 1 cm range noise") { checkRecoversOffset<drl::PointToLine, drl::LookupGrid2>(0.01); }
+  SECTION("point-to-line with 1 cm range noise") {
+    checkRecoversOffset<drl::PointToLine, drl::LookupGrid2>(0.01);
+  }
 }
 
 TEST_CASE("degenerate and empty inputs do not produce a pose") {
@@ -121,11 +128,12 @@ TEST_CASE("degenerate and empty inputs do not produce a pose") {
   const drl::Pose3 guess = drl::toPose3(drl::makePose2(4, 2.5, 0));
   CHECK(icp.align(map, {}, guess).termination == drl::Termination::InvalidInput);
   std::vector<Eigen::Vector2f> far{{100, 100}, {101, 100}};
-  CHECK(icp.align(map, std::vector<Eigen::Vector2f>(20, Eigen::Vector2f(100, 100)), guess).termination ==
-        drl::Termination::TooFewCorrespondences);
+  CHECK(icp.align(map, std::vector<Eigen::Vector2f>(20, Eigen::Vector2f(100, 100)), guess)
+            .termination == drl::Termination::TooFewCorrespondences);
   // Points on a single straight wall only constrain one direction.
   std::vector<Eigen::Vector2f> wall;
-  for (int i = 0; i < 100; ++i) wall.emplace_back(-1.0f + 0.02f * i, -2.5f);  // the y = 0 wall seen from (4, 2.5)
+  for (int i = 0; i < 100; ++i)
+    wall.emplace_back(-1.0f + 0.02f * i, -2.5f);  // the y = 0 wall seen from (4, 2.5)
   const auto r = icp.align(map, wall, guess);
   CHECK(r.termination == drl::Termination::Degenerate);
   drl::Pose3 bad = guess;
@@ -171,9 +179,11 @@ TEST_CASE("validator metrics and thresholds") {
   const auto partial = v.validate(c, reg, map, half, reg.pose, std::nullopt);
   CHECK(partial.inlier_angular_coverage == Approx(1.0));  // only non-empty sectors count
   std::vector<Eigen::Vector2f> cluttered = half;
-  for (int i = 0; i < 400; ++i) cluttered.emplace_back(-0.3f - 0.001f * i, 0.05f * (i % 7));  // fake obstacle behind
-  const auto clutter = v.validate(drl::ValidationConfig{.min_inlier_ratio = 0.0, .max_outlier_angular_dominance = 0.1},
-                                  reg, map, cluttered, reg.pose, std::nullopt);
+  for (int i = 0; i < 400; ++i)
+    cluttered.emplace_back(-0.3f - 0.001f * i, 0.05f * (i % 7));  // fake obstacle behind
+  const auto clutter = v.validate(
+      drl::ValidationConfig{.min_inlier_ratio = 0.0, .max_outlier_angular_dominance = 0.1}, reg,
+      map, cluttered, reg.pose, std::nullopt);
   CHECK(clutter.outlier_angular_dominance > 0.1);
   CHECK((clutter.reasons & drl::kRejectOutlierAngularDominance));
 }
@@ -195,7 +205,8 @@ TEST_CASE("voxel grid and random sample") {
   REQUIRE(a.size() == 100);
   CHECK(a == b);
   for (std::size_t i = 1; i < a.size(); ++i)
-    if (std::isfinite(a[i].x()) && std::isfinite(a[i - 1].x())) CHECK(a[i].x() > a[i - 1].x());  // order kept
+    if (std::isfinite(a[i].x()) && std::isfinite(a[i - 1].x()))
+      CHECK(a[i].x() > a[i - 1].x());  // order kept
 }
 
 }  // namespace test_registration_2d

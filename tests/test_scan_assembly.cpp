@@ -3,6 +3,7 @@
 #include <drl/sensors/ring_buffer.hpp>
 #include <drl/sensors/scan_assembler.hpp>
 #include <numbers>
+#include <vector>
 
 namespace test_scan_assembly {
 
@@ -132,6 +133,36 @@ TEST_CASE("invalid beams and range cut-offs are dropped") {
   for (auto& r : s.scan.ranges) r = std::numeric_limits<float>::quiet_NaN();
   CHECK(all.assemble(s.scan, s.tf, cloud) == 0);
   CHECK(cloud.empty());
+}
+
+TEST_CASE("beams with no return give their far ends when asked, NaN beams give nothing") {
+  Scene s = makeScene(0.0, 0.0);
+  // The beams that miss the wall in turn: +inf (REP 117: nothing within range), range_max
+  // (how some drivers say it) and NaN (an error, not free space).
+  std::size_t nothing = 0, missed = 0;
+  for (float& r : s.scan.ranges) {
+    if (!std::isnan(r)) continue;
+    const std::size_t kind = missed++ % 3;
+    if (kind == 0) r = std::numeric_limits<float>::infinity();
+    if (kind == 1) r = s.scan.range_max;
+    nothing += kind < 2;
+  }
+  REQUIRE(nothing > 100);
+  drl::PointCloud plain, cloud;
+  std::vector<Eigen::Vector3f> ends;
+  drl::ScanAssembler without;
+  without.append(s.scan, s.tf, s.scan.stamp, plain, &ends);
+  CHECK(ends.empty());  // no_return_range 0: off
+  drl::ScanAssembler with({.no_return_range = 8.0f});
+  with.append(s.scan, s.tf, s.scan.stamp, cloud, &ends);
+  CHECK(cloud.size() == plain.size());  // the points are the same
+  CHECK(ends.size() == nothing);        // the wall's beams span the scan: every one is between
+  const Eigen::Vector3f laser = kBaseToLaser.translation().cast<float>();
+  for (const Eigen::Vector3f& e : ends) {
+    REQUIRE(e.allFinite());
+    CHECK((e - laser).norm() == Approx(8.0f).epsilon(1e-5));
+    CHECK(e.x() - laser.x() < 0.3f * 8.0f + 1e-3f);  // along a beam that missed the wall
+  }
 }
 
 TEST_CASE("scan outside the odometry time range is an error, not extrapolation") {

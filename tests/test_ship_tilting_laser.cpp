@@ -131,7 +131,8 @@ TEST_CASE(
   CHECK(drl::degrees(rel_rms) < 5.0);
 }
 
-TEST_CASE("hand-eye alignment recovers the frame and the marker offset, and tracker .traj files read") {
+TEST_CASE(
+    "hand-eye alignment recovers the frame and the marker offset, and tracker .traj files read") {
   // A robot turning and pitching, seen through a marker 1 m up and 0.3 m back.
   const drl::Pose3 A = drl::makePose3(2.0, -0.5, 0.3, 0.2, -0.1, 1.2);
   const drl::Pose3 X = drl::makePose3(0.3, 0.1, -1.0, 0.5, 0.3, -2.0);

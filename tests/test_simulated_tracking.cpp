@@ -59,8 +59,8 @@ Outcome simulateAndTrack(const drl::sim::PlanarCurve& curve, std::uint64_t seed,
 
 void checkAccuracy(const Outcome& o) {
   INFO("translation mean " << o.evaluation.translation.mean * 1e3 << " mm, rotation mean "
-                           << drl::degrees(o.evaluation.rotation.mean) << " deg, accepted " << o.accepted
-                           << "/" << o.scans);
+                           << drl::degrees(o.evaluation.rotation.mean) << " deg, accepted "
+                           << o.accepted << "/" << o.scans);
   CHECK(o.evaluation.translation.mean <= 0.005);
   CHECK(drl::degrees(o.evaluation.rotation.mean) <= 0.2);
   CHECK(o.accepted == o.scans);

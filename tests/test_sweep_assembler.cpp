@@ -14,7 +14,6 @@
 
 namespace test_sweep_assembler {
 
-
 namespace {
 
 using drl::Pose3;
@@ -269,7 +268,6 @@ TEST_CASE("the steady state does not allocate") {
   CHECK(sweeps >= 6);
   CHECK(allocations == 0);
 }
-
 
 TEST_CASE("bad input: missing transforms, time going backwards, bad configurations") {
   const drl::TransformBuffer tf = makeTf();

@@ -115,3 +115,4 @@ map_update:                     # paper section 2.6, docs/map_update.md: the map
   clear_width: 0.5              # cells: a ray clears cells it passes this close to the centre
   grow: false                   # extend the grid where rays leave it (drl_localize --slam: on)
   slam_resolution: 0.01         # m, cells of the map drl_localize --slam builds (13 bytes each)
+  no_return_range: 0.0          # m, beams with no return (inf / range_max) clear this far; 0 = off

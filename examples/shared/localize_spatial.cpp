@@ -1,5 +1,6 @@
 // drl_localize_3d's whole program (runSpatial, examples/localize_3d_run.hpp), compiled once into
-// an object library that drl_localize, drl_localize_3d and the tests link (examples/CMakeLists.txt).
+// an object library that drl_localize, drl_localize_3d and the tests link
+// (examples/CMakeLists.txt).
 // clang-format off
 #include "localize_planar.hpp"  // first: see its note on EIGEN_MALLOC_ALREADY_ALIGNED
 // clang-format on

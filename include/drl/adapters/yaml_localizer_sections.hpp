@@ -120,7 +120,10 @@ inline void readMapUpdate(YamlSection s, MapUpdateConfig& mc, MapUpdateThrottle&
       .field("clear_width", o.clear_width);
   // 3 DoF occupancy lives in the map's own grid cells; 6 DoF in voxels of this size.
   if (dimension == 3) s.field("resolution", o.resolution);
-  if (dimension == 2) s.field("grow", o.grow).field("slam_resolution", mc.slam_resolution);
+  if (dimension == 2)
+    s.field("grow", o.grow)
+        .field("slam_resolution", mc.slam_resolution)
+        .field("no_return_range", o.no_return_range);
   s.checkNoUnknownKeys();
   s.validated([&] {
     throttle.validate();

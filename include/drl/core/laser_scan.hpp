@@ -23,9 +23,7 @@ struct LaserScan {
   std::vector<float> intensities;  // empty or one per beam
 
   double beamTime(std::size_t i) const { return stamp + static_cast<double>(i) * time_increment; }
-  double endTime() const {
-    return ranges.empty() ? stamp : beamTime(ranges.size() - 1);
-  }
+  double endTime() const { return ranges.empty() ? stamp : beamTime(ranges.size() - 1); }
 };
 
 }  // namespace drl

@@ -22,7 +22,7 @@ struct OccupancyGrid {
   static constexpr std::int8_t kOccupied = 100;
   static constexpr std::int8_t kUnknown = -1;
 
-  double resolution = 0.05;        // metres per cell
+  double resolution = 0.05;          // metres per cell
   Pose2 origin = Pose2::Identity();  // lower-left corner of cell (0, 0) in the map frame
   int width = 0;
   int height = 0;
@@ -65,7 +65,8 @@ struct OccupancyGrid {
 };
 
 /// Reference cloud: centres of the occupied cells (value >= threshold), z = 0.
-inline PointCloud occupiedCellCenters(const OccupancyGrid& g, int threshold = OccupancyGrid::kOccupied) {
+inline PointCloud occupiedCellCenters(const OccupancyGrid& g,
+                                      int threshold = OccupancyGrid::kOccupied) {
   PointCloud cloud;
   cloud.points.reserve(g.occupiedCount(threshold));
   for (int j = 0; j < g.height; ++j) {

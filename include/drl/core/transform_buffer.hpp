@@ -113,7 +113,8 @@ inline FrameId TransformBuffer::frameId(const std::string& raw) const {
 
 inline void TransformBuffer::attach(FrameId child, FrameId parent, bool is_static) {
   if (child == parent) {
-    throw TransformError("transform buffer: frame '" + frames_[child].name + "' cannot be its own parent");
+    throw TransformError("transform buffer: frame '" + frames_[child].name +
+                         "' cannot be its own parent");
   }
   // Refuse cycles: walking up from the new parent must not reach the child.
   for (FrameId f = parent; f >= 0; f = frames_[f].parent) {
@@ -130,17 +131,21 @@ inline void TransformBuffer::attach(FrameId child, FrameId parent, bool is_stati
 
 inline void TransformBuffer::setStatic(const std::string& parent, const std::string& child,
                                        const Pose3& t) {
-  if (!isFinite(t)) throw TransformError("transform buffer: non-finite static transform " + parent + " <- " + child);
+  if (!isFinite(t))
+    throw TransformError("transform buffer: non-finite static transform " + parent + " <- " +
+                         child);
   const FrameId p = idFor(parent);
   const FrameId c = idFor(child);
   attach(c, p, true);
-  frames_[c].samples.assign(1, Sample{0.0, t.translation(), Eigen::Quaterniond(t.linear()).normalized()});
+  frames_[c].samples.assign(
+      1, Sample{0.0, t.translation(), Eigen::Quaterniond(t.linear()).normalized()});
 }
 
 inline void TransformBuffer::add(const std::string& parent, const std::string& child, double stamp,
                                  const Pose3& t) {
   if (!std::isfinite(stamp) || !isFinite(t)) {
-    throw TransformError("transform buffer: non-finite transform or stamp for " + parent + " <- " + child);
+    throw TransformError("transform buffer: non-finite transform or stamp for " + parent + " <- " +
+                         child);
   }
   const FrameId p = idFor(parent);
   const FrameId c = idFor(child);
@@ -172,8 +177,7 @@ inline Pose3 TransformBuffer::edge(const Frame& f, double time) const {
     std::ostringstream msg;
     msg.precision(15);
     msg << "transform buffer: '" << parent << "' <- '" << f.name << "' requested at t = " << time
-        << " s, outside its recorded range [" << s.front().stamp << ", " << s.back().stamp
-        << "] s";
+        << " s, outside its recorded range [" << s.front().stamp << ", " << s.back().stamp << "] s";
     throw TransformError(msg.str());
   }
   if (time <= s.front().stamp) return makePose3(s.front().translation, s.front().rotation);
@@ -218,13 +222,16 @@ inline Pose3 TransformBuffer::lookup(FrameId target, FrameId source, double time
   }
   --is;  // index of the common frame in up_source
   Pose3 common_from_source = Pose3::Identity();
-  for (std::size_t k = 0; k < is; ++k) common_from_source = edge(frames_[up_source[k]], time) * common_from_source;
+  for (std::size_t k = 0; k < is; ++k)
+    common_from_source = edge(frames_[up_source[k]], time) * common_from_source;
   Pose3 common_from_target = Pose3::Identity();
-  for (std::size_t k = 0; k < it; ++k) common_from_target = edge(frames_[up_target[k]], time) * common_from_target;
+  for (std::size_t k = 0; k < it; ++k)
+    common_from_target = edge(frames_[up_target[k]], time) * common_from_target;
   return common_from_target.inverse(Eigen::Isometry) * common_from_source;
 }
 
-inline bool TransformBuffer::canTransform(FrameId target, FrameId source, double time) const noexcept {
+inline bool TransformBuffer::canTransform(FrameId target, FrameId source,
+                                          double time) const noexcept {
   try {
     (void)lookup(target, source, time);
     return true;
@@ -236,7 +243,8 @@ inline bool TransformBuffer::canTransform(FrameId target, FrameId source, double
 inline std::pair<double, double> TransformBuffer::timeRange(const std::string& child) const {
   const Frame& f = frames_.at(frameId(child));
   if (f.is_static) return {-INFINITY, INFINITY};
-  if (f.samples.empty()) throw TransformError("transform buffer: no transform recorded for '" + child + "'");
+  if (f.samples.empty())
+    throw TransformError("transform buffer: no transform recorded for '" + child + "'");
   return {f.samples.front().stamp, f.samples.back().stamp};
 }
 

@@ -39,11 +39,11 @@
 
 #include "drl/core/error.hpp"
 #include "drl/core/pose.hpp"
+#include "drl/core/pose_hypothesis.hpp"
+#include "drl/global/branch_and_bound_config.hpp"
 #include "drl/global/likelihood_grid.hpp"
 #include "drl/global/precomputation_grids.hpp"
-#include "drl/core/pose_hypothesis.hpp"
 #include "drl/search/planar_map.hpp"
-#include "drl/global/branch_and_bound_config.hpp"
 
 namespace drl {
 

@@ -1,7 +1,6 @@
 #pragma once
 // Parameters of the likelihood grid that scores global hypotheses (Olson 2009).
 
-
 namespace drl {
 
 struct LikelihoodGridConfig {

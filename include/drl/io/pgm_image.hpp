@@ -36,7 +36,8 @@ inline bool nextPgmToken(std::istream& in, std::string& token) {
       break;
     }
   }
-  while ((c = in.peek()) != EOF && !std::isspace(c) && c != '#') token.push_back(static_cast<char>(in.get()));
+  while ((c = in.peek()) != EOF && !std::isspace(c) && c != '#')
+    token.push_back(static_cast<char>(in.get()));
   return !token.empty();
 }
 
@@ -79,15 +80,18 @@ inline GrayImage readPgm(const std::string& path) {
     in.read(reinterpret_cast<char*>(raw.data()), static_cast<std::streamsize>(raw.size()));
     if (static_cast<std::size_t>(in.gcount()) != raw.size()) {
       throw Error("PGM image '" + path + "': truncated pixel data (expected " +
-                  std::to_string(raw.size()) + " bytes, found " + std::to_string(in.gcount()) + ")");
+                  std::to_string(raw.size()) + " bytes, found " + std::to_string(in.gcount()) +
+                  ")");
     }
     for (std::size_t i = 0; i < n; ++i) {
-      img.pixels[i] = wide ? static_cast<std::uint16_t>((raw[2 * i] << 8) | raw[2 * i + 1]) : raw[i];
+      img.pixels[i] =
+          wide ? static_cast<std::uint16_t>((raw[2 * i] << 8) | raw[2 * i + 1]) : raw[i];
     }
   } else {
     std::string tok;
     for (std::size_t i = 0; i < n; ++i) {
-      if (!detail::nextPgmToken(in, tok)) throw Error("PGM image '" + path + "': truncated pixel data");
+      if (!detail::nextPgmToken(in, tok))
+        throw Error("PGM image '" + path + "': truncated pixel data");
       img.pixels[i] = static_cast<std::uint16_t>(detail::parsePgmInt(tok, path, "pixel value"));
     }
   }

@@ -77,6 +77,10 @@ struct OccupancyModel {
   double clear_width = 0.5;    // cells: a ray clears a cell it passes this close to the centre
   double resolution = 0.05;    // m, 6 DoF occupancy voxels (3 DoF uses the map's grid cells)
   bool grow = false;           // 3 DoF: extend the grid where rays leave it (SLAM: always)
+  // 3 DoF: a beam with no return clears its ray this far (m; capped by max_range); 0 = they
+  // clear nothing. Off by default: a laser also returns nothing from black or mirroring
+  // surfaces, and a short range here keeps such a miss from clearing far-away walls.
+  double no_return_range = 0.0;
 
   static double logit(double p) { return std::log(p / (1.0 - p)); }
 
@@ -98,6 +102,10 @@ struct OccupancyModel {
       throw Error("map_update: need clamp_min < occupied_threshold < clamp_max");
     if (!(max_range >= 0.0) || !(clear_margin >= 0.0))
       throw Error("map_update: max_range and clear_margin must be >= 0");
+    if (!(no_return_range >= 0.0) || !std::isfinite(no_return_range))
+      throw Error(
+          "map_update: no_return_range must be >= 0 (0: beams with no return clear "
+          "nothing)");
     if (!(clear_width > 0.0 && clear_width <= 0.75))
       throw Error("map_update: clear_width must be in (0, 0.75] cells");
     if (!(resolution > 0.0 && resolution < 1.0e3))

@@ -15,6 +15,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <span>
 #include <vector>
 
 #include "drl/core/error.hpp"
@@ -65,6 +66,15 @@ class OccupancyGridUpdater {
   /// The current occupancy (map_server values), e.g. to save the updated map.
   const OccupancyGrid& grid() const { return grid_; }
   float logOdds(int i, int j) const { return log_odds_[index(i, j)]; }
+  /// The far ends of the next update's beams that returned nothing, in the base frame (z
+  /// ignored; ScanAssembler::append's no_return_ends, with the assembly's no_return_range):
+  /// with model.no_return_range > 0 the next update() clears along them, then forgets them.
+  /// Set before each Localizer::update (an empty span for a scan without such beams): a
+  /// rejected scan's ends are replaced, never applied.
+  void setNoReturnBeams(std::span<const Eigen::Vector3f> ends_in_base) {
+    no_return_.clear();
+    for (const Eigen::Vector3f& e : ends_in_base) no_return_.push_back(e.head<2>());
+  }
   /// Cells that became occupied / free over all updates.
   std::uint64_t cellsAdded() const { return added_; }
   std::uint64_t cellsCleared() const { return cleared_; }
@@ -83,7 +93,6 @@ class OccupancyGridUpdater {
     const double inv_res = 1.0 / grid_.resolution;
     const Eigen::Vector2d origin = to_grid * u.sensor_origin.head<2>();
     if (!origin.allFinite()) return false;
-    const Eigen::Vector2d o = origin * inv_res;
     const double max_range = model_.max_range > 0.0 ? model_.max_range : INFINITY;
     const double margin_cells = std::max(1.0, model_.clear_margin * inv_res);
     // Hits first: a cell holding a return this scan is not also cleared by another ray.
@@ -106,35 +115,17 @@ class OccupancyGridUpdater {
       int i, j;
       if (cellOfLocal(e * inv_res, i, j)) score(i, j, hit_);
     }
-    for (const Eigen::Vector2f& p : u.cloud) {
-      Eigen::Vector2d e = to_grid * p.cast<double>();
-      if (!e.allFinite()) continue;
-      const double range = (e - origin).norm();
-      if (!(range > 0.0)) continue;
-      // A return beyond max_range clears its ray up to max_range only.
-      const bool beyond = range > max_range;
-      if (beyond) e = origin + (e - origin) * (max_range / range);
-      const Eigen::Vector2d end = e * inv_res;
-      const double cells = (end - o).norm();
-      const double stop = beyond ? cells : cells - margin_cells;
-      if (stop <= 0.0) continue;
-      // Two rules keep a ray from eroding static geometry it only grazes (a beam passing
-      // along a pillar's face crosses the face's cells, whose other half holds the face):
-      //  - a cell is cleared only where the ray passes within clear_width of its centre;
-      //  - occupied cells are cleared only where the ray crosses at most two of them in a
-      //    row: one crossing a line of cells (a removed wall, seen through) passes one or two,
-      //    one running along it (grazing) passes many.
-      const Eigen::Vector2d dir = (end - o) / cells;
-      auto miss = [&](const Eigen::Vector2i& c) { missNearCentre(c, o, dir); };
-      detail::scoreRayMisses<2>(
-          o, o + dir * stop, run_,
-          [&](const Eigen::Vector2i& c) {
-            if (!grid_.inside(c.x(), c.y())) return detail::RayCell::Outside;
-            return log_odds_[index(c.x(), c.y())] >= occupied_ ? detail::RayCell::Occupied
-                                                               : detail::RayCell::Other;
-          },
-          miss, miss);
+    for (const Eigen::Vector2f& p : u.cloud)
+      castMisses(to_grid * p.cast<double>(), origin, max_range, margin_cells, false);
+    // Beams that returned nothing clear their whole ray (there is no return to stop short
+    // of), to no_return_range as the scan assembler placed their ends, at most max_range.
+    if (model_.no_return_range > 0.0) {
+      const Eigen::Matrix2d r = u.pose.linear().topLeftCorner<2, 2>();
+      const Eigen::Vector2d t = u.pose.translation().head<2>();
+      for (const Eigen::Vector2f& p : no_return_)
+        castMisses(to_grid * (r * p.cast<double>() + t), origin, max_range, margin_cells, true);
     }
+    no_return_.clear();
     if (changed_.empty()) return false;
     apply(map);
     return true;
@@ -149,13 +140,18 @@ class OccupancyGridUpdater {
     if (!origin.allFinite()) return;
     const double max_range = model_.max_range > 0.0 ? model_.max_range : INFINITY;
     Eigen::Vector2d lo = origin, hi = origin;
-    for (const Eigen::Vector2f& p : u.cloud) {
-      Eigen::Vector2d e = to_grid * p.cast<double>();
-      if (!e.allFinite()) continue;
+    auto hold = [&](Eigen::Vector2d e) {
+      if (!e.allFinite()) return;
       const double range = (e - origin).norm();
       if (range > max_range) e = origin + (e - origin) * (max_range / range);
       lo = lo.cwiseMin(e);
       hi = hi.cwiseMax(e);
+    };
+    for (const Eigen::Vector2f& p : u.cloud) hold(to_grid * p.cast<double>());
+    if (model_.no_return_range > 0.0) {
+      const Eigen::Matrix2d r = u.pose.linear().topLeftCorner<2, 2>();
+      const Eigen::Vector2d t = u.pose.translation().head<2>();
+      for (const Eigen::Vector2f& p : no_return_) hold(to_grid * (r * p.cast<double>() + t));
     }
     const double inv = 1.0 / grid_.resolution;
     auto cell = [&](const Eigen::Vector2d& v) {
@@ -175,6 +171,41 @@ class OccupancyGridUpdater {
         grid_.origin * makePose2(-g.shift_i * grid_.resolution, -g.shift_j * grid_.resolution, 0.0);
     grid_.width = g.width;
     grid_.height = g.height;
+  }
+
+  /// A ray from the sensor (`origin`, grid frame, m) to `e`: misses along it up to
+  /// clear_margin before the return, or, for a return beyond max_range or a beam with no
+  /// return (`no_return`), all the way to e or max_range.
+  void castMisses(Eigen::Vector2d e, const Eigen::Vector2d& origin, double max_range,
+                  double margin_cells, bool no_return) {
+    if (!e.allFinite()) return;
+    const double inv_res = 1.0 / grid_.resolution;
+    const Eigen::Vector2d o = origin * inv_res;
+    const double range = (e - origin).norm();
+    if (!(range > 0.0)) return;
+    // A return beyond max_range clears its ray up to max_range only.
+    const bool beyond = range > max_range;
+    if (beyond) e = origin + (e - origin) * (max_range / range);
+    const Eigen::Vector2d end = e * inv_res;
+    const double cells = (end - o).norm();
+    const double stop = beyond || no_return ? cells : cells - margin_cells;
+    if (stop <= 0.0) return;
+    // Two rules keep a ray from eroding static geometry it only grazes (a beam passing
+    // along a pillar's face crosses the face's cells, whose other half holds the face):
+    //  - a cell is cleared only where the ray passes within clear_width of its centre;
+    //  - occupied cells are cleared only where the ray crosses at most two of them in a
+    //    row: one crossing a line of cells (a removed wall, seen through) passes one or two,
+    //    one running along it (grazing) passes many.
+    const Eigen::Vector2d dir = (end - o) / cells;
+    auto miss = [&](const Eigen::Vector2i& c) { missNearCentre(c, o, dir); };
+    detail::scoreRayMisses<2>(
+        o, o + dir * stop, run_,
+        [&](const Eigen::Vector2i& c) {
+          if (!grid_.inside(c.x(), c.y())) return detail::RayCell::Outside;
+          return log_odds_[index(c.x(), c.y())] >= occupied_ ? detail::RayCell::Occupied
+                                                             : detail::RayCell::Other;
+        },
+        miss, miss);
   }
 
   std::size_t index(int i, int j) const {
@@ -283,6 +314,7 @@ class OccupancyGridUpdater {
   std::vector<std::int32_t> point_of_cell_;  // map point of an occupied cell, or -1
   std::vector<std::size_t> changed_;         // cells that crossed the threshold this scan
   std::vector<Eigen::Vector2i> run_;         // occupied cells in a row along the current ray
+  std::vector<Eigen::Vector2f> no_return_;   // ends of the next update's no-return beams (base)
   std::uint32_t scan_ = 0;
   bool bound_ = false;
   std::uint64_t revision_ = 0;

@@ -9,6 +9,7 @@
 
 #include <Eigen/Core>
 #include <optional>
+#include <span>
 #include <utility>
 
 #include "drl/core/error.hpp"
@@ -43,6 +44,11 @@ class PlanarMapUpdater {
   bool active() const { return mode_ != MapUpdateMode::None; }
   /// The occupancy updater (its log-odds grid and counters) in occupancy mode, else null.
   const OccupancyGridUpdater* occupancy() const { return occupancy_ ? &*occupancy_ : nullptr; }
+  /// The next update's beams with no return (OccupancyGridUpdater::setNoReturnBeams); only
+  /// the occupancy mode uses them.
+  void setNoReturnBeams(std::span<const Eigen::Vector3f> ends_in_base) {
+    if (occupancy_) occupancy_->setNoReturnBeams(ends_in_base);
+  }
   /// Points the point integration added over all updates (0 in the other modes).
   std::uint64_t pointsAdded() const { return points_.pointsAdded(); }
 

@@ -16,10 +16,10 @@
 #include <vector>
 
 #include "drl/core/error.hpp"
+#include "drl/core/laser_scan.hpp"
 #include "drl/core/point_cloud.hpp"
 #include "drl/core/pose.hpp"
 #include "drl/core/transform_buffer.hpp"
-#include "drl/core/laser_scan.hpp"
 #include "drl/sensors/scan_assembly_config.hpp"
 
 namespace drl {
@@ -40,10 +40,12 @@ class ScanAssembler {
     return append(scan, tf, referenceTime(scan), out);
   }
 
-  /// Appends the scan's valid beams to `out`, in the target frame at `reference_time`.
-  /// Throws drl::TransformError when the transforms do not cover the scan (no extrapolation).
+  /// Appends the scan's valid beams to `out`, in the target frame at `reference_time`, and,
+  /// with config().no_return_range > 0 and `no_return_ends`, the far ends of its beams that
+  /// returned nothing (de-skewed like the points). Throws drl::TransformError when the
+  /// transforms do not cover the scan (no extrapolation).
   std::size_t append(const LaserScan& scan, const TransformBuffer& tf, double reference_time,
-                     PointCloud& out);
+                     PointCloud& out, std::vector<Eigen::Vector3f>* no_return_ends = nullptr);
 
  private:
   struct BeamTable {
@@ -57,6 +59,13 @@ class ScanAssembler {
     if (r <= scan.range_min + config_.range_min_margin) return false;
     if (r >= scan.range_max - config_.range_max_margin) return false;
     return r >= config_.min_range && r <= config_.max_range;
+  }
+  // A beam that saw nothing within the laser's range (REP 117: +inf; drivers that report
+  // range_max instead). Not NaN (an error) and not -inf (too close).
+  bool noReturn(const LaserScan& scan, float r) const {
+    if (r == std::numeric_limits<float>::infinity()) return true;
+    return std::isfinite(r) && scan.range_max > 0.0f &&
+           r >= scan.range_max - config_.range_max_margin;
   }
 
   ScanAssemblyConfig config_;
@@ -88,13 +97,15 @@ inline const ScanAssembler::BeamTable& ScanAssembler::beamTable(const LaserScan&
 }
 
 inline std::size_t ScanAssembler::append(const LaserScan& scan, const TransformBuffer& tf,
-                                         double reference_time, PointCloud& out) {
+                                         double reference_time, PointCloud& out,
+                                         std::vector<Eigen::Vector3f>* no_return_ends) {
   if (!std::isfinite(scan.stamp) || !std::isfinite(reference_time)) {
     throw Error("scan assembler: non-finite scan stamp or reference time");
   }
   if (!std::isfinite(scan.angle_min) || !std::isfinite(scan.angle_increment) ||
       !std::isfinite(scan.time_increment) || scan.time_increment < 0.0f) {
-    throw Error("scan assembler: scan in frame '" + scan.frame_id + "' has invalid angle/time fields");
+    throw Error("scan assembler: scan in frame '" + scan.frame_id +
+                "' has invalid angle/time fields");
   }
   if (!scan.intensities.empty() && scan.intensities.size() != scan.ranges.size()) {
     throw Error("scan assembler: scan in frame '" + scan.frame_id + "' has " +
@@ -123,8 +134,19 @@ inline std::size_t ScanAssembler::append(const LaserScan& scan, const TransformB
   if (first == n) return 0;
 
   const std::size_t before = out.points.size();
+  const bool ends = no_return_ends != nullptr && config_.no_return_range > 0.0f;
+  // What beam i gives: a point, a no-return end, or nothing (then no transform is needed).
+  auto wanted = [&](std::size_t i) {
+    return keepRange(scan, scan.ranges[i]) || (ends && noReturn(scan, scan.ranges[i]));
+  };
   auto emit = [&](std::size_t i, const Eigen::Matrix3f& r, const Eigen::Vector3f& t) {
     const float range = scan.ranges[i];
+    if (!keepRange(scan, range)) {  // a no-return beam (wanted)
+      const float far = config_.no_return_range;
+      no_return_ends->push_back(r * Eigen::Vector3f(far * table.cos[i], far * table.sin[i], 0.0f) +
+                                t);
+      return;
+    }
     const Eigen::Vector3f p(range * table.cos[i], range * table.sin[i], 0.0f);
     out.points.push_back(r * p + t);
     if (keep_intensity) out.intensities.push_back(scan.intensities[i]);
@@ -137,11 +159,11 @@ inline std::size_t ScanAssembler::append(const LaserScan& scan, const TransformB
     const Eigen::Matrix3f r = m.linear().cast<float>();
     const Eigen::Vector3f tr = m.translation().cast<float>();
     for (std::size_t i = first; i <= last; ++i) {
-      if (keepRange(scan, scan.ranges[i])) emit(i, r, tr);
+      if (wanted(i)) emit(i, r, tr);
     }
   } else if (config_.deskew_knot_interval <= 0.0) {
     for (std::size_t i = first; i <= last; ++i) {
-      if (!keepRange(scan, scan.ranges[i])) continue;
+      if (!wanted(i)) continue;
       const Pose3 m = target_from_fixed * tf.lookup(fixed, laser, scan.beamTime(i));
       emit(i, m.linear().cast<float>(), m.translation().cast<float>());
     }
@@ -149,12 +171,15 @@ inline std::size_t ScanAssembler::append(const LaserScan& scan, const TransformB
     // Exact sensor poses at evenly spaced knots over [t_first, t_last]; beams interpolate.
     const double t0 = scan.beamTime(first);
     const double t1 = scan.beamTime(last);
-    const auto knots = static_cast<std::size_t>(std::ceil((t1 - t0) / config_.deskew_knot_interval)) + 1;
+    const auto knots =
+        static_cast<std::size_t>(std::ceil((t1 - t0) / config_.deskew_knot_interval)) + 1;
     knot_times_.resize(knots);
     knot_rotations_.resize(knots);
     knot_translations_.resize(knots);
     for (std::size_t k = 0; k < knots; ++k) {
-      const double t = knots == 1 ? t0 : t0 + (t1 - t0) * static_cast<double>(k) / static_cast<double>(knots - 1);
+      const double t =
+          knots == 1 ? t0
+                     : t0 + (t1 - t0) * static_cast<double>(k) / static_cast<double>(knots - 1);
       const Pose3 m = target_from_fixed * tf.lookup(fixed, laser, t);
       knot_times_[k] = t;
       knot_rotations_[k] = Eigen::Quaterniond(m.linear());
@@ -165,16 +190,18 @@ inline std::size_t ScanAssembler::append(const LaserScan& scan, const TransformB
     }
     std::size_t k = 0;
     for (std::size_t i = first; i <= last; ++i) {
-      if (!keepRange(scan, scan.ranges[i])) continue;
+      if (!wanted(i)) continue;
       const double t = scan.beamTime(i);
       while (k + 2 < knots && t > knot_times_[k + 1]) ++k;
       const double span = knots == 1 ? 1.0 : knot_times_[k + 1] - knot_times_[k];
       const double alpha = knots == 1 ? 0.0 : std::clamp((t - knot_times_[k]) / span, 0.0, 1.0);
       const std::size_t k1 = knots == 1 ? k : k + 1;
       Eigen::Quaterniond q;
-      q.coeffs() = (1.0 - alpha) * knot_rotations_[k].coeffs() + alpha * knot_rotations_[k1].coeffs();
+      q.coeffs() =
+          (1.0 - alpha) * knot_rotations_[k].coeffs() + alpha * knot_rotations_[k1].coeffs();
       q.normalize();
-      const Eigen::Vector3d tr = (1.0 - alpha) * knot_translations_[k] + alpha * knot_translations_[k1];
+      const Eigen::Vector3d tr =
+          (1.0 - alpha) * knot_translations_[k] + alpha * knot_translations_[k1];
       emit(i, q.toRotationMatrix().cast<float>(), tr.cast<float>());
     }
   }

@@ -25,6 +25,12 @@ struct ScanAssemblyConfig {
   double deskew_knot_interval = 0.005;
   /// Keep the beam intensities in the cloud when the scan has them.
   bool keep_intensities = false;
+  /// > 0: each beam that returned nothing (+inf, or r >= range_max - range_max_margin, as
+  /// drivers report it) between the scan's first and last return gives the point this far
+  /// (m) along it, in the target frame (append's `no_return_ends`): the occupancy updater
+  /// clears free space along it (map_update.no_return_range). NaN beams are errors, not
+  /// "nothing there", and give nothing.
+  float no_return_range = 0.0f;
 };
 
 }  // namespace drl

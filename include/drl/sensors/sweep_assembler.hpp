@@ -24,10 +24,10 @@
 #include <vector>
 
 #include "drl/core/error.hpp"
+#include "drl/core/laser_scan.hpp"
 #include "drl/core/point_cloud.hpp"
 #include "drl/core/pose.hpp"
 #include "drl/core/transform_buffer.hpp"
-#include "drl/core/laser_scan.hpp"
 #include "drl/sensors/scan_assembler.hpp"
 
 namespace drl {

@@ -76,7 +76,8 @@ class EuclideanValidator {
     v.inlier_rmse = v.inliers ? std::sqrt(sq / v.inliers) : 0.0;
     int non_empty = 0, covered = 0, dominated = 0;
     for (int k = 0; k < sectors; ++k) {
-      const auto in = in_sector[static_cast<std::size_t>(k)], out = out_sector[static_cast<std::size_t>(k)];
+      const auto in = in_sector[static_cast<std::size_t>(k)],
+                 out = out_sector[static_cast<std::size_t>(k)];
       if (in + out == 0) continue;
       ++non_empty;
       covered += in > 0;
@@ -96,8 +97,10 @@ class EuclideanValidator {
 
     if (v.inlier_ratio < c.min_inlier_ratio) v.reasons |= kRejectInlierRatio;
     if (v.inliers == 0 || v.inlier_rmse > c.max_inlier_rmse) v.reasons |= kRejectInlierRmse;
-    if (v.inlier_angular_coverage < c.min_inlier_angular_coverage) v.reasons |= kRejectInlierAngularCoverage;
-    if (v.outlier_angular_dominance > c.max_outlier_angular_dominance) v.reasons |= kRejectOutlierAngularDominance;
+    if (v.inlier_angular_coverage < c.min_inlier_angular_coverage)
+      v.reasons |= kRejectInlierAngularCoverage;
+    if (v.outlier_angular_dominance > c.max_outlier_angular_dominance)
+      v.reasons |= kRejectOutlierAngularDominance;
     if (v.correction_translation > c.max_correction_translation ||
         v.correction_rotation > c.max_correction_rotation) {
       v.reasons |= kRejectCorrectionFromGuess;

@@ -9,23 +9,28 @@ namespace drl {
 
 enum RejectReason : std::uint32_t {
   kRejectNone = 0,
-  kRejectRegistrationFailed = 1u << 0,   // registration produced no usable pose
-  kRejectTooFewPoints = 1u << 1,         // sensor cloud below the minimum size
-  kRejectInlierRatio = 1u << 2,          // too few sensor points near the map
-  kRejectInlierRmse = 1u << 3,           // inliers too far from the map on average
-  kRejectInlierAngularCoverage = 1u << 4,  // inliers concentrated in few directions
+  kRejectRegistrationFailed = 1u << 0,       // registration produced no usable pose
+  kRejectTooFewPoints = 1u << 1,             // sensor cloud below the minimum size
+  kRejectInlierRatio = 1u << 2,              // too few sensor points near the map
+  kRejectInlierRmse = 1u << 3,               // inliers too far from the map on average
+  kRejectInlierAngularCoverage = 1u << 4,    // inliers concentrated in few directions
   kRejectOutlierAngularDominance = 1u << 5,  // outliers dominate too many directions
-  kRejectCorrectionFromGuess = 1u << 6,    // moved too far from the odometry guess
-  kRejectCorrectionFromLastPose = 1u << 7,  // moved too far from the last accepted pose
-  kRejectNonFinite = 1u << 8,               // non-finite pose
+  kRejectCorrectionFromGuess = 1u << 6,      // moved too far from the odometry guess
+  kRejectCorrectionFromLastPose = 1u << 7,   // moved too far from the last accepted pose
+  kRejectNonFinite = 1u << 8,                // non-finite pose
 };
 
 inline std::string rejectReasonsToString(std::uint32_t reasons) {
   if (reasons == kRejectNone) return "none";
-  static const char* names[] = {"registration_failed", "too_few_points", "inlier_ratio",
-                                "inlier_rmse", "inlier_angular_coverage",
-                                "outlier_angular_dominance", "correction_from_guess",
-                                "correction_from_last_pose", "non_finite"};
+  static const char* names[] = {"registration_failed",
+                                "too_few_points",
+                                "inlier_ratio",
+                                "inlier_rmse",
+                                "inlier_angular_coverage",
+                                "outlier_angular_dominance",
+                                "correction_from_guess",
+                                "correction_from_last_pose",
+                                "non_finite"};
   std::string out;
   for (int b = 0; b < 9; ++b) {
     if (reasons & (1u << b)) {
@@ -41,8 +46,8 @@ struct Validation {
   std::uint32_t reasons = kRejectNone;
   std::uint32_t points = 0;
   std::uint32_t inliers = 0;
-  double inlier_ratio = 0.0;  // inliers / points
-  double inlier_rmse = 0.0;   // m
+  double inlier_ratio = 0.0;               // inliers / points
+  double inlier_rmse = 0.0;                // m
   double inlier_angular_coverage = 0.0;    // fraction of sectors around the robot with inliers
   double outlier_angular_dominance = 0.0;  // fraction of non-empty sectors where outliers dominate
   double correction_translation = 0.0;     // |guess^-1 * pose| translation (m)

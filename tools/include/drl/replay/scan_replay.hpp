@@ -17,8 +17,11 @@
 namespace drl {
 
 struct ReplayInput {
-  double stamp = 0.0;                  // reference time of the cloud and the odometry
-  const PointCloud* cloud = nullptr;   // valid until the next call
+  double stamp = 0.0;                 // reference time of the cloud and the odometry
+  const PointCloud* cloud = nullptr;  // valid until the next call
+  // Far ends of the beams that returned nothing (base frame; with the assembly's
+  // no_return_range > 0, else empty); valid until the next call.
+  const std::vector<Eigen::Vector3f>* no_return_ends = nullptr;
   Pose3 odometry = Pose3::Identity();  // base in the odometry frame at `stamp`
 };
 
@@ -63,17 +66,19 @@ class ScanReplay {
     ReplayInput in;
     in.stamp = ScanAssembler::referenceTime(s);
     cloud_.clear();
-    assembler_.append(s, tf_, in.stamp, cloud_);
+    no_return_.clear();
+    assembler_.append(s, tf_, in.stamp, cloud_, &no_return_);
     for (std::size_t j = 1; j < streams_.size(); ++j) {
       const auto& other = *streams_[j];
       while (cursor_[j] + 1 < other.size() && other[cursor_[j] + 1].stamp <= in.stamp) ++cursor_[j];
       if (!other.empty() && other[cursor_[j]].stamp <= in.stamp &&
           in.stamp - other[cursor_[j]].stamp < merge_window) {
-        assembler_.append(other[cursor_[j]], tf_, in.stamp, cloud_);
+        assembler_.append(other[cursor_[j]], tf_, in.stamp, cloud_, &no_return_);
       }
     }
     in.odometry = tf_.lookup(odom_, base_, in.stamp);
     in.cloud = &cloud_;
+    in.no_return_ends = &no_return_;
     return in;
   }
 
@@ -94,6 +99,7 @@ class ScanReplay {
   std::vector<std::size_t> cursor_;
   FrameId base_ = -1, odom_ = -1;
   PointCloud cloud_;
+  std::vector<Eigen::Vector3f> no_return_;
 };
 
 }  // namespace drl

@@ -26,9 +26,9 @@
 #include <vector>
 
 #include "drl/core/error.hpp"
+#include "drl/core/occupancy_grid.hpp"
 #include "drl/core/pose.hpp"
 #include "drl/replay/dataset.hpp"
-#include "drl/core/occupancy_grid.hpp"
 #include "drl/sim/laser_simulator.hpp"
 #include "drl/sim/odometry_simulator.hpp"
 #include "drl/sim/random.hpp"

@@ -15,9 +15,9 @@
 #include <string>
 
 #include "drl/core/error.hpp"
-#include "drl/core/pose.hpp"
-#include "drl/core/occupancy_grid.hpp"
 #include "drl/core/laser_scan.hpp"
+#include "drl/core/occupancy_grid.hpp"
+#include "drl/core/pose.hpp"
 #include "drl/sim/random.hpp"
 #include "drl/sim/ray_caster.hpp"
 

@@ -19,8 +19,8 @@
 #include <limits>
 
 #include "drl/core/error.hpp"
-#include "drl/core/pose.hpp"
 #include "drl/core/occupancy_grid.hpp"
+#include "drl/core/pose.hpp"
 
 namespace drl::sim {
 
