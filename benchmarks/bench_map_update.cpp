@@ -11,6 +11,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdint>
+#include <cstdio>
 #include <random>
 #include <vector>
 
@@ -232,8 +233,81 @@ BENCHMARK(BM_OctoMapInsertPointCloud)
     ->Arg(0)
     ->Arg(1)
     ->Unit(benchmark::kMillisecond);
+
+/// Whether drl's hashed voxels hold what plain OctoMap holds after the same 16 clouds: both
+/// start from nothing (no map, as in SLAM), the same sensor model; OcTree::insertPointCloud
+/// with discretize. Printed before the benchmarks, as bench_planar prints its pose agreement.
+/// drl's rays clear only voxels they pass within clear_width of the centre, and its returns
+/// near a map point score that point's voxel: where OctoMap marks a ray's edge voxel free,
+/// drl may leave it unknown (docs/map_update.md).
+void printOctoMapAgreement() {
+  const drl::OccupancyModel m = occupancyModel3D();
+  drl::ReferenceMap<3, drl::VoxelHash3> nothing;  // one far point: nothing to snap to
+  nothing.points.emplace_back(1.0e3f, 1.0e3f, 1.0e3f);
+  nothing.normals.emplace_back(0.0f, 0.0f, 1.0f);
+  nothing.search.resolution = 0.02f;
+  nothing.build(0.1f);
+  drl::OccupancyVoxelUpdater<drl::HashedOccupancyVoxels> updater(drl::HashedOccupancyVoxels(m), m);
+  octomap::OcTree tree(m.resolution);
+  tree.setProbHit(m.hit);
+  tree.setProbMiss(m.miss);
+  tree.setClampingThresMin(m.clamp_min);
+  tree.setClampingThresMax(m.clamp_max);
+  tree.setOccupancyThres(m.occupied_threshold);
+  drl::MapUpdate<Eigen::Vector3f> u;
+  u.sensor_origin = kDepthSensorOrigin;
+  const Eigen::Vector3f o = kDepthSensorOrigin.cast<float>();
+  for (const auto& cloud : depthClouds()) {
+    u.cloud = cloud;
+    updater.update(nothing, u);
+    octomap::Pointcloud points;
+    for (const Eigen::Vector3f& p : cloud) points.push_back(p.x(), p.y(), p.z());
+    tree.insertPointCloud(points, octomap::point3d(o.x(), o.y(), o.z()), m.max_range, false, true);
+  }
+  constexpr int kHalf = 1 << 15;  // drl's key k is OctoMap's k + 2^15 (octomap_occupancy.hpp)
+  std::size_t known = 0, same = 0, unknown_to_octomap = 0;
+  updater.store().forEach([&](const drl::VoxelKey& k, float) {
+    ++known;
+    const octomap::OcTreeNode* n = tree.search(octomap::OcTreeKey(
+        static_cast<octomap::key_type>(k[0] + kHalf), static_cast<octomap::key_type>(k[1] + kHalf),
+        static_cast<octomap::key_type>(k[2] + kHalf)));
+    const drl::VoxelState theirs = n == nullptr             ? drl::VoxelState::Unknown
+                                   : tree.isNodeOccupied(n) ? drl::VoxelState::Occupied
+                                                            : drl::VoxelState::Free;
+    same += theirs == updater.store().state(k);
+    unknown_to_octomap += theirs == drl::VoxelState::Unknown;
+  });
+  std::size_t octomap_known = 0, octomap_occupied = 0, occupied_in_both = 0;
+  for (auto it = tree.begin_leafs(); it != tree.end_leafs(); ++it) {
+    const unsigned below = tree.getTreeDepth() - it.getDepth();
+    octomap_known += std::size_t{1} << (3 * below);
+    if (!tree.isNodeOccupied(*it) || below != 0) continue;
+    ++octomap_occupied;
+    const octomap::OcTreeKey k = it.getKey();
+    occupied_in_both += updater.store().state(drl::VoxelKey(
+                            k[0] - kHalf, k[1] - kHalf, k[2] - kHalf)) == drl::VoxelState::Occupied;
+  }
+  const std::size_t either = octomap_known + unknown_to_octomap;
+  const auto percent = [](std::size_t a, std::size_t b) { return b ? 100.0 * a / b : 0.0; };
+  std::printf(
+      "voxel states after the 16 clouds, drl's hashed voxels vs OcTree::insertPointCloud "
+      "(discretize), no map:\n  drl knows %zu voxels, OctoMap %zu; of drl's %.2f %% in "
+      "OctoMap's state; of OctoMap's %zu occupied %.2f %% occupied in drl; of the %zu "
+      "either knows %.2f %% in the same state\n",
+      known, octomap_known, percent(same, known), octomap_occupied,
+      percent(occupied_in_both, octomap_occupied), either, percent(same, either));
+}
 #endif
 
 }  // namespace
 
-BENCHMARK_MAIN();
+int main(int argc, char** argv) {
+  benchmark::Initialize(&argc, argv);
+  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
+#ifdef DRL_HAVE_OCTOMAP
+  printOctoMapAgreement();
+#endif
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  return 0;
+}
