@@ -205,16 +205,21 @@ void BM_OccupancyVoxels3D_OctoMap(benchmark::State& state) {
 }
 BENCHMARK(BM_OccupancyVoxels3D_OctoMap)->Apply(mapSizes)->Unit(benchmark::kMillisecond);
 
-/// Plain OctoMap on the same clouds: OcTree::insertPointCloud (which has no map to keep in
-/// step), without and with discretize (one ray per end voxel), with the same sensor model.
-void BM_OctoMapInsertPointCloud(benchmark::State& state) {
-  const drl::OccupancyModel m = occupancyModel3D();
-  octomap::OcTree tree(m.resolution);
+/// A plain OcTree with the updaters' sensor model (hit, miss, clamping, threshold).
+void useSensorModel(octomap::OcTree& tree, const drl::OccupancyModel& m) {
   tree.setProbHit(m.hit);
   tree.setProbMiss(m.miss);
   tree.setClampingThresMin(m.clamp_min);
   tree.setClampingThresMax(m.clamp_max);
   tree.setOccupancyThres(m.occupied_threshold);
+}
+
+/// Plain OctoMap on the same clouds: OcTree::insertPointCloud (which has no map to keep in
+/// step), without and with discretize (one ray per end voxel), with the same sensor model.
+void BM_OctoMapInsertPointCloud(benchmark::State& state) {
+  const drl::OccupancyModel m = occupancyModel3D();
+  octomap::OcTree tree(m.resolution);
+  useSensorModel(tree, m);
   std::vector<octomap::Pointcloud> clouds(16);
   for (int s = 0; s < 16; ++s)
     for (const Eigen::Vector3f& p : depthCloud(s)) clouds[s].push_back(p.x(), p.y(), p.z());
@@ -249,11 +254,7 @@ void printOctoMapAgreement() {
   nothing.build(0.1f);
   drl::OccupancyVoxelUpdater<drl::HashedOccupancyVoxels> updater(drl::HashedOccupancyVoxels(m), m);
   octomap::OcTree tree(m.resolution);
-  tree.setProbHit(m.hit);
-  tree.setProbMiss(m.miss);
-  tree.setClampingThresMin(m.clamp_min);
-  tree.setClampingThresMax(m.clamp_max);
-  tree.setOccupancyThres(m.occupied_threshold);
+  useSensorModel(tree, m);
   drl::MapUpdate<Eigen::Vector3f> u;
   u.sensor_origin = kDepthSensorOrigin;
   const Eigen::Vector3f o = kDepthSensorOrigin.cast<float>();
