@@ -353,6 +353,9 @@ int main(int argc, char** argv) {
     const drl::Icp2<drl::PointToPoint> p2p(f.cfg.tracking.icp);
     const drl::EuclideanValidator validator;
     const drl::ValidationConfig vcfg = f.cfg.localizer.tracking_validation;
+    drl::ValidationConfig vcfg_without_free_space = vcfg;
+    vcfg_without_free_space.max_free_space_violation_ratio = 1.0;
+    vcfg_without_free_space.max_free_space_crossing_ratio = 1.0;
 
     std::vector<Bench> benches;
     benches.push_back({"BM_Assembly", [&f, assembler, cloud](std::size_t k) {
@@ -377,13 +380,18 @@ int main(int argc, char** argv) {
     registration("BM_Registration_PointToLine_KdTree", p2l, f.kd_map);
     registration("BM_Registration_PointToPoint_LookupGrid", p2p, f.grid_map);
     registration("BM_Registration_PointToPoint_KdTree", p2p, f.kd_map);
-    benches.push_back({"BM_Validation", [&f, &validator, &vcfg](std::size_t k) {
-                         const ScanCase& c = f.cases[k];
-                         drl::Validation v = validator.validate(vcfg, c.tracking, f.grid_map,
-                                                                c.points, c.guess, std::nullopt);
-                         benchmark::DoNotOptimize(v);
-                         return Work{c.points.size(), 0, v.accepted ? 1 : 0};
-                       }});
+    auto validation = [&](const char* name, const drl::ValidationConfig& vc) {
+      benches.push_back({name, [&f, &validator, &vc](std::size_t k) {
+                           const ScanCase& c = f.cases[k];
+                           drl::Validation v = validator.validate(vc, c.tracking, f.grid_map,
+                                                                  c.points, c.guess, std::nullopt);
+                           benchmark::DoNotOptimize(v);
+                           return Work{c.points.size(), 0, v.accepted ? 1 : 0};
+                         }});
+    };
+    // As configured (the free-space check walks 64 beams), and DRL's metrics alone.
+    validation("BM_Validation", vcfg);
+    validation("BM_Validation_WithoutFreeSpace", vcfg_without_free_space);
 
     // ---- drl, whole update: raw scan -> assembly -> odometry -> update (validated pose) ----
     // setPose(guess_k) first (a few assignments, inside the timing): it clears the last

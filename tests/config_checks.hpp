@@ -14,6 +14,9 @@ Config checkSharedDefaults(const std::string& file, Config loaded, Load load) {
   loaded.tracking.icp.max_correspondence_distance = 9.0f;
   loaded.preprocessing.max_points = 1;
   loaded.localizer.tracking_validation.max_correction_rotation = 0.0;
+  loaded.localizer.tracking_validation.max_free_space_violation_ratio = 0.5;
+  loaded.localizer.tracking_validation.max_free_space_crossing_ratio = 0.5;
+  loaded.localizer.tracking_validation.free_space_beams = 1;
   load(file, loaded);
   const Config d;
   CHECK(loaded.tracking.icp.max_correspondence_distance ==
@@ -28,6 +31,14 @@ Config checkSharedDefaults(const std::string& file, Config loaded, Load load) {
         d.recovery.icp.max_correspondence_distance);
   CHECK(loaded.localizer.tracking_validation.max_correction_rotation ==
         Approx(d.localizer.tracking_validation.max_correction_rotation));
+  const auto& tv = loaded.localizer.tracking_validation;
+  CHECK(tv.max_free_space_violation_ratio ==
+        d.localizer.tracking_validation.max_free_space_violation_ratio);
+  CHECK(tv.max_free_space_crossing_ratio ==
+        d.localizer.tracking_validation.max_free_space_crossing_ratio);
+  CHECK(tv.free_space_beams == d.localizer.tracking_validation.free_space_beams);
+  CHECK(loaded.localizer.recovery_validation.max_free_space_violation_ratio ==
+        d.localizer.recovery_validation.max_free_space_violation_ratio);
   CHECK(loaded.localizer.recovery_validation.min_inlier_ratio ==
         d.localizer.recovery_validation.min_inlier_ratio);
   CHECK(loaded.localizer.escalation.lost_after_failures ==

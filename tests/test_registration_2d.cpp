@@ -177,7 +177,10 @@ TEST_CASE("validator metrics and thresholds") {
   for (const auto& p : source)
     if (p.x() > 0) half.push_back(p);
   const auto partial = v.validate(c, reg, map, half, reg.pose, std::nullopt);
-  CHECK(partial.inlier_angular_coverage == Approx(1.0));  // only non-empty sectors count
+  // DRL's definition: the fraction of all sectors (half the view: about half of them, 9 of
+  // 16 with the sectors the half's edges touch), not of those holding points.
+  CHECK(partial.inlier_angular_coverage == Approx(9.0 / 16.0));
+  CHECK((partial.reasons & drl::kRejectInlierAngularCoverage));
   std::vector<Eigen::Vector2f> cluttered = half;
   for (int i = 0; i < 400; ++i)
     cluttered.emplace_back(-0.3f - 0.001f * i, 0.05f * (i % 7));  // fake obstacle behind

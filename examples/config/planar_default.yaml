@@ -51,6 +51,15 @@ tracking_validation:            # paper section 2.5
   max_correction_rotation_deg: 10.0
   max_translation_from_last: 1.0e9  # m versus the last accepted pose
   max_rotation_from_last_deg: 1.0e9
+  # free space (not in DRL): beams that see through the map into space it does not hold (all
+  # beams when the laser is on the map); a wrong pose against a dense, inverted or foreign map
+  # passes the inlier checks, not this
+  max_free_space_violation_ratio: 0.15  # [0, 1] of the checked beams; 1 = off (every stage)
+  max_free_space_crossing_ratio: 1.0    # beams passing any mapped structure (also ending on the
+                                        # map behind it: a removed box); for static worlds
+  free_space_beams: 64          # beams checked per validation, evenly strided over the scan
+  free_space_clearance: 0.0     # m a beam keeps from map points; 0 = inlier_distance / 2
+  free_space_end_margin: 0.0    # m before the end point not checked; 0 = 2 x inlier_distance
 
 recovery_validation:
   min_inlier_ratio: 0.6

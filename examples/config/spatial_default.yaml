@@ -59,6 +59,11 @@ tracking_validation:            # paper section 2.5
   max_correction_rotation_deg: 5.0
   max_translation_from_last: 1.0e9
   max_rotation_from_last_deg: 1.0e9
+  max_free_space_violation_ratio: 1.0  # free-space check (planar_default.yaml); off in 6 DoF
+  max_free_space_crossing_ratio: 1.0
+  free_space_beams: 64
+  free_space_clearance: 0.0
+  free_space_end_margin: 0.0
 
 recovery_validation:
   inlier_distance: 0.04
@@ -72,6 +77,11 @@ recovery_validation:
   max_correction_rotation_deg: 30.0
   max_translation_from_last: 1.0e9
   max_rotation_from_last_deg: 1.0e9
+  max_free_space_violation_ratio: 1.0  # free-space check (planar_default.yaml); off in 6 DoF
+  max_free_space_crossing_ratio: 1.0
+  free_space_beams: 64
+  free_space_clearance: 0.0
+  free_space_end_margin: 0.0
 
 reacquisition:                  # stage 3 while lost: orientations around the last pose
   max_yaw_deg: 60.0             # offsets in [-60, 60] deg about the camera's up axis
@@ -96,6 +106,11 @@ reacquisition_validation:       # for re-acquired poses (the Localizer's global_
   max_correction_rotation_deg: 1.0e9
   max_translation_from_last: 1.0e9
   max_rotation_from_last_deg: 1.0e9
+  max_free_space_violation_ratio: 1.0  # free-space check (planar_default.yaml); off in 6 DoF
+  max_free_space_crossing_ratio: 1.0
+  free_space_beams: 64
+  free_space_clearance: 0.0
+  free_space_end_margin: 0.0
 
 escalation:
   recovery_min_failures: 1

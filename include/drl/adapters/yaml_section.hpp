@@ -8,6 +8,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <map>
 #include <string>
 #include <type_traits>
@@ -45,6 +46,12 @@ class YamlSection {
       } else if constexpr (std::is_integral_v<T>) {
         const long long i = v.as<long long>();
         if (i < 0 && std::is_unsigned_v<T>) fail(key + ": must not be negative");
+        // Never wrap: 5000000000 in a 32-bit field is an error, not 705032704.
+        if (std::cmp_less(i, std::numeric_limits<T>::min()) ||
+            std::cmp_greater(i, std::numeric_limits<T>::max())) {
+          fail(key + ": " + std::to_string(i) + " is out of range (at most " +
+               std::to_string(std::numeric_limits<T>::max()) + ")");
+        }
         value = static_cast<T>(i);
       } else {
         value = v.as<T>();

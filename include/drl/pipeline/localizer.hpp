@@ -178,6 +178,14 @@ class Localizer {
   /// (drl/pipeline/ready_made.hpp) then keeps the map preparation out of a user's file.
   void prepareStages();
   void updateMap(UpdateReport& report);
+  /// Where this update's beams start (robot base frame): the preprocessor's sensor pose when
+  /// it knows one, setSensorOrigin's otherwise.
+  Eigen::Vector3d sensorInBase() const {
+    if constexpr (requires { preprocess.sensorOrigin(); })
+      return preprocess.sensorOrigin();
+    else
+      return sensor_origin_;
+  }
 
   template <class Stage_, class Cloud>
   bool runStage(Stage stage, Stage_& reg, const ValidationConfig& vc, const Pose3& guess,
@@ -229,10 +237,8 @@ void Localizer<P>::updateMap(UpdateReport& report) {
   if constexpr (requires { map_updater.active(); })
     if (!map_updater.active()) return;
   const auto t0 = Clock::now();
-  Eigen::Vector3d sensor = sensor_origin_;
-  if constexpr (requires { preprocess.sensorOrigin(); }) sensor = preprocess.sensorOrigin();
-  report.map_updated =
-      map_update_.run(map_updater, map_, source_, *pose_, sensor, report.stamp, config.map_update);
+  report.map_updated = map_update_.run(map_updater, map_, source_, *pose_, sensorInBase(),
+                                       report.stamp, config.map_update);
   // Per-map data of the tracking and recovery stages follows the map at once; the global
   // stage's (search grids, over the whole map) when it next runs, which is rare.
   if (report.map_updated) prepareStages();
@@ -294,6 +300,9 @@ UpdateReport Localizer<P>::update(const Cloud& cloud, const Pose3& odometry, dou
   preprocess.apply(cloud, source_);
   report.points_filtered = static_cast<std::uint32_t>(source_.size());
   report.timings.filtering = seconds(t_filter, Clock::now());
+  // Validators that check the beams' free space (EuclideanValidator) need their origin.
+  if constexpr (requires { validator.setSensorOrigin(Eigen::Vector3d{}); })
+    validator.setSensorOrigin(sensorInBase());
 
   // Guess: last accepted pose moved by the odometry since then (dead reckoning). A jump is
   // judged on the step since the previous update, not on the whole motion since the last

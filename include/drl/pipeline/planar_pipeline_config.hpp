@@ -49,6 +49,16 @@ struct PlanarGlobalConfig {
   std::string feature_cache;
 };
 
+/// The Localizer's defaults with the free-space check on in every stage (at most 15 % of the
+/// checked beams through occupied map space; drl/validation/free_space_check.hpp): against a
+/// dense, inverted or foreign grid a wrong pose passes the inlier checks, not this one.
+inline LocalizerConfig planarLocalizerDefaults() {
+  LocalizerConfig c;
+  for (ValidationConfig* v : {&c.tracking_validation, &c.recovery_validation, &c.global_validation})
+    v->max_free_space_violation_ratio = 0.15;
+  return c;
+}
+
 struct PlanarPipelineConfig {
   ScanAssemblyConfig assembly;
   PlanarPreprocessConfig preprocessing;
@@ -59,7 +69,7 @@ struct PlanarPipelineConfig {
   PlanarStageConfig recovery{
       PlanarObjective::PointToPoint,
       Icp2Config{.max_correspondence_distance = 1.5f, .max_iterations = 150, .max_time = 0.2}};
-  LocalizerConfig localizer;
+  LocalizerConfig localizer = planarLocalizerDefaults();
   PlanarGlobalConfig global;
   /// Which map update a PlanarMapUpdater runs, and the occupancy model of an
   /// OccupancyGridUpdater (paper section 2.6); how often: localizer.map_update.

@@ -3,10 +3,15 @@
 // within inlier_distance once the cloud is placed at the estimated pose. The metrics:
 //  - inlier percentage and inlier RMSE;
 //  - angular distribution around the robot: the plane is split into sectors centred on the
-//    robot; confidence is higher when inliers are found all around (coverage = fraction of
-//    sectors holding at least one inlier, among the sectors holding any point) and lower when
-//    outliers outnumber inliers in many sectors (dominance);
-//  - translation / rotation correction versus the guess and versus the last accepted pose.
+//    robot; confidence is higher when inliers are found all around (coverage = fraction of all
+//    sectors holding at least one inlier, as DRL counts it, so a scan seeing half the room
+//    covers half) and lower when outliers outnumber inliers in many sectors (dominance, over
+//    the sectors holding any point);
+//  - translation / rotation correction versus the guess and versus the last accepted pose;
+//  - free-space consistency (not in DRL): the fraction of beams that see through the map into
+//    space it does not hold, and of those passing mapped structure at all before their end
+//    (drl/validation/free_space_check.hpp), from the sensor origin the Localizer sets
+//    (setSensorOrigin; the robot base when none).
 // Every metric has a threshold; each stage (tracking, recovery, global) has its own config.
 
 #include <Eigen/Core>
@@ -19,6 +24,7 @@
 #include "drl/core/pose.hpp"
 #include "drl/registration/registration_result.hpp"
 #include "drl/search/nearest.hpp"
+#include "drl/validation/free_space_check.hpp"
 #include "drl/validation/validation.hpp"
 #include "drl/validation/validation_config.hpp"
 
@@ -27,6 +33,10 @@ namespace drl {
 class EuclideanValidator {
  public:
   static constexpr int kMaxSectors = 64;
+
+  /// Where the beams start, in the robot base frame (the Localizer sets it before each
+  /// validation; only x and y count for a planar map).
+  void setSensorOrigin(const Eigen::Vector3d& in_base) { sensor_origin_ = in_base.cast<float>(); }
 
   /// Works for planar maps (Vec = Vector2f, pose projected to SE(2)) and spatial maps
   /// (Vec = Vector3f); sectors are azimuth sectors around the robot's z axis in both.
@@ -74,6 +84,21 @@ class EuclideanValidator {
     }
     v.inlier_ratio = v.points ? static_cast<double>(v.inliers) / v.points : 0.0;
     v.inlier_rmse = v.inliers ? std::sqrt(sq / v.inliers) : 0.0;
+    Vec origin;
+    if constexpr (D == 2)
+      origin = sensor_origin_.head<2>();
+    else
+      origin = sensor_origin_;
+    if (c.max_free_space_violation_ratio < 1.0 || c.max_free_space_crossing_ratio < 1.0) {
+      const FreeSpaceCount fs = countBeamsThroughMap(c, map, source, R, t, origin);
+      v.free_space_beams = fs.beams;
+      v.free_space_crossings = fs.crossings;
+      v.free_space_violations = fs.violations;
+      if (fs.beams) {
+        v.free_space_crossing_ratio = static_cast<double>(fs.crossings) / fs.beams;
+        v.free_space_violation_ratio = static_cast<double>(fs.violations) / fs.beams;
+      }
+    }
     int non_empty = 0, covered = 0, dominated = 0;
     for (int k = 0; k < sectors; ++k) {
       const auto in = in_sector[static_cast<std::size_t>(k)],
@@ -83,7 +108,7 @@ class EuclideanValidator {
       covered += in > 0;
       dominated += out > in;
     }
-    v.inlier_angular_coverage = non_empty ? static_cast<double>(covered) / non_empty : 0.0;
+    v.inlier_angular_coverage = static_cast<double>(covered) / sectors;
     v.outlier_angular_dominance = non_empty ? static_cast<double>(dominated) / non_empty : 1.0;
 
     const Pose3 from_guess = guess.inverse(Eigen::Isometry) * reg.pose;
@@ -105,6 +130,9 @@ class EuclideanValidator {
         v.correction_rotation > c.max_correction_rotation) {
       v.reasons |= kRejectCorrectionFromGuess;
     }
+    if (v.free_space_violation_ratio > c.max_free_space_violation_ratio ||
+        v.free_space_crossing_ratio > c.max_free_space_crossing_ratio)
+      v.reasons |= kRejectFreeSpace;
     if (v.from_last_translation > c.max_translation_from_last ||
         v.from_last_rotation > c.max_rotation_from_last) {
       v.reasons |= kRejectCorrectionFromLastPose;
@@ -112,6 +140,9 @@ class EuclideanValidator {
     v.accepted = v.reasons == kRejectNone;
     return v;
   }
+
+ private:
+  Eigen::Vector3f sensor_origin_ = Eigen::Vector3f::Zero();
 };
 
 }  // namespace drl

@@ -18,6 +18,7 @@ enum RejectReason : std::uint32_t {
   kRejectCorrectionFromGuess = 1u << 6,      // moved too far from the odometry guess
   kRejectCorrectionFromLastPose = 1u << 7,   // moved too far from the last accepted pose
   kRejectNonFinite = 1u << 8,                // non-finite pose
+  kRejectFreeSpace = 1u << 9,                // too many beams see through the map
 };
 
 inline std::string rejectReasonsToString(std::uint32_t reasons) {
@@ -30,9 +31,10 @@ inline std::string rejectReasonsToString(std::uint32_t reasons) {
                                 "outlier_angular_dominance",
                                 "correction_from_guess",
                                 "correction_from_last_pose",
-                                "non_finite"};
+                                "non_finite",
+                                "free_space"};
   std::string out;
-  for (int b = 0; b < 9; ++b) {
+  for (int b = 0; b < 10; ++b) {
     if (reasons & (1u << b)) {
       if (!out.empty()) out += '|';
       out += names[b];
@@ -46,14 +48,19 @@ struct Validation {
   std::uint32_t reasons = kRejectNone;
   std::uint32_t points = 0;
   std::uint32_t inliers = 0;
-  double inlier_ratio = 0.0;               // inliers / points
-  double inlier_rmse = 0.0;                // m
-  double inlier_angular_coverage = 0.0;    // fraction of sectors around the robot with inliers
-  double outlier_angular_dominance = 0.0;  // fraction of non-empty sectors where outliers dominate
-  double correction_translation = 0.0;     // |guess^-1 * pose| translation (m)
-  double correction_rotation = 0.0;        // ... rotation (rad)
-  double from_last_translation = 0.0;      // |last^-1 * pose| (m), 0 when no last pose
-  double from_last_rotation = 0.0;         // rad
+  double inlier_ratio = 0.0;                // inliers / points
+  double inlier_rmse = 0.0;                 // m
+  double inlier_angular_coverage = 0.0;     // fraction of sectors around the robot with inliers
+  double outlier_angular_dominance = 0.0;   // fraction of non-empty sectors where outliers dominate
+  double correction_translation = 0.0;      // |guess^-1 * pose| translation (m)
+  double correction_rotation = 0.0;         // ... rotation (rad)
+  double from_last_translation = 0.0;       // |last^-1 * pose| (m), 0 when no last pose
+  double from_last_rotation = 0.0;          // rad
+  std::uint32_t free_space_beams = 0;       // beams checked for free-space consistency
+  std::uint32_t free_space_crossings = 0;   // ... that pass a map point before their end
+  std::uint32_t free_space_violations = 0;  // ... of them into space off the map
+  double free_space_crossing_ratio = 0.0;   // crossings / beams (0 when none checked)
+  double free_space_violation_ratio = 0.0;  // violations / beams (0 when none checked)
 };
 
 }  // namespace drl
