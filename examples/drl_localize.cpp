@@ -95,7 +95,7 @@ void addOptions(CLI::App& app, drl::examples::PlanarOptions& o) {
 
 }  // namespace
 
-int main(int argc, char** argv) {
+int runLocalize(int argc, char** argv) {
   if (spatialMapGiven(argc, argv)) return drl::examples::runSpatialProgram(argc, argv);
   drl::examples::PlanarOptions o;
   CLI::App app{
@@ -103,7 +103,9 @@ int main(int argc, char** argv) {
       "trajectory (TUM) and per-update diagnostics (CSV).",
       kProgram};
   addOptions(app, o);
-  app.footer("Exit codes: 0 success, 2 bad input (message on stderr).");
+  app.footer(
+      "Exit codes: 0 success, 2 bad input or an output file that could not be written (message "
+      "on stderr), 1 standard output could not be written.");
   if (const auto code = drl::cli::parse(app, argc, argv)) return *code;
   try {
     drl::PlanarPipelineConfig cfg;
@@ -156,4 +158,8 @@ int main(int argc, char** argv) {
   } catch (const std::exception& e) {
     return drl::cli::reportBadInput(kProgram, std::string("unexpected error: ") + e.what());
   }
+}
+
+int main(int argc, char** argv) {
+  return drl::cli::finishStdout(kProgram, runLocalize(argc, argv));
 }

@@ -4,5 +4,8 @@
 // examples/shared/localize_spatial.cpp, so drl_localize dispatches to the same code for
 // point-cloud maps.
 #include "localize_planar.hpp"
+#include "program_report.hpp"
 
-int main(int argc, char** argv) { return drl::examples::runSpatialProgram(argc, argv); }
+int main(int argc, char** argv) {
+  return drl::cli::finishStdout("drl_localize_3d", drl::examples::runSpatialProgram(argc, argv));
+}

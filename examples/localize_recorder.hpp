@@ -37,6 +37,8 @@ class ReplayRecorder {
         inputs_(inputs),
         quiet_(quiet),
         progress_(!quiet && isatty(fileno(stderr))),
+        trajectory_path_(trajectory),
+        diagnostics_path_(diagnostics),
         traj_(cli::openOutput(trajectory)),
         diag_(cli::openOutput(diagnostics)) {
     if (diag_) writeDiagnosticsHeader(diag_.get(), labels_.diagnostics);
@@ -78,11 +80,12 @@ class ReplayRecorder {
     }
   }
 
-  /// Ends the progress line and completes the output files.
+  /// Ends the progress line and completes the output files; throws drl::Error naming the
+  /// file when one could not be written completely.
   void finish() {
     if (progress_) std::fprintf(stderr, "\n");
-    traj_.reset();
-    diag_.reset();
+    cli::closeOutput(traj_, trajectory_path_);
+    cli::closeOutput(diag_, diagnostics_path_);
   }
 
   /// The summary's first lines: updates, skipped inputs, map time, status counts.
@@ -122,6 +125,7 @@ class ReplayRecorder {
   ReplayLabels labels_;
   std::size_t inputs_;
   bool quiet_, progress_;
+  std::string trajectory_path_, diagnostics_path_;
   cli::OutputFile traj_, diag_;
   std::map<Status, int> counts_;
   int skipped_ = 0;

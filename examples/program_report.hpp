@@ -16,6 +16,7 @@
 #include <string>
 #include <vector>
 
+#include "drl/core/error.hpp"
 #include "drl/core/pose.hpp"
 #include "drl/eval/statistics.hpp"
 #include "program_options.hpp"
@@ -34,6 +35,26 @@ inline OutputFile openOutput(const std::string& path) {
   OutputFile f(std::fopen(path.c_str(), "w"));
   if (!f) throw BadInput("cannot write '" + path + "'");
   return f;
+}
+
+/// Completes an output file opened with openOutput: everything buffered is written and the
+/// file closed, and any write that failed on the way (a full disk, a lost mount) is an error
+/// naming the file, never a silently shortened output. No file: nothing to do.
+inline void closeOutput(OutputFile& f, const std::string& path) {
+  if (!f) return;
+  const bool failed = std::ferror(f.get()) != 0;
+  const bool closed = std::fclose(f.release()) == 0;
+  if (failed || !closed)
+    throw Error("error writing '" + path + "' (disk full?): output incomplete");
+}
+
+/// The exit code of a program whose result went to stdout: `code`, or 1 with a message when
+/// writing stdout failed (stdout redirected to a full disk or a closed pipe), so a lost
+/// summary is never exit 0.
+inline int finishStdout(const std::string& program, int code) {
+  if (std::fflush(stdout) == 0 && std::ferror(stdout) == 0) return code;
+  std::fprintf(stderr, "%s: error writing standard output: output incomplete\n", program.c_str());
+  return code == 0 ? 1 : code;
 }
 
 /// A file written only at the end of the run (--save-map): its directory must exist or be

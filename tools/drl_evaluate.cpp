@@ -241,6 +241,7 @@ void writeJson(const std::string& path, const Arguments& a, const drl::eval::Eva
     << "  \"std_definition\": \"sample standard deviation (divides by n - 1)\",\n"
     << "  \"p95_definition\": \"linear interpolation between closest ranks\"\n"
     << "}\n";
+  f.close();  // the buffered rest is written here: a full disk shows only now
   if (!f) throw drl::Error("error writing JSON file '" + path + "'");
 }
 

@@ -167,7 +167,7 @@ int main(int argc, char** argv) {
                          drl::degrees(rpy.y()), drl::degrees(rpy.z()));
           }
         });
-    csv.reset();  // complete before the summary
+    drl::cli::closeOutput(csv, a.csv);  // complete (or an error) before the summary
     if (!a.output.empty()) drl::writeTumTrajectory(a.output, estimate);
 
     std::printf("drl_track_tilting_laser: %s against %s (%zu map points)\n", a.dataset.c_str(),

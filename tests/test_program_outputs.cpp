@@ -1,0 +1,78 @@
+// Outputs that fail loudly: drl_localize writing its trajectory, its diagnostics or its summary
+// to a full disk (Linux's /dev/full: every write fails with ENOSPC) must end with an error
+// naming what was lost, never exit 0 with the output silently shortened.
+#include <sys/wait.h>
+
+#include <catch2/catch.hpp>
+#include <cstdlib>
+#include <drl/io/map_server_writer.hpp>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+#include "circling_room_program.hpp"
+
+namespace test_program_outputs {
+
+namespace {
+
+struct Outcome {
+  int exit_code = -1;
+  std::string stderr_text;
+};
+
+/// drl_localize on the circling-room dataset, stdout to `stdout_path`, stderr captured.
+Outcome localize(const drl::test::CirclingRoomRun& room, const std::string& extra,
+                 const std::string& stdout_path) {
+  const std::string exe = std::string(DRL_BINARY_DIR) + "/examples/drl_localize";
+  const std::filesystem::path map = room.dir / "map.yaml";
+  if (!std::filesystem::exists(map)) drl::writeOccupancyGrid(room.world, map.string());
+  const std::filesystem::path err = room.dir / "stderr.txt";
+  const std::string command = "'" + exe + "' --dataset '" + (room.dir / "dataset").string() +
+                              "' --map '" + map.string() + "' --initial-pose '" + room.start_pose +
+                              "' " + extra + " > '" + stdout_path + "' 2> '" + err.string() + "'";
+  const int status = std::system(command.c_str());
+  std::ifstream in(err);
+  std::stringstream text;
+  text << in.rdbuf();
+  UNSCOPED_INFO(command << "\n" << text.str());
+  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, text.str()};
+}
+
+}  // namespace
+
+TEST_CASE("drl_localize: a trajectory, diagnostics or summary lost to a full disk is an error") {
+  if (!std::filesystem::exists("/dev/full")) {
+    WARN("skipped: this system has no /dev/full to fail writes with");
+    return;
+  }
+  const drl::test::CirclingRoomRun room = drl::test::circlingRoomRun("program_outputs");
+  const std::string ok_out = (room.dir / "summary.txt").string();
+
+  // The control: the same run into real files succeeds and writes every accepted pose.
+  const Outcome ok = localize(room,
+                              "--trajectory '" + (room.dir / "est.tum").string() +
+                                  "' --diagnostics '" + (room.dir / "diag.csv").string() + "'",
+                              ok_out);
+  REQUIRE(ok.exit_code == 0);
+  std::ifstream trajectory(room.dir / "est.tum");
+  std::string line;
+  int poses = 0;
+  while (std::getline(trajectory, line)) poses += !line.empty() && line[0] != '#';
+  CHECK(poses >= 80);
+
+  const Outcome traj = localize(room, "--trajectory /dev/full", ok_out);
+  CHECK(traj.exit_code != 0);
+  CHECK_THAT(traj.stderr_text, Catch::Contains("/dev/full") && Catch::Contains("error writing"));
+
+  const Outcome diag = localize(room, "--diagnostics /dev/full", ok_out);
+  CHECK(diag.exit_code != 0);
+  CHECK_THAT(diag.stderr_text, Catch::Contains("/dev/full") && Catch::Contains("error writing"));
+
+  const Outcome summary = localize(room, "", "/dev/full");
+  CHECK(summary.exit_code != 0);
+  CHECK_THAT(summary.stderr_text, Catch::Contains("standard output"));
+}
+
+}  // namespace test_program_outputs
