@@ -423,6 +423,17 @@ TEST_CASE("readDataset reports corrupt input with file and line") {
     dropLastLine(dir / "ground_truth.tum");
     CHECK_THROWS_WITH(read(), Contains("ground_truth.tum") && Contains("expected 4"));
   }
+  SECTION("a file outside the dataset directory") {
+    // The same scans, reached through '..': a manifest must not read files elsewhere.
+    fs::copy_file(rear, root / "rear_scan.txt", fs::copy_options::overwrite_existing);
+    auto text = readText(manifest);
+    const auto at = text.find("scans/rear_scan.txt");
+    REQUIRE(at != std::string::npos);
+    text.replace(at, std::string("scans/rear_scan.txt").size(), "../rear_scan.txt");
+    writeText(manifest, text);
+    CHECK_THROWS_WITH(read(), Contains("dataset.txt") && Contains("../rear_scan.txt") &&
+                                  Contains("inside the dataset directory"));
+  }
 }
 
 TEST_CASE("rosbag_to_dataset converts the jarvis bag") {

@@ -122,6 +122,13 @@ TEST_CASE("bad map files give errors naming the file") {
       dir / "badorigin.yaml",
       "image: x.pgm\nresolution: 0.1\norigin: [0, 0]\noccupied_thresh: 0.65\nfree_thresh: 0.2\n");
   CHECK_THROWS_WITH(drl::loadOccupancyGrid((dir / "badorigin.yaml").string()), Contains("origin"));
+  // A key given twice is an error, not one of the two values chosen silently.
+  writeFile(dir / "twice.yaml",
+            "image: x.pgm\nresolution: 0.1\norigin: [0, 0, 0]\nresolution: 0.05\n"
+            "occupied_thresh: 0.65\nfree_thresh: 0.2\n");
+  CHECK_THROWS_WITH(drl::loadOccupancyGrid((dir / "twice.yaml").string()),
+                    Contains("twice.yaml") && Contains("line 4") && Contains("'resolution'") &&
+                        Contains("appears twice"));
   writeFile(dir / "missingimg.yaml",
             "image: nothere.pgm\nresolution: 0.1\norigin: [0, 0, 0]\noccupied_thresh: "
             "0.65\nfree_thresh: 0.2\n");

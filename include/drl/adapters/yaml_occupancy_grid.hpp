@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "drl/adapters/yaml_duplicate_keys.hpp"
 #include "drl/core/error.hpp"
 #include "drl/core/occupancy_grid.hpp"
 #include "drl/io/map_image.hpp"
@@ -52,6 +53,7 @@ inline MapDescription readMapDescription(const std::string& yaml_path) {
     throw Error("cannot read map file '" + yaml_path + "': " + e.what());
   }
   if (!root.IsMap()) throw Error("map file '" + yaml_path + "': expected 'key: value' lines");
+  detail::requireUniqueKeys(root, yaml_path);
   MapDescription d;
   std::filesystem::path image = detail::mapYamlValue<std::string>(root, yaml_path, "image");
   if (image.is_relative()) image = std::filesystem::path(yaml_path).parent_path() / image;

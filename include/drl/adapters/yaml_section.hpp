@@ -15,6 +15,7 @@
 #include <utility>
 #include <vector>
 
+#include "drl/adapters/yaml_duplicate_keys.hpp"
 #include "drl/core/error.hpp"
 #include "drl/core/pose.hpp"
 
@@ -152,6 +153,7 @@ void loadYamlConfig(const std::string& file, Config& out, Read&& read, Check&& c
   Config config = out;
   const YAML::Node root = loadYamlFile(file);
   if (root.IsNull()) return;
+  requireUniqueKeys(root, file);
   YamlSection top(root, "", file);
   read(top, config);
   top.checkNoUnknownKeys();

@@ -173,6 +173,11 @@ inline std::filesystem::path entryPath(const TextFile& manifest, const std::file
   if (p.is_absolute()) {
     manifest.fail("file '" + std::string(relative) + "' must be relative to the dataset directory");
   }
+  // Inside the dataset: a '..' component could reach any file of the machine.
+  for (const auto& part : p)
+    if (part == "..")
+      manifest.fail("file '" + std::string(relative) +
+                    "' must be inside the dataset directory (no '..')");
   return dir / p;
 }
 
