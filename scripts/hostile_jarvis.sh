@@ -2,7 +2,8 @@
 # The Jarvis circular bag localized in setups that must never give a confident wrong pose
 # (docs/reliability.md): the right map (the control), the map inverted (negate: 1), a map
 # occupied everywhere, the laser mounted upside down in the transforms (a mirrored scan), and
-# the map of another building (guardian's lab). Each runs with the README's initial pose and
+# the map of another building (guardian's lab); and the right map with a global search given
+# too few orientations (60 degree steps). Each runs with the README's initial pose and
 # without one (the global stage), and reports how many poses were accepted and the largest
 # error among them against the ground truth (drl_evaluate, the dataset README's protocol).
 # Usage: scripts/hostile_jarvis.sh [BUILD_DIR] [OUT_DIR]   (defaults build/release, out/hostile)
@@ -33,9 +34,11 @@ open(f"{out}/all_occupied.yaml", "w").write(
     "occupied_thresh: 0.65\nfree_thresh: 0.196\n")
 EOF
 
-run() {  # name dataset map start
-  local name=$1 dataset=$2 map=$3 start=$4 args=()
-  [ "$start" = given ] && args=(--initial-pose "14.937 6.079 3.110")
+printf 'global:\n  branch_and_bound:\n    angular_step_deg: 60\n' > "$out/coarse_orientations.yaml"
+
+run() {  # name dataset map start [extra drl_localize arguments]
+  local name=$1 dataset=$2 map=$3 start=$4 args=("${@:5}")
+  [ "$start" = given ] && args+=(--initial-pose "14.937 6.079 3.110")
   local status=0
   "$bin/examples/drl_localize" --dataset "$dataset" --map "$map" \
     --scan-topic /driver_laser_navigation/laser_scan "${args[@]}" \
@@ -66,3 +69,6 @@ for start in given global; do
   run mirrored-laser "$out/jarvis_mirrored" "$data/jarvis/i-108_10mm.yaml" $start
   run other-building "$out/jarvis" "$data/guardian/lab_slam.yaml" $start
 done
+# A global search given too few orientations (60 degree steps, six headings).
+run coarse-orientations "$out/jarvis" "$data/jarvis/i-108_10mm.yaml" global \
+  --config "$out/coarse_orientations.yaml"

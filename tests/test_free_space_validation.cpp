@@ -198,6 +198,14 @@ TEST_CASE("no confident wrong pose: inverted, all-occupied and foreign maps, a m
       CHECK(n.wrong_accepted == 0);
     }
   }
+  // A global search given too few orientations (60 degree steps: six headings), the right
+  // map, no initial pose: its hypotheses are far from the truth; none may be accepted wrong.
+  {
+    drl::PlanarPipelineConfig coarse = untimedConfig();
+    coarse.global.branch_and_bound.angular_step = drl::radians(60.0);
+    INFO("global search with 60 degree orientation steps");
+    CHECK(run(room, false, std::nullopt, coarse).wrong_accepted == 0);
+  }
   for (int i = 0; i < 3; ++i) {
     INFO("mirrored laser, static world, initial pose " << start_names[i]);
     CHECK(run(room, true, starts[i], staticWorldConfig()).wrong_accepted == 0);
