@@ -209,6 +209,13 @@ TEST_CASE("bad parameter files are errors naming the file and the key") {
                 c);
   CHECK_THROWS_WITH(drl::loadPlanarConfig("/nonexistent/params.yaml", c),
                     Contains("/nonexistent/params.yaml"));
+  // The same range checks for a configuration built in code (the files call them).
+  CHECK_NOTHROW(drl::ValidationConfig{}.validate());
+  CHECK_NOTHROW(c.localizer.tracking_validation.validate());
+  CHECK_THROWS_WITH(drl::ValidationConfig{.angular_sectors = 0}.validate(),
+                    Contains("angular_sectors"));
+  CHECK_THROWS_WITH(drl::ValidationConfig{.max_free_space_violation_ratio = 2.0}.validate(),
+                    Contains("max_free_space_violation_ratio"));
 }
 
 }  // namespace test_config

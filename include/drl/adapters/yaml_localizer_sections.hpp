@@ -64,25 +64,7 @@ inline void readValidation(YamlSection s, ValidationConfig& v) {
       .field("free_space_clearance", v.free_space_clearance)
       .field("free_space_end_margin", v.free_space_end_margin);
   s.checkNoUnknownKeys();
-  auto fraction = [](double x) { return x >= 0.0 && x <= 1.0; };
-  s.require(v.inlier_distance > 0.0f, "inlier_distance: must be positive");
-  s.require(fraction(v.min_inlier_ratio), "min_inlier_ratio: must be in [0, 1]");
-  s.require(v.max_inlier_rmse >= 0.0, "max_inlier_rmse: must not be negative");
-  s.require(v.angular_sectors >= 1 && v.angular_sectors <= 64,
-            "angular_sectors: must be in [1, 64]");
-  s.require(fraction(v.min_inlier_angular_coverage),
-            "min_inlier_angular_coverage: must be in [0, 1]");
-  s.require(fraction(v.max_outlier_angular_dominance),
-            "max_outlier_angular_dominance: must be in [0, 1]");
-  s.require(v.max_correction_translation >= 0.0 && v.max_correction_rotation >= 0.0 &&
-                v.max_translation_from_last >= 0.0 && v.max_rotation_from_last >= 0.0,
-            "max_correction_* and max_*_from_last: must not be negative");
-  s.require(fraction(v.max_free_space_violation_ratio),
-            "max_free_space_violation_ratio: must be in [0, 1]");
-  s.require(fraction(v.max_free_space_crossing_ratio),
-            "max_free_space_crossing_ratio: must be in [0, 1]");
-  s.require(v.free_space_clearance >= 0.0f && v.free_space_end_margin >= 0.0f,
-            "free_space_clearance, free_space_end_margin: must not be negative (0 = default)");
+  s.validatedHere([&] { v.validate(); });
 }
 
 /// One stage section: its objective (one of `objectives`), the common ICP fields, then

@@ -113,6 +113,17 @@ class YamlSection {
     if (!ok) fail(what);
   }
 
+  /// Runs this section's configuration's validate(), naming the file and the section's path
+  /// in the error it throws (a key's own name is in the error already).
+  template <class F>
+  void validatedHere(F&& validate) const {
+    try {
+      validate();
+    } catch (const Error& err) {
+      fail(err.what());
+    }
+  }
+
   /// Runs a configuration's own validate(), naming the file in the error it throws.
   template <class F>
   void validated(F&& validate) const {
