@@ -17,6 +17,9 @@ option(DRL_WITH_OCTOMAP "Provide the drl::octomap component" ON)
 set(DRL_SHARED_DIR "${CMAKE_CURRENT_SOURCE_DIR}/../shared" CACHE PATH
     "Folder with the shared datasets (tests needing it skip when it is absent)")
 option(DRL_SANITIZE "Build the project's own targets with ASan + UBSan" OFF)
+set(DRL_BUILD_PYTHON AUTO CACHE STRING
+    "Build the Python module (pybind11): AUTO when pybind11 is found, ON, OFF")
+set_property(CACHE DRL_BUILD_PYTHON PROPERTY STRINGS AUTO ON OFF)
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 
@@ -115,6 +118,9 @@ include(cmake/DrlPrograms.cmake)
 if(DRL_BUILD_EXAMPLES)
   add_subdirectory(tools)
   add_subdirectory(examples)
+endif()
+if(NOT DRL_BUILD_PYTHON STREQUAL "OFF")
+  add_subdirectory(tools/python)
 endif()
 if(DRL_BUILD_TESTS)
   enable_testing()

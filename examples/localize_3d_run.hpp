@@ -15,7 +15,8 @@
 // prediction, as for a hand-held camera).
 //
 // The objectives (point-to-plane or point-to-point, tracking and recovery) are chosen at run
-// time (either_registration.hpp): one Localizer type for the four combinations.
+// time (drl/pipeline/configured_spatial_localizer.hpp): one Localizer type for the four
+// combinations.
 //
 // Exit codes: 0 success, 2 bad input (message on stderr). Prefix of messages: the program name
 // given in argv[0]'s base name.
@@ -28,7 +29,7 @@
 #include <drl/adapters/pcl_io.hpp>
 #include <drl/adapters/yaml_spatial_config.hpp>
 #include <drl/mapping/spatial_map_updater.hpp>
-#include <drl/pipeline/spatial_localizer.hpp>
+#include <drl/pipeline/configured_spatial_localizer.hpp>
 #include <drl/replay/dataset.hpp>
 #include <drl/replay/tum_trajectory.hpp>
 #ifdef DRL_HAVE_OCTOMAP
@@ -40,7 +41,6 @@
 #include <string>
 #include <vector>
 
-#include "either_registration.hpp"
 #include "localize_recorder.hpp"
 #include "program_options.hpp"
 #include "program_report.hpp"
@@ -48,16 +48,7 @@
 
 namespace drl::examples {
 
-/// Point-to-plane or point-to-point 3D ICP, as the configuration's objective says.
-using SpatialIcp = EitherRegistration<Icp3<PointToPlane>, Icp3<PointToPoint>>;
-/// The ready-made 6 DoF bundle with the objective chosen at run time in both stages, and the
-/// map update chosen at run time (map_update.mode: none or point integration).
-struct SpatialReplayPolicies : SpatialPolicies<PointToPlane, PointToPlane, OrientationSearch> {
-  using Tracking = SpatialIcp;
-  using Recovery = SpatialIcp;
-  using MapUpdater = SpatialMapUpdater;
-};
-using SpatialReplayLocalizer = Localizer<SpatialReplayPolicies>;
+using SpatialReplayLocalizer = ConfiguredSpatialLocalizer;
 
 namespace spatial_detail {
 
@@ -146,10 +137,8 @@ inline int replay(const Options& o, const SpatialPipelineConfig& cfg, const Poin
                           std::to_string(cfg.map.mls_radius) +
                           " m holds fewer than 3 neighbours of any point)");
   }
-  SpatialReplayLocalizer localizer = makeSpatialLocalizer<SpatialReplayLocalizer>(
-      cfg.map.mls_radius > 0.0 ? smoothed : map_cloud, cfg);
-  localizer.tracking.useFirst(cfg.tracking.objective == SpatialObjective::PointToPlane);
-  localizer.recovery.useFirst(cfg.recovery.objective == SpatialObjective::PointToPlane);
+  SpatialReplayLocalizer localizer =
+      makeConfiguredSpatialLocalizer(cfg.map.mls_radius > 0.0 ? smoothed : map_cloud, cfg);
   const double map_ms = ms(t_map, Clock::now());
   localizer.setPose(*o.initial, frames.front().stamp);
 

@@ -3,8 +3,8 @@
 // given global stage, the trajectory (TUM) and diagnostics (CSV) written as it goes, a summary
 // printed at the end. replayPlanar<Global> is instantiated once per global stage, each in its
 // own file (examples/drl_localize/global_*.cpp); the objectives (point-to-line or
-// point-to-point, tracking and recovery) are chosen at run time (either_registration.hpp), and
-// so is the map update (PlanarMapUpdater: none, point integration or occupancy).
+// point-to-point, tracking and recovery) and the map update (none, point integration or
+// occupancy) are chosen at run time (drl/pipeline/configured_planar_localizer.hpp).
 
 // clang-format off
 #include "localize_planar.hpp"  // first: see its note on EIGEN_MALLOC_ALREADY_ALIGNED
@@ -20,28 +20,15 @@
 #include "drl/io/map_server_writer.hpp"
 #include "drl/mapping/planar_map_updater.hpp"
 #include "drl/mapping/slam_seed_grid.hpp"
-#include "drl/pipeline/planar_localizer.hpp"
+#include "drl/pipeline/configured_planar_localizer.hpp"
 #include "drl/replay/scan_replay.hpp"
 #include "drl/replay/tum_trajectory.hpp"
-#include "either_registration.hpp"
 #include "localize_recorder.hpp"
 
 namespace drl::examples {
 
-/// Point-to-line or point-to-point ICP, as the configuration's objective says.
-using PlanarIcp = EitherRegistration<Icp2<PointToLine>, Icp2<PointToPoint>>;
-
-/// The ready-made 3 DoF bundle with the objective chosen at run time in both stages, and the
-/// map update chosen at run time (map_update.mode; none costs one test per accepted pose).
 template <class Global>
-struct PlanarReplayPolicies : PlanarPolicies<PointToLine, PointToPoint, Global> {
-  using Tracking = PlanarIcp;
-  using Recovery = PlanarIcp;
-  using MapUpdater = PlanarMapUpdater;
-};
-
-template <class Global>
-using PlanarReplayLocalizer = Localizer<PlanarReplayPolicies<Global>>;
+using PlanarReplayLocalizer = ConfiguredPlanarLocalizer<Global>;
 
 /// The whole replay with global stage `global` (moved into the localizer); returns 0.
 template <class Global>
@@ -77,9 +64,7 @@ int replayPlanar(const PlanarOptions& o, const PlanarPipelineConfig& cfg, const 
     }
     if (seed.cells.empty()) throw cli::BadInput("--slam: no scan could be assembled");
   }
-  L localizer = makePlanarLocalizer<L>(o.slam ? seed : grid, cfg, std::move(global));
-  localizer.tracking.useFirst(cfg.tracking.objective == PlanarObjective::PointToLine);
-  localizer.recovery.useFirst(cfg.recovery.objective == PlanarObjective::PointToLine);
+  L localizer = makeConfiguredPlanarLocalizer(o.slam ? seed : grid, cfg, std::move(global));
   const double map_ms = ms(t_map, Clock::now());
   if (o.initial_pose) localizer.setPose(toPose3(*o.initial_pose), replay.scan(0).stamp);
 

@@ -17,6 +17,8 @@ packages=(
   python3-matplotlib   # scripts/plot_evaluation.py: evaluation plots from drl_evaluate's CSV
   python3-numpy        # (matplotlib's array input)
   python3-rosbag       # tools/rosbag_to_dataset (ROS 1 bag reader, no ROS install needed)
+  python3-dev pybind11-dev  # the Python module drl (tools/python)
+  python3-pytest       # its tests (tests/python)
 )
 
 missing=()

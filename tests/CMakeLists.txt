@@ -110,3 +110,33 @@ add_test(NAME drl_consumer_project
                  -DCMAKE_BUILD_TYPE=Release
                  --test-command consumer_app)
 set_tests_properties(drl_consumer_project PROPERTIES FIXTURES_REQUIRED drl_installed)
+
+# The Python module's tests (pytest, tests/python), one ctest entry per file so they run in
+# parallel with the rest. They import the module from the build tree; the last one imports the
+# installed module from the consumer prefix.
+if(TARGET drl_python)
+  file(GLOB drl_python_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/python/test_*.py)
+  set(drl_python_env
+      "PYTHONPATH=${DRL_PYTHON_MODULE_DIR}" "PYTHONDONTWRITEBYTECODE=1"
+      "DRL_SOURCE_DIR=${PROJECT_SOURCE_DIR}" "DRL_SHARED_DIR=${DRL_SHARED_DIR}")
+  if(TARGET drl_localize)
+    list(APPEND drl_python_env "DRL_LOCALIZE=$<TARGET_FILE:drl_localize>")
+    add_dependencies(drl_tests drl_localize)
+  endif()
+  add_dependencies(drl_tests drl_python)
+  foreach(test_file IN LISTS drl_python_tests)
+    get_filename_component(stem ${test_file} NAME_WE)
+    add_test(NAME "python: ${stem}"
+             COMMAND ${DRL_PYTHON_EXECUTABLE} -m pytest -q -rs -p no:cacheprovider
+                     --basetemp=${CMAKE_CURRENT_BINARY_DIR}/python_scratch/${stem} ${test_file}
+             WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/python)
+    set_tests_properties("python: ${stem}" PROPERTIES ENVIRONMENT "${drl_python_env}")
+  endforeach()
+  add_test(NAME "python: installed module"
+           COMMAND ${CMAKE_COMMAND} -E env
+                   "PYTHONPATH=${PROJECT_BINARY_DIR}/consumer_prefix/${DRL_PYTHON_INSTALL_DIR}"
+                   PYTHONDONTWRITEBYTECODE=1 ${DRL_PYTHON_EXECUTABLE} -c
+                   "import drl, os, sys; p = os.path.realpath(drl.__file__); sys.exit(0 if p.startswith(os.path.realpath(sys.argv[1])) and hasattr(drl, 'PlanarLocalizer') else 'drl imported from ' + p)"
+                   ${PROJECT_BINARY_DIR}/consumer_prefix)
+  set_tests_properties("python: installed module" PROPERTIES FIXTURES_REQUIRED drl_installed)
+endif()

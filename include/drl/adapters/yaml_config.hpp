@@ -97,4 +97,12 @@ inline void loadPlanarConfig(const std::string& file, PlanarPipelineConfig& out)
   detail::loadYamlConfig(file, out, detail::readPlanarSections, detail::checkPlanarValues);
 }
 
+/// The same from a parsed document (e.g. built from a Python dict); `origin` names it in
+/// messages.
+inline void loadPlanarConfig(const YAML::Node& root, const std::string& origin,
+                             PlanarPipelineConfig& out) {
+  detail::loadYamlConfigNode(root, origin, out, detail::readPlanarSections,
+                             detail::checkPlanarValues);
+}
+
 }  // namespace drl

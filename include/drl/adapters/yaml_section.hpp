@@ -155,21 +155,28 @@ inline YAML::Node loadYamlFile(const std::string& file) {
   }
 }
 
-/// Every loader's frame: read(top, config) declares the top-level sections of `file` into a
-/// copy of `out`; after the unknown-key check, check(top, config) tests the values read. The
-/// copy replaces `out` only when all of that passed (all or nothing). An empty file overrides
-/// nothing.
+/// Every loader's frame: read(top, config) declares the top-level sections of `root` (parsed
+/// from `origin`, the file name or e.g. "parameter dict" in messages) into a copy of `out`;
+/// after the unknown-key check, check(top, config) tests the values read. The copy replaces
+/// `out` only when all of that passed (all or nothing). An empty document overrides nothing.
 template <class Config, class Read, class Check>
-void loadYamlConfig(const std::string& file, Config& out, Read&& read, Check&& check) {
-  Config config = out;
-  const YAML::Node root = loadYamlFile(file);
+void loadYamlConfigNode(const YAML::Node& root, const std::string& origin, Config& out, Read&& read,
+                        Check&& check) {
   if (root.IsNull()) return;
-  requireUniqueKeys(root, file);
-  YamlSection top(root, "", file);
+  Config config = out;
+  requireUniqueKeys(root, origin);
+  YamlSection top(root, "", origin);
   read(top, config);
   top.checkNoUnknownKeys();
   check(std::as_const(top), std::as_const(config));
   out = std::move(config);
+}
+
+/// The same from a parameter file; a missing or malformed file is a drl::Error naming it.
+template <class Config, class Read, class Check>
+void loadYamlConfig(const std::string& file, Config& out, Read&& read, Check&& check) {
+  loadYamlConfigNode(loadYamlFile(file), file, out, std::forward<Read>(read),
+                     std::forward<Check>(check));
 }
 
 }  // namespace drl::detail

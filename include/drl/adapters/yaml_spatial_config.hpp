@@ -94,4 +94,12 @@ inline void loadSpatialConfig(const std::string& file, SpatialPipelineConfig& co
   detail::loadYamlConfig(file, config, detail::readSpatialSections, detail::checkSpatialValues);
 }
 
+/// The same from a parsed document (e.g. built from a Python dict); `origin` names it in
+/// messages.
+inline void loadSpatialConfig(const YAML::Node& root, const std::string& origin,
+                              SpatialPipelineConfig& config) {
+  detail::loadYamlConfigNode(root, origin, config, detail::readSpatialSections,
+                             detail::checkSpatialValues);
+}
+
 }  // namespace drl

@@ -5,7 +5,8 @@
 // Why: the objectives are compile-time policies, so a program that honours the
 // configuration's tracking.objective and recovery.objective otherwise instantiates the whole
 // Localizer once per combination (4 per global stage), which made drl_localize one of the
-// slowest translation units to compile. Behind this wrapper there is one Localizer type per
+// slowest translation units to compile (drl/pipeline/configured_planar_localizer.hpp and
+// configured_spatial_localizer.hpp use it). Behind this wrapper there is one Localizer type per
 // global stage; each update still runs exactly the chosen policy's align() (one branch per
 // call, no virtual dispatch), so the poses are those of the dedicated type.
 
@@ -14,7 +15,7 @@
 #include "drl/core/pose.hpp"
 #include "drl/registration/registration_result.hpp"
 
-namespace drl::examples {
+namespace drl {
 
 template <class First, class Second>
 class EitherRegistration {
@@ -49,4 +50,4 @@ class EitherRegistration {
   bool use_first_ = true;
 };
 
-}  // namespace drl::examples
+}  // namespace drl

@@ -1,0 +1,38 @@
+#pragma once
+// The 6 DoF localizer a parameter file describes completely at run time: the ready-made
+// spatial bundle (drl/pipeline/spatial_localizer.hpp, orientation-search reacquisition) with
+// the tracking and recovery objectives (point-to-plane or point-to-point) and the map update
+// (`map_update.mode`) chosen from the configuration instead of the type. drl_localize_3d and
+// the Python module use it, so both run exactly the same pipeline for the same parameters.
+
+#include "drl/core/cloud_traits.hpp"
+#include "drl/mapping/spatial_map_updater.hpp"
+#include "drl/pipeline/spatial_localizer.hpp"
+#include "drl/pipeline/spatial_pipeline_config.hpp"
+#include "drl/registration/either_registration.hpp"
+#include "drl/registration/icp_3d.hpp"
+
+namespace drl {
+
+/// Point-to-plane or point-to-point 3D ICP, as the configuration's objective says.
+using ConfiguredSpatialIcp = EitherRegistration<Icp3<PointToPlane>, Icp3<PointToPoint>>;
+
+struct ConfiguredSpatialPolicies : SpatialPolicies<PointToPlane, PointToPlane, OrientationSearch> {
+  using Tracking = ConfiguredSpatialIcp;
+  using Recovery = ConfiguredSpatialIcp;
+  using MapUpdater = SpatialMapUpdater;  // none, point integration or occupancy, at run time
+};
+
+using ConfiguredSpatialLocalizer = Localizer<ConfiguredSpatialPolicies>;
+
+/// The localizer for map cloud `map_cloud` (any drl cloud type) and parameters `c`.
+template <Cloud C>
+ConfiguredSpatialLocalizer makeConfiguredSpatialLocalizer(const C& map_cloud,
+                                                          const SpatialPipelineConfig& c) {
+  auto localizer = makeSpatialLocalizer<ConfiguredSpatialLocalizer>(map_cloud, c);
+  localizer.tracking.useFirst(c.tracking.objective == SpatialObjective::PointToPlane);
+  localizer.recovery.useFirst(c.recovery.objective == SpatialObjective::PointToPlane);
+  return localizer;
+}
+
+}  // namespace drl
