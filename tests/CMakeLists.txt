@@ -128,7 +128,7 @@ if(TARGET drl_python)
     get_filename_component(stem ${test_file} NAME_WE)
     add_test(NAME "python: ${stem}"
              COMMAND ${DRL_PYTHON_EXECUTABLE} -m pytest -q -rs -p no:cacheprovider
-                     --basetemp=${CMAKE_CURRENT_BINARY_DIR}/python_scratch/${stem} ${test_file}
+                     --basetemp=${CMAKE_CURRENT_BINARY_DIR}/python_scratch_${stem} ${test_file}
              WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/python)
     set_tests_properties("python: ${stem}" PROPERTIES ENVIRONMENT "${drl_python_env}")
   endforeach()
