@@ -14,6 +14,7 @@ option(DRL_BUILD_EXAMPLES "Build the drl examples and tools" ${PROJECT_IS_TOP_LE
 option(DRL_BUILD_BENCHMARKS "Build the drl benchmarks" ${PROJECT_IS_TOP_LEVEL})
 option(DRL_WITH_PCL "Provide the drl::pcl component (PCL adapters, PCD/PLY IO)" ON)
 option(DRL_WITH_OCTOMAP "Provide the drl::octomap component" ON)
+option(DRL_WITH_ROS "Build drl_node when Debian's ROS 1 packages are found" ON)
 set(DRL_SHARED_DIR "${CMAKE_CURRENT_SOURCE_DIR}/../shared" CACHE PATH
     "Folder with the shared datasets (tests needing it skip when it is absent)")
 option(DRL_SANITIZE "Build the project's own targets with ASan + UBSan" OFF)
@@ -68,6 +69,23 @@ if(DRL_WITH_OCTOMAP)
   target_link_libraries(drl_octomap INTERFACE drl ${OCTOMAP_LIBRARIES})
   target_include_directories(drl_octomap SYSTEM INTERFACE ${OCTOMAP_INCLUDE_DIRS})
   list(APPEND drl_export_targets drl_octomap)
+endif()
+
+# --- ROS 1 for drl_node (examples/ros): Debian's roscpp, tf2 and message packages ------------
+# Found, not required: without them drl_node and its test are left out. Through pkg-config:
+# Debian's CMake configurations of tf2_ros and the message packages ask for catkin. Not an
+# exported component: ROS 1's message headers do not compile as C++20 (they use
+# std::allocator<void>::rebind), so only the node's C++17 file sees them, and drl's ROS-free
+# node logic (drl/node/) is what a user's own node builds on.
+if(DRL_WITH_ROS)
+  find_package(PkgConfig QUIET)
+  if(PKG_CONFIG_FOUND)
+    pkg_check_modules(DRL_ROS QUIET IMPORTED_TARGET roscpp tf2_ros sensor_msgs nav_msgs
+                      geometry_msgs diagnostic_msgs tf2_msgs)
+  endif()
+  if(NOT DRL_ROS_FOUND)
+    message(STATUS "drl: ROS 1 development packages not found: no drl_node")
+  endif()
 endif()
 
 # --- Settings for the project's own executables (never exported) --------------------------

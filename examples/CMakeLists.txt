@@ -22,3 +22,8 @@ endif()
 
 # The shortest replay program: the ready-made 3 DoF localizer, compiled in its own unit.
 target_link_libraries(replay_ready_made PRIVATE drl_ready_made)
+
+# drl_node, the ROS 1 node (examples/ros), when Debian's ROS packages were found.
+if(TARGET PkgConfig::DRL_ROS)
+  add_subdirectory(ros)
+endif()

@@ -4,7 +4,7 @@ included outside the adapters. Layers (docs/architecture.md), lowest first; a he
 include its own folder and any folder of a lower rank, never a sibling of the same rank:
 
   core < io, sensors, filters < search < registration < validation < global, mapping
-       < pipeline < adapters < replay < eval < sim (tooling, tools/include)
+       < pipeline < adapters, node < replay < eval < sim (tooling, tools/include)
 
 It also fails on a header that uses Eigen without including an Eigen header, itself or through
 the drl headers it includes: the header check (tests/headers) compiles each header alone but
@@ -24,7 +24,7 @@ RANK = {
     "validation": 4,
     "global": 5, "mapping": 5,
     "pipeline": 6,
-    "adapters": 7,
+    "adapters": 7, "node": 7,
     "replay": 8,
     "eval": 9,
     "sim": 10,

@@ -140,3 +140,21 @@ if(TARGET drl_python)
                    ${PROJECT_BINARY_DIR}/consumer_prefix)
   set_tests_properties("python: installed module" PROPERTIES FIXTURES_REQUIRED drl_installed)
 endif()
+
+# A real ROS 1 graph (tests/ros/test_ros_graph.py): roscore, drl_node, rosbag play of the
+# Jarvis bag, scored against drl_localize. Skipped (exit 77, with a message) without ROS's
+# tools or the shared datasets. rospy belongs to Debian's interpreter.
+if(TARGET drl_node AND TARGET drl_localize)
+  if(EXISTS /usr/bin/python3)
+    set(drl_ros_python /usr/bin/python3)
+  else()
+    set(drl_ros_python ${Python3_EXECUTABLE})
+  endif()
+  add_test(NAME "ros: drl_node on the Jarvis bag"
+           COMMAND ${drl_ros_python} ${CMAKE_CURRENT_SOURCE_DIR}/ros/test_ros_graph.py
+                   $<TARGET_FILE:drl_node> $<TARGET_FILE:drl_localize> ${PROJECT_SOURCE_DIR}
+                   ${DRL_SHARED_DIR} ${CMAKE_CURRENT_BINARY_DIR}/ros_graph)
+  set_tests_properties("ros: drl_node on the Jarvis bag" PROPERTIES SKIP_RETURN_CODE 77
+                       TIMEOUT 900 ENVIRONMENT "PYTHONDONTWRITEBYTECODE=1")
+  add_dependencies(drl_tests drl_node)
+endif()

@@ -3,12 +3,11 @@
 
 #include <drl/adapters/yaml_config.hpp>
 #include <drl/adapters/yaml_occupancy_grid.hpp>
-#include <drl/global/branch_and_bound_2d.hpp>
 #include <drl/pipeline/configured_planar_localizer.hpp>
 #include <memory>
 #include <optional>
 #include <span>
-#include <variant>
+#include <utility>
 #include <vector>
 
 #include "drl_python.hpp"
@@ -28,39 +27,18 @@ PlanarPipelineConfig planarConfigArg(const py::handle& obj) {
 
 namespace {
 
-/// One of the two localizer types (the global stage is a type; NoStage when
-/// global.method is none), behind the Python class.
-class PlanarLocalizerBinding {
- public:
-  PlanarLocalizerBinding(const OccupancyGrid& grid, const PlanarPipelineConfig& c) {
-    switch (c.global.method) {
-      case PlanarGlobalMethod::None:
-        localizer_ = std::make_unique<ConfiguredPlanarLocalizer<NoStage>>(
-            makeConfiguredPlanarLocalizer<NoStage>(grid, c));
-        break;
-      case PlanarGlobalMethod::BranchAndBound:
-        localizer_ = std::make_unique<ConfiguredPlanarLocalizer<BranchAndBound2D>>(
-            makeConfiguredPlanarLocalizer<BranchAndBound2D>(grid, c));
-        break;
-      case PlanarGlobalMethod::Features:
-        throw py::value_error(
-            "global.method 'features' (PCL descriptors) is not available from Python; use "
-            "'branch_and_bound' or 'none'");
-    }
-  }
-
+/// The localizer behind the Python class and the buffer its copied input goes to.
+struct PlanarLocalizerBinding {
+  PlanarLocalizerBinding(const OccupancyGrid& grid, const PlanarPipelineConfig& c)
+      : localizer(grid, c) {}
   template <class Fn>
   decltype(auto) visit(Fn&& fn) {
-    return std::visit([&](auto& l) -> decltype(auto) { return fn(*l); }, localizer_);
+    return localizer.visit(std::forward<Fn>(fn));
   }
 
+  RuntimePlanarLocalizer localizer;
   PointRows<double> scratch;  // copied input, reused from update to update
   bool last_input_copied = false;
-
- private:
-  std::variant<std::unique_ptr<ConfiguredPlanarLocalizer<NoStage>>,
-               std::unique_ptr<ConfiguredPlanarLocalizer<BranchAndBound2D>>>
-      localizer_;
 };
 
 OccupancyGrid gridArg(const py::handle& map) {

@@ -9,6 +9,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <iterator>
 #include <sstream>
 #include <string>
 #include <unordered_map>
@@ -61,6 +62,11 @@ class TransformBuffer {
 
   /// First and last sample time of the edge parent <- `child` (static edges: +-infinity).
   std::pair<double, double> timeRange(const std::string& child) const;
+
+  /// Drops the samples no lookup at `time` or later needs: each moving edge keeps its last
+  /// sample at or before `time` (the left end of an interpolation) and everything after it.
+  /// A long-running node calls this so its history stays bounded (drl/node/).
+  void forgetBefore(double time);
 
   /// Frames are compared without a leading '/', as ROS 1 bags mix both spellings.
   static std::string normalize(const std::string& name) {
@@ -237,6 +243,15 @@ inline bool TransformBuffer::canTransform(FrameId target, FrameId source,
     return true;
   } catch (const Error&) {
     return false;
+  }
+}
+
+inline void TransformBuffer::forgetBefore(double time) {
+  for (Frame& f : frames_) {
+    if (f.is_static || f.samples.size() < 2) continue;
+    const auto after = std::upper_bound(f.samples.begin(), f.samples.end(), time,
+                                        [](double t, const Sample& s) { return t < s.stamp; });
+    if (after - f.samples.begin() > 1) f.samples.erase(f.samples.begin(), std::prev(after));
   }
 }
 

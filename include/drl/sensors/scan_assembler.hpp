@@ -11,6 +11,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <span>
 #include <string>
 #include <unordered_map>
 #include <vector>
@@ -46,6 +47,25 @@ class ScanAssembler {
   /// transforms do not cover the scan (no extrapolation).
   std::size_t append(const LaserScan& scan, const TransformBuffer& tf, double reference_time,
                      PointCloud& out, std::vector<Eigen::Vector3f>* no_return_ends = nullptr);
+
+  /// One update's cloud from several lasers, as drl_localize and the node build it: clears
+  /// `out` (and `no_return_ends`), appends `primary` at its reference time, then each scan of
+  /// `others` (null entries skipped) that is not newer than that time and less than
+  /// `merge_window` seconds older, de-skewed to the same time. Returns the reference time.
+  /// Throws drl::TransformError as append() does.
+  double assembleMerged(const LaserScan& primary, std::span<const LaserScan* const> others,
+                        double merge_window, const TransformBuffer& tf, PointCloud& out,
+                        std::vector<Eigen::Vector3f>* no_return_ends = nullptr) {
+    const double reference = referenceTime(primary);
+    out.clear();
+    if (no_return_ends) no_return_ends->clear();
+    append(primary, tf, reference, out, no_return_ends);
+    for (const LaserScan* other : others) {
+      if (other && other->stamp <= reference && reference - other->stamp < merge_window)
+        append(*other, tf, reference, out, no_return_ends);
+    }
+    return reference;
+  }
 
  private:
   struct BeamTable {

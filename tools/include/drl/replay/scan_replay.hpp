@@ -64,18 +64,13 @@ class ScanReplay {
   ReplayInput input(std::size_t k) {
     const LaserScan& s = scan(k);
     ReplayInput in;
-    in.stamp = ScanAssembler::referenceTime(s);
-    cloud_.clear();
-    no_return_.clear();
-    assembler_.append(s, tf_, in.stamp, cloud_, &no_return_);
+    others_.clear();
     for (std::size_t j = 1; j < streams_.size(); ++j) {
       const auto& other = *streams_[j];
-      while (cursor_[j] + 1 < other.size() && other[cursor_[j] + 1].stamp <= in.stamp) ++cursor_[j];
-      if (!other.empty() && other[cursor_[j]].stamp <= in.stamp &&
-          in.stamp - other[cursor_[j]].stamp < merge_window) {
-        assembler_.append(other[cursor_[j]], tf_, in.stamp, cloud_, &no_return_);
-      }
+      while (cursor_[j] + 1 < other.size() && other[cursor_[j] + 1].stamp <= s.stamp) ++cursor_[j];
+      others_.push_back(other.empty() ? nullptr : &other[cursor_[j]]);
     }
+    in.stamp = assembler_.assembleMerged(s, others_, merge_window, tf_, cloud_, &no_return_);
     in.odometry = tf_.lookup(odom_, base_, in.stamp);
     in.cloud = &cloud_;
     in.no_return_ends = &no_return_;
@@ -100,6 +95,7 @@ class ScanReplay {
   FrameId base_ = -1, odom_ = -1;
   PointCloud cloud_;
   std::vector<Eigen::Vector3f> no_return_;
+  std::vector<const LaserScan*> others_;  // the latest scan of each other laser
 };
 
 }  // namespace drl

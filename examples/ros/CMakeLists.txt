@@ -1,0 +1,18 @@
+# drl_node (ROS 1, docs/ros.md): built when Debian's ROS 1 packages were found.
+#
+# Two files, two standards: ROS 1's message headers do not compile as C++20 (they use
+# std::allocator<void>::rebind), drl needs C++20. drl_node.cpp (ROS) is compiled as C++17 and
+# sees no drl header; node_bridge.cpp (drl::PlanarNodeCore) as C++20 and sees no ROS header;
+# node_bridge.hpp, in standard-library and Eigen types, is all they share.
+#
+# The node links drl_warnings, not drl_project_options: under the sanitizers roscpp's own
+# leaks at shutdown would fail every run, and its logic is tested sanitized without ROS
+# (drl::PlanarNodeCore, tests/test_node_core.cpp).
+add_executable(drl_node drl_node.cpp node_bridge.cpp)
+target_link_libraries(drl_node PRIVATE drl drl_io PkgConfig::DRL_ROS drl_warnings)
+set_source_files_properties(drl_node.cpp PROPERTIES COMPILE_OPTIONS "-std=gnu++17")
+# bin/ for direct starts; lib/drl/ + share/drl/package.xml is where roslaunch and rosrun look.
+install(TARGETS drl_node RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(TARGETS drl_node RUNTIME DESTINATION lib/drl)
+install(FILES package.xml DESTINATION ${CMAKE_INSTALL_DATADIR}/drl)
+install(FILES drl_node.launch DESTINATION ${CMAKE_INSTALL_DATADIR}/drl/ros)

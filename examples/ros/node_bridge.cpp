@@ -1,0 +1,194 @@
+// drl_node's drl side (C++20): the parameters read as drl_localize reads them, and
+// drl::PlanarNodeCore (drl/node/planar_node_core.hpp) doing the work. See node_bridge.hpp.
+
+#include "node_bridge.hpp"
+
+#include <yaml-cpp/yaml.h>
+
+#include <cstdio>
+#include <drl/adapters/yaml_config.hpp>
+#include <drl/adapters/yaml_occupancy_grid.hpp>
+#include <drl/node/planar_node_core.hpp>
+#include <optional>
+#include <string>
+
+namespace drl_node {
+
+struct Bridge::Impl {
+  drl::PlanarPipelineConfig pipeline;
+  drl::NodeConfig node;
+  std::size_t lasers = 1;
+  std::optional<drl::PlanarNodeCore> core;
+  std::optional<drl::Pose3> pending_initial;  // until the map is there
+  drl::LaserScan scan;                        // reused
+  Update update;                              // reused
+  std::size_t accepted = 0;
+
+  void create(const drl::OccupancyGrid& grid) {
+    if (core) {
+      core->setMap(grid);
+      return;
+    }
+    core.emplace(grid, pipeline, node, lasers);
+    if (pending_initial) core->setInitialPose(*pending_initial);
+    pending_initial.reset();
+  }
+};
+
+namespace {
+
+std::string number(double v) {
+  char text[32];
+  std::snprintf(text, sizeof text, "%.6g", v);
+  return text;
+}
+
+}  // namespace
+
+Bridge::Bridge(const Settings& s) : impl_(std::make_unique<Impl>()) {
+  if (!s.config_file.empty()) drl::loadPlanarConfig(s.config_file, impl_->pipeline);
+  if (!s.parameters_yaml.empty())
+    drl::loadPlanarConfig(YAML::Load(s.parameters_yaml), s.parameters_origin, impl_->pipeline);
+  drl::NodeConfig& n = impl_->node;
+  n.global_frame_id = s.global_frame_id;
+  n.odom_frame_id = s.odom_frame_id;
+  n.base_frame_id = s.base_frame_id;
+  n.transform_tolerance = s.transform_tolerance;
+  n.max_transform_wait = s.max_transform_wait;
+  n.transform_history = s.transform_history;
+  n.merge_window = s.merge_window;
+  n.max_queued_scans = s.max_queued_scans;
+  n.validate();
+  impl_->lasers = s.lasers;
+  if (impl_->pipeline.global.method == drl::PlanarGlobalMethod::Features)
+    throw drl::Error(
+        "global.method 'features' (PCL descriptors) is only available in drl_localize; use "
+        "'branch_and_bound' or 'none'");
+}
+
+Bridge::~Bridge() = default;
+
+bool Bridge::hasMap() const { return impl_->core.has_value(); }
+
+void Bridge::loadMapFile(const std::string& map_yaml) {
+  impl_->create(drl::loadOccupancyGrid(map_yaml));
+}
+
+void Bridge::setMap(const Grid& g, const std::string& source) {
+  if (g.width == 0 || g.height == 0 ||
+      g.cells.size() != static_cast<std::size_t>(g.width) * g.height)
+    throw drl::Error(source + ": " + std::to_string(g.width) + " x " + std::to_string(g.height) +
+                     " cells but " + std::to_string(g.cells.size()) + " values");
+  if (!(g.resolution > 0.0) || !std::isfinite(g.resolution))
+    throw drl::Error(source + ": the resolution must be positive");
+  if (!drl::isFinite(g.origin)) throw drl::Error(source + ": the origin is not finite");
+  drl::OccupancyGrid grid;
+  grid.resolution = g.resolution;
+  grid.origin = drl::toPose2(g.origin);
+  grid.width = static_cast<int>(g.width);
+  grid.height = static_cast<int>(g.height);
+  grid.cells = g.cells;
+  for (const std::int8_t c : grid.cells)
+    if (c < -1 || c > 100) throw drl::Error(source + ": cell values must be -1 or 0..100");
+  impl_->create(grid);
+}
+
+bool Bridge::addTransform(const std::string& parent, const std::string& child, double stamp,
+                          const Transform& t, bool is_static) {
+  if (!impl_->core) return false;
+  return impl_->core->addTransform(parent, child, stamp, t, is_static);
+}
+
+void Bridge::setInitialPose(const Transform& base_in_map) {
+  if (impl_->core) {
+    impl_->core->setInitialPose(base_in_map);
+  } else {
+    if (!drl::isFinite(base_in_map)) throw drl::Error("the initial pose is not finite");
+    impl_->pending_initial = base_in_map;
+  }
+}
+
+void Bridge::addScan(std::size_t laser, const Scan& m, double arrival) {
+  if (!impl_->core) return;
+  drl::LaserScan& s = impl_->scan;
+  s.stamp = m.stamp;
+  s.receive_time = m.receive_time;
+  s.frame_id = m.frame_id;
+  s.angle_min = m.angle_min;
+  s.angle_max = m.angle_max;
+  s.angle_increment = m.angle_increment;
+  s.time_increment = m.time_increment;
+  s.scan_time = m.scan_time;
+  s.range_min = m.range_min;
+  s.range_max = m.range_max;
+  s.ranges = m.ranges;
+  s.intensities = m.intensities;
+  impl_->core->addScan(laser, s, arrival);
+}
+
+void Bridge::process(const std::function<void(const Update&)>& publish) {
+  if (!impl_->core) return;
+  Impl& im = *impl_;
+  im.core->process([&](const drl::NodeUpdate& u) {
+    const drl::UpdateReport& r = u.report;
+    Update& out = im.update;
+    out.stamp = r.stamp;
+    out.accepted = r.accepted();
+    if (out.accepted) ++im.accepted;
+    out.status = drl::toString(r.status);
+    out.stage = drl::toString(r.stage);
+    out.level = r.accepted() ? 0 : r.status == drl::Status::Lost ? 2 : 1;
+    out.pose = r.pose;
+    out.covariance = r.covariance;
+    out.has_map_to_odom = u.map_to_odom.has_value();
+    if (u.map_to_odom) out.map_to_odom = *u.map_to_odom;
+    out.map_to_odom_stamp = u.map_to_odom_stamp;
+    out.global_ran = r.global.ran;
+    out.hypotheses.clear();
+    for (std::uint32_t k = 0; k < r.global.reported; ++k)
+      out.hypotheses.push_back(r.global.hypotheses[k].pose);
+    out.arrival = u.arrival;
+    const drl::NodeCounters& c = im.core->counters();
+    out.diagnostics = {
+        {"stage", out.stage},
+        {"reject reasons", drl::rejectReasonsToString(r.validation.reasons)},
+        {"inlier ratio", number(r.validation.inlier_ratio)},
+        {"inlier rmse (m)", number(r.validation.inlier_rmse)},
+        {"angular coverage", number(r.validation.inlier_angular_coverage)},
+        {"free-space violations", number(r.validation.free_space_violation_ratio)},
+        {"points in / used",
+         std::to_string(r.points_in) + " / " + std::to_string(r.points_filtered)},
+        {"time filtering (ms)", number(r.timings.filtering * 1e3)},
+        {"time registration (ms)", number(r.timings.registration * 1e3)},
+        {"time validation (ms)", number(r.timings.validation * 1e3)},
+        {"time global (ms)", number(r.timings.global * 1e3)},
+        {"time map update (ms)", number(r.timings.map_update * 1e3)},
+        {"time update (ms)", number(r.timings.total * 1e3)},
+        {"scans processed", std::to_string(c.scans_processed)},
+        {"scans dropped", std::to_string(c.scans_dropped_uncovered + c.scans_dropped_queue_full)},
+        {"scans queued", std::to_string(im.core->queued())},
+        {"last problem", c.last_problem}};
+    publish(out);
+  });
+}
+
+Summary Bridge::summary() const {
+  Summary s;
+  if (!impl_->core) return s;
+  const drl::NodeCounters& c = impl_->core->counters();
+  s.processed = c.scans_processed;
+  s.accepted = impl_->accepted;
+  s.dropped_uncovered = c.scans_dropped_uncovered;
+  s.dropped_queue_full = c.scans_dropped_queue_full;
+  s.invalid_scans = c.scans_invalid;
+  s.queued = impl_->core->queued();
+  s.last_problem = c.last_problem;
+  return s;
+}
+
+std::string Bridge::globalMethod() const {
+  return impl_->pipeline.global.method == drl::PlanarGlobalMethod::None ? "none"
+                                                                        : "branch_and_bound";
+}
+
+}  // namespace drl_node

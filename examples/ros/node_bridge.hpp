@@ -1,0 +1,102 @@
+#pragma once
+// The boundary between drl_node's two files. ROS 1's message headers do not compile as C++20
+// (they use std::allocator<void>::rebind, removed in C++20) and drl needs C++20, so the ROS
+// side (drl_node.cpp, C++17) and the drl side (node_bridge.cpp, C++20, drl::PlanarNodeCore)
+// meet here, in types both standards share: the standard library and Eigen.
+
+#include <Eigen/Geometry>
+#include <cstddef>
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <string>
+#include <utility>
+#include <vector>
+
+namespace drl_node {
+
+using Transform = Eigen::Isometry3d;  // drl::Pose3
+
+/// drl_node's parameters (docs/ros.md), gathered by the ROS side.
+struct Settings {
+  std::string config_file;      // drl's parameter file, or empty
+  std::string parameters_yaml;  // ~parameters from the parameter server as YAML, or empty
+  std::string parameters_origin;
+  std::string global_frame_id = "map";
+  std::string odom_frame_id = "odom";
+  std::string base_frame_id = "base_footprint";
+  double transform_tolerance = 0.1;
+  double max_transform_wait = 1.0;
+  double transform_history = 10.0;
+  double merge_window = 0.2;
+  std::size_t max_queued_scans = 16;
+  std::size_t lasers = 1;
+};
+
+/// A laser scan as sensor_msgs/LaserScan carries it (reused from message to message).
+struct Scan {
+  double stamp = 0.0, receive_time = 0.0;
+  std::string frame_id;
+  float angle_min = 0, angle_max = 0, angle_increment = 0, time_increment = 0, scan_time = 0;
+  float range_min = 0, range_max = 0;
+  std::vector<float> ranges, intensities;
+};
+
+/// A map_server grid as nav_msgs/OccupancyGrid carries it.
+struct Grid {
+  double resolution = 0.0;
+  Transform origin = Transform::Identity();
+  std::uint32_t width = 0, height = 0;
+  std::vector<std::int8_t> cells;
+};
+
+/// What the ROS side publishes for one processed scan.
+struct Update {
+  double stamp = 0.0;
+  bool accepted = false;
+  std::string status, stage;
+  int level = 0;  // diagnostic level: 0 OK (accepted), 1 WARN (rejected), 2 ERROR (lost)
+  Transform pose = Transform::Identity();
+  Eigen::Matrix<double, 6, 6> covariance = Eigen::Matrix<double, 6, 6>::Zero();
+  bool has_map_to_odom = false;
+  Transform map_to_odom = Transform::Identity();
+  double map_to_odom_stamp = 0.0;
+  bool global_ran = false;
+  std::vector<Transform> hypotheses;
+  double arrival = 0.0;
+  std::vector<std::pair<std::string, std::string>> diagnostics;
+};
+
+struct Summary {
+  std::size_t processed = 0, accepted = 0, dropped_uncovered = 0, dropped_queue_full = 0;
+  std::size_t invalid_scans = 0, queued = 0;
+  std::string last_problem;
+};
+
+/// drl::PlanarNodeCore behind a firewall. Every method throws std::exception (drl::Error)
+/// with a message naming the file, key or value on bad input.
+class Bridge {
+ public:
+  explicit Bridge(const Settings& settings);
+  ~Bridge();
+  Bridge(const Bridge&) = delete;
+  Bridge& operator=(const Bridge&) = delete;
+
+  bool hasMap() const;
+  void loadMapFile(const std::string& map_yaml);
+  void setMap(const Grid& grid, const std::string& source);
+  /// False when the transform was ignored or refused (counted, see summary()).
+  bool addTransform(const std::string& parent, const std::string& child, double stamp,
+                    const Transform& parent_from_child, bool is_static);
+  void setInitialPose(const Transform& base_in_map);
+  void addScan(std::size_t laser, const Scan& scan, double arrival);
+  void process(const std::function<void(const Update&)>& publish);
+  Summary summary() const;
+  std::string globalMethod() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace drl_node

@@ -1,0 +1,46 @@
+#pragma once
+// Parameters of a localization node around the pipeline (drl/node/planar_node_core.hpp): the
+// frames of REP 105, how long to wait for transforms, how the map -> odom transform is stamped.
+// The names follow AMCL's parameters, so a launch file that ran AMCL can run drl_node.
+
+#include <cstddef>
+#include <string>
+
+#include "drl/core/error.hpp"
+
+namespace drl {
+
+struct NodeConfig {
+  std::string global_frame_id = "map";           // the map frame
+  std::string odom_frame_id = "odom";            // odometry frame (REP 105)
+  std::string base_frame_id = "base_footprint";  // robot base
+  /// s: map -> odom is stamped this far after the scan it comes from, so that consumers can
+  /// look up poses up to then (AMCL's transform_tolerance, DRL's post-dating).
+  double transform_tolerance = 0.1;
+  /// s: a scan waits in the queue until the transforms cover all of its beams; once the
+  /// newest transform is this much newer than the scan's last beam and the scan still cannot
+  /// be assembled, it is dropped (counted and reported, never silently).
+  double max_transform_wait = 1.0;
+  /// s of transform history kept (older samples are forgotten; bounded memory).
+  double transform_history = 10.0;
+  /// s: scans of the other lasers older than this relative to the primary are not merged.
+  double merge_window = 0.2;
+  /// Scans waiting for transforms; beyond it the oldest is dropped.
+  std::size_t max_queued_scans = 16;
+
+  void validate() const {
+    if (global_frame_id.empty() || odom_frame_id.empty() || base_frame_id.empty())
+      throw Error("node: global_frame_id, odom_frame_id and base_frame_id must not be empty");
+    if (global_frame_id == odom_frame_id || odom_frame_id == base_frame_id ||
+        global_frame_id == base_frame_id)
+      throw Error("node: global_frame_id, odom_frame_id and base_frame_id must differ");
+    if (!(transform_tolerance >= 0.0) || !(max_transform_wait > 0.0) ||
+        !(transform_history > max_transform_wait) || !(merge_window >= 0.0))
+      throw Error(
+          "node: transform_tolerance must be >= 0, max_transform_wait > 0, transform_history > "
+          "max_transform_wait and merge_window >= 0");
+    if (max_queued_scans == 0) throw Error("node: max_queued_scans must be at least 1");
+  }
+};
+
+}  // namespace drl

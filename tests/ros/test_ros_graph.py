@@ -1,0 +1,248 @@
+#!/usr/bin/env python3
+"""A real ROS 1 graph around drl_node (ctest "ros: drl_node on the Jarvis bag"): roscore, the
+node, `rosbag play` of the Jarvis circular-path bag, the README's initial pose on /initialpose;
+the poses the node publishes on amcl_pose are scored against drl_localize's offline result on
+the same bag (within 1 mm, the same number), map -> odom must be on /tf for every accepted
+pose, and without an initial pose the global stage must find the robot (again drl_localize's
+poses). Everything started is stopped at the end, also when a check fails.
+
+    test_ros_graph.py DRL_NODE DRL_LOCALIZE SOURCE_DIR SHARED_DIR SCRATCH_DIR
+
+Exit codes: 0 passed, 1 failed, 77 skipped (ROS, the bag or python3-rosbag missing).
+"""
+import bisect
+import math
+import os
+import re
+import signal
+import socket
+import subprocess
+import sys
+import time
+
+SKIP = 77
+SCAN_TOPIC = "/driver_laser_navigation/laser_scan"
+INITIAL_POSE = (14.937, 6.079, 3.110)
+RATE = "2"  # playback speed: the bag is 25.5 s
+
+
+def skip(why):
+    print("SKIPPED: " + why)
+    sys.exit(SKIP)
+
+
+def free_port():
+    with socket.socket() as s:
+        s.bind(("localhost", 0))
+        return s.getsockname()[1]
+
+
+def read_tum(path):
+    rows = []
+    for line in open(path):
+        if line.strip():
+            v = list(map(float, line.split()))
+            rows.append((v[0], v[1], v[2], 2.0 * math.atan2(v[6], v[7])))
+    return rows
+
+
+class Graph:
+    """The processes of one test run, stopped in reverse order by close()."""
+
+    def __init__(self, env, scratch):
+        self.env, self.scratch, self.procs = env, scratch, []
+
+    def start(self, name, cmd):
+        log = open(os.path.join(self.scratch, name + ".log"), "w")
+        p = subprocess.Popen(cmd, env=self.env, stdout=log, stderr=subprocess.STDOUT,
+                             start_new_session=True)
+        self.procs.append((name, p, log))
+        return p
+
+    def stop(self, p, timeout=15):
+        if p.poll() is None:
+            os.killpg(p.pid, signal.SIGINT)
+            try:
+                p.wait(timeout)
+            except subprocess.TimeoutExpired:
+                os.killpg(p.pid, signal.SIGKILL)
+                p.wait()
+
+    def close(self):
+        for _, p, log in reversed(self.procs):
+            self.stop(p)
+            log.close()
+
+    def log(self, name):
+        return open(os.path.join(self.scratch, name + ".log")).read()
+
+
+def wait_for(what, condition, timeout):
+    end = time.time() + timeout
+    while time.time() < end:
+        if condition():
+            return
+        time.sleep(0.1)
+    raise AssertionError("timed out after %.0f s waiting for %s" % (timeout, what))
+
+
+def run_node(graph, name, node, map_file, initial_pose, rospy, msgs):
+    """One node run over the whole bag; returns (poses [(stamp, x, y, yaw)], map->odom stamps,
+    the node's summary line)."""
+    from rosgraph.masterapi import Master
+    poses, map_to_odom = [], []
+
+    def on_pose(m):
+        q = m.pose.pose.orientation
+        poses.append((m.header.stamp.to_sec(), m.pose.pose.position.x, m.pose.pose.position.y,
+                      2.0 * math.atan2(q.z, q.w)))
+
+    def on_tf(m):
+        for t in m.transforms:
+            if t.header.frame_id.lstrip("/") == "map" and t.child_frame_id.lstrip("/") == "odom":
+                map_to_odom.append(t.header.stamp.to_sec())
+
+    subs = [rospy.Subscriber("/amcl_pose", msgs.PoseWithCovarianceStamped, on_pose, queue_size=1000),
+            rospy.Subscriber("/tf", msgs.TFMessage, on_tf, queue_size=10000)]
+    p = graph.start(name, [node, "scan:=" + SCAN_TOPIC, "_map_file:=" + map_file,
+                           "__name:=drl_node"])
+    master = Master("/drl_ros_graph_test")
+
+    def subscribed():
+        _, subscribers, _ = master.getSystemState()
+        topics = {t for t, nodes in subscribers if "/drl_node" in nodes}
+        return {SCAN_TOPIC, "/tf", "/initialpose"} <= topics
+
+    wait_for("drl_node to subscribe", lambda: p.poll() is not None or subscribed(), 60)
+    assert p.poll() is None, "drl_node exited: " + graph.log(name)
+    wait_for("our subscriptions to connect", lambda: all(s.get_num_connections() > 0 for s in subs), 20)
+    if initial_pose is not None:
+        pub = rospy.Publisher("/initialpose", msgs.PoseWithCovarianceStamped, queue_size=1,
+                              latch=True)
+        m = msgs.PoseWithCovarianceStamped()
+        m.header.frame_id = "map"
+        m.pose.pose.position.x, m.pose.pose.position.y = initial_pose[0], initial_pose[1]
+        m.pose.pose.orientation.z = math.sin(initial_pose[2] / 2)
+        m.pose.pose.orientation.w = math.cos(initial_pose[2] / 2)
+        pub.publish(m)
+        wait_for("drl_node to take the initial pose", lambda: "initial pose" in graph.log(name), 20)
+    bag = graph.start(name + "_rosbag", ["rosbag", "play", "-q", "-d", "2", "-r", RATE,
+                                         os.environ["DRL_TEST_BAG"], "--topics", "/tf", SCAN_TOPIC])
+    bag.wait(180)
+    assert bag.returncode == 0, "rosbag play failed: " + graph.log(name + "_rosbag")
+    time.sleep(2.0)  # the last messages through the node
+    graph.stop(p)
+    for s in subs:
+        s.unregister()
+    summary = [l for l in graph.log(name).splitlines() if l.startswith("drl_node: ") and "processed" in l]
+    assert p.returncode == 0, "drl_node exit code %s: %s" % (p.returncode, graph.log(name))
+    return poses, map_to_odom, summary[-1] if summary else "(no summary line)"
+
+
+def compare(label, node_poses, map_to_odom, reference):
+    print("%s: drl_node published %d poses, drl_localize wrote %d" %
+          (label, len(node_poses), len(reference)))
+    assert len(reference) >= 200, "drl_localize accepted only %d poses" % len(reference)
+    assert len(node_poses) == len(reference), label + ": a different number of poses"
+    worst_position = worst_yaw = worst_stamp = 0.0
+    for (s, x, y, a), (rs, rx, ry, ra) in zip(node_poses, reference):
+        worst_stamp = max(worst_stamp, abs(s - rs))
+        worst_position = max(worst_position, math.hypot(x - rx, y - ry))
+        worst_yaw = max(worst_yaw, abs(math.remainder(a - ra, 2 * math.pi)))
+    print("%s: largest differences: stamp %.3g s, position %.3g m, yaw %.3g rad" %
+          (label, worst_stamp, worst_position, worst_yaw))
+    assert worst_stamp < 1e-6 and worst_position <= 1e-3 and worst_yaw <= 1e-3, label
+    # map -> odom, post-dated by transform_tolerance (0.1 s), for every accepted pose.
+    published = sorted(map_to_odom)
+
+    def has(t):
+        k = bisect.bisect_left(published, t - 1e-6)
+        return k < len(published) and published[k] <= t + 1e-6
+    missing = [st for st, *_ in node_poses if not has(st + 0.1)]
+    print("%s: %d map -> odom transforms, %d accepted poses without one" %
+          (label, len(map_to_odom), len(missing)))
+    assert not missing, label + ": map -> odom missing for stamps %s" % missing[:3]
+
+
+def main():
+    if len(sys.argv) != 6:
+        print(__doc__)
+        return 2
+    node, localize, source, shared, scratch = sys.argv[1:]
+    bag = os.path.join(shared, "datasets/jarvis/jarvis_circular_path_fast.bag")
+    map_file = os.path.join(shared, "datasets/jarvis/i-108_10mm.yaml")
+    if not os.path.exists(bag) or not os.path.exists(map_file):
+        skip("the shared Jarvis bag or map is absent (%s)" % bag)
+    for tool in ("roscore", "rosbag"):
+        if subprocess.run(["which", tool], capture_output=True).returncode != 0:
+            skip("%s is not installed (python3-roslaunch, python3-rosbag)" % tool)
+    try:
+        import rospy  # noqa: F401
+        from geometry_msgs.msg import PoseWithCovarianceStamped  # noqa: F401
+        from tf2_msgs.msg import TFMessage  # noqa: F401
+    except ImportError as e:
+        skip("rospy or the message packages are missing (%s)" % e)
+    os.makedirs(scratch, exist_ok=True)
+
+    # The offline reference: the bag converted, drl_localize with and without the initial pose.
+    dataset = os.path.join(scratch, "dataset")
+    subprocess.run([sys.executable, os.path.join(source, "tools/rosbag_to_dataset"), bag, dataset],
+                   check=True, capture_output=True)
+    references = {}
+    for label, pose in (("initial pose", INITIAL_POSE), ("global start", None)):
+        tum = os.path.join(scratch, label.replace(" ", "_") + ".tum")
+        cmd = [localize, "--dataset", dataset, "--map", map_file, "--scan-topic", SCAN_TOPIC,
+               "--trajectory", tum, "--quiet"]
+        if pose:
+            cmd += ["--initial-pose", " ".join(map(str, pose))]
+        subprocess.run(cmd, check=True, capture_output=True)
+        references[label] = read_tum(tum)
+
+    port = free_port()
+    env = dict(os.environ, ROS_MASTER_URI="http://localhost:%d" % port, ROS_HOSTNAME="localhost",
+               ROS_HOME=os.path.join(scratch, "ros_home"), ROS_LOG_DIR=os.path.join(scratch, "ros_log"),
+               DRL_TEST_BAG=bag)
+    os.environ.update({k: env[k] for k in ("ROS_MASTER_URI", "ROS_HOSTNAME", "ROS_HOME",
+                                           "ROS_LOG_DIR", "DRL_TEST_BAG")})
+    graph = Graph(env, scratch)
+    try:
+        core = graph.start("roscore", ["roscore", "-p", str(port)])
+        from rosgraph.masterapi import Master
+        master = Master("/drl_ros_graph_test")
+
+        def online():
+            try:
+                return master.is_online()
+            except Exception:
+                return False
+        wait_for("roscore", lambda: core.poll() is not None or online(), 60)
+        assert core.poll() is None, "roscore exited: " + graph.log("roscore")
+        import rospy
+        from geometry_msgs.msg import PoseWithCovarianceStamped
+        from tf2_msgs.msg import TFMessage
+
+        class Msgs:
+            pass
+        msgs = Msgs()
+        msgs.PoseWithCovarianceStamped, msgs.TFMessage = PoseWithCovarianceStamped, TFMessage
+        rospy.init_node("drl_ros_graph_test", anonymous=True, disable_signals=True)
+        for label, pose in (("initial pose", INITIAL_POSE), ("global start", None)):
+            name = "drl_node_" + label.replace(" ", "_")
+            poses, map_to_odom, summary = run_node(graph, name, node, map_file, pose, rospy, msgs)
+            print(label + ": " + summary)
+            compare(label, poses, map_to_odom, references[label])
+            latency = re.search(r"median ([0-9.]+) ms, p95 ([0-9.]+) ms", summary)
+            assert latency, "no latency in the summary"
+        rospy.signal_shutdown("done")
+    finally:
+        graph.close()
+    print("passed")
+    return 0
+
+
+if __name__ == "__main__":
+    try:
+        sys.exit(main())
+    except AssertionError as e:
+        print("FAILED: %s" % e)
+        sys.exit(1)
