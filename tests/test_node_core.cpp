@@ -104,7 +104,8 @@ Online online(const drl::Dataset& data, const std::vector<std::string>& topics,
       }
       const drl::Pose3 again = *u.map_to_odom * u.odometry;
       if (!again.isApprox(u.report.pose, 1e-9)) out.map_to_odom_consistent = false;
-      if (!(std::abs(u.map_to_odom_stamp - u.report.stamp - 0.1) < 1e-9))
+      // Stamps near 1.4e9 s: a double resolves 0.24 us there.
+      if (!(std::abs(u.map_to_odom_stamp - u.report.stamp - 0.1) < 1e-6))
         out.map_to_odom_consistent = false;
     });
   }
@@ -182,7 +183,7 @@ TEST_CASE("node core: two simulated lasers merged as the replay merges them") {
   c.global.method = drl::PlanarGlobalMethod::None;
   const auto reference = offline(data, topics, grid, c, drl::toPose3(start));
   const Online node = online(data, topics, grid, c, drl::toPose3(start));
-  CHECK(reference.size() >= 50);
+  CHECK(reference.size() >= 40);  // 6 s of an 8 Hz laser
   requireSamePoses(node.accepted, reference);
   CHECK(node.map_to_odom_consistent);
   CHECK(node.counters.scans_invalid == 0);

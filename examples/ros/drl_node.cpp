@@ -36,7 +36,6 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
-#include <deque>
 #include <exception>
 #include <memory>
 #include <optional>
@@ -215,8 +214,13 @@ class DrlNode {
 
   /// One summary line on stdout (the ROS graph test reads it).
   void printSummary() const {
-    std::vector<double> l(latencies_.begin(), latencies_.end());
+    std::vector<double> l(latencies_.begin(), latencies_.begin() + static_cast<long>(timed_));
+    std::vector<double> u(update_times_.begin(), update_times_.begin() + static_cast<long>(timed_));
     std::sort(l.begin(), l.end());
+    std::sort(u.begin(), u.end());
+    const auto median = [](const std::vector<double>& v) {
+      return v.empty() ? 0.0 : v[v.size() / 2];
+    };
     const auto at = [&](double q) {
       return l.empty() ? 0.0
                        : l[std::min(l.size() - 1,
@@ -226,9 +230,11 @@ class DrlNode {
     std::printf(
         "drl_node: %zu scans processed, %zu accepted, %zu dropped (transforms never covered %zu, "
         "queue full %zu), %zu invalid, %zu still queued; latency scan -> pose median %.3f ms, "
-        "p95 %.3f ms over the last %zu\n",
+        "p95 %.3f ms over the last %zu (of it the pipeline's update: median %.3f ms; the rest is "
+        "waiting for the odometry that covers the scan's last beam)\n",
         c.processed, c.accepted, c.dropped_uncovered + c.dropped_queue_full, c.dropped_uncovered,
-        c.dropped_queue_full, c.invalid_scans, c.queued, at(0.5) * 1e3, at(0.95) * 1e3, l.size());
+        c.dropped_queue_full, c.invalid_scans, c.queued, at(0.5) * 1e3, at(0.95) * 1e3, l.size(),
+        median(u) * 1e3);
     std::fflush(stdout);
   }
 
@@ -353,8 +359,10 @@ class DrlNode {
       hypotheses_pub_.publish(a);
     }
     const double latency = ros::WallTime::now().toSec() - u.arrival;
-    latencies_.push_back(latency);
-    if (latencies_.size() > 4096) latencies_.pop_front();
+    latencies_[next_timed_] = latency;
+    update_times_[next_timed_] = u.update_seconds;
+    next_timed_ = (next_timed_ + 1) % latencies_.size();
+    timed_ = std::min(timed_ + 1, latencies_.size());
 
     diagnostic_msgs::DiagnosticArray d;
     d.header.stamp = stamp;
@@ -390,13 +398,19 @@ class DrlNode {
   ros::Subscriber map_sub_, tf_sub_, tf_static_sub_, initial_sub_;
   std::vector<ros::Subscriber> scan_subs_;
   tf2_ros::TransformBroadcaster broadcaster_;
-  std::deque<double> latencies_;  // s, the last 4096
+  // s, of the last 4096 scans (rings: no allocation per scan)
+  std::vector<double> latencies_ = std::vector<double>(4096),
+                      update_times_ = std::vector<double>(4096);
+  std::size_t next_timed_ = 0, timed_ = 0;
   std::string last_problem_;
 };
 
 }  // namespace
 
 int main(int argc, char** argv) {
+  // Line-buffered even into a file or pipe (launch files, supervisors): a log line is there
+  // when it happened, not when the buffer fills.
+  std::setvbuf(stdout, nullptr, _IOLBF, 0);
   ros::init(argc, argv, "drl_node");
   std::unique_ptr<DrlNode> node;
   try {

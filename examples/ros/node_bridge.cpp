@@ -148,6 +148,7 @@ void Bridge::process(const std::function<void(const Update&)>& publish) {
     for (std::uint32_t k = 0; k < r.global.reported; ++k)
       out.hypotheses.push_back(r.global.hypotheses[k].pose);
     out.arrival = u.arrival;
+    out.update_seconds = r.timings.total;
     const drl::NodeCounters& c = im.core->counters();
     out.diagnostics = {
         {"stage", out.stage},

@@ -63,7 +63,8 @@ struct Update {
   double map_to_odom_stamp = 0.0;
   bool global_ran = false;
   std::vector<Transform> hypotheses;
-  double arrival = 0.0;
+  double arrival = 0.0;         // the ROS side's wall clock when the scan arrived
+  double update_seconds = 0.0;  // the pipeline's own time for this scan (timings.total)
   std::vector<std::pair<std::string, std::string>> diagnostics;
 };
 

@@ -27,6 +27,9 @@ struct NodeConfig {
   double merge_window = 0.2;
   /// Scans waiting for transforms; beyond it the oldest is dropped.
   std::size_t max_queued_scans = 16;
+  /// Recent scans kept per additional laser, to merge the right one into a primary scan
+  /// that waited (64: 1.6 s of a 40 Hz laser).
+  std::size_t kept_other_scans = 64;
 
   void validate() const {
     if (global_frame_id.empty() || odom_frame_id.empty() || base_frame_id.empty())
@@ -39,7 +42,8 @@ struct NodeConfig {
       throw Error(
           "node: transform_tolerance must be >= 0, max_transform_wait > 0, transform_history > "
           "max_transform_wait and merge_window >= 0");
-    if (max_queued_scans == 0) throw Error("node: max_queued_scans must be at least 1");
+    if (max_queued_scans == 0 || kept_other_scans == 0)
+      throw Error("node: max_queued_scans and kept_other_scans must be at least 1");
   }
 };
 

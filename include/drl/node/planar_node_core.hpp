@@ -73,7 +73,7 @@ class PlanarNodeCore {
         assembler_(assemblyConfig(pipeline, node)),
         localizer_(std::make_unique<RuntimePlanarLocalizer>(map, pipeline)),
         queue_(node.max_queued_scans),
-        others_(lasers > 0 ? lasers - 1 : 0),
+        others_(lasers > 0 ? lasers - 1 : 0, RecentScans(node.kept_other_scans)),
         other_choice_(others_.size(), nullptr) {
     node.validate();
     if (lasers == 0) throw Error("node: at least one laser");
@@ -207,15 +207,17 @@ class PlanarNodeCore {
     LaserScan scan;
     double arrival = 0.0;
   };
-  /// The last few scans of another laser (it may run ahead of the primary one).
+  /// The recent scans of another laser: while a primary scan waits for its transforms a fast
+  /// laser (a 40 Hz Hokuyo next to an 8 Hz NAV350) delivers several newer ones, and the one
+  /// to merge is the newest not newer than the primary.
   struct RecentScans {
-    static constexpr std::size_t kKept = 4;
-    std::vector<LaserScan> scans = std::vector<LaserScan>(kKept);
+    explicit RecentScans(std::size_t kept = 1) : scans(kept) {}
+    std::vector<LaserScan> scans;
     std::size_t next = 0, size = 0;
     void push(const LaserScan& s) {
       scans[next] = s;
-      next = (next + 1) % kKept;
-      if (size < kKept) ++size;
+      next = (next + 1) % scans.size();
+      if (size < scans.size()) ++size;
     }
   };
 
