@@ -158,3 +158,19 @@ if(TARGET drl_node AND TARGET drl_localize)
                        TIMEOUT 900 ENVIRONMENT "PYTHONDONTWRITEBYTECODE=1")
   add_dependencies(drl_tests drl_node)
 endif()
+
+# The installed launch file resolves the installed node through ROS_PACKAGE_PATH, as
+# `roslaunch drl drl_node.launch` does for a user (roslaunch --args prints the command line).
+find_program(DRL_ROSLAUNCH roslaunch)
+if(TARGET drl_node AND DRL_ROSLAUNCH)
+  add_test(NAME "ros: roslaunch finds the installed drl_node"
+           COMMAND ${CMAKE_COMMAND} -E env
+                   "ROS_PACKAGE_PATH=${PROJECT_BINARY_DIR}/consumer_prefix/${CMAKE_INSTALL_DATADIR}"
+                   "ROS_HOME=${CMAKE_CURRENT_BINARY_DIR}/ros_home"
+                   ${DRL_ROSLAUNCH} --args drl_node
+                   ${PROJECT_BINARY_DIR}/consumer_prefix/${CMAKE_INSTALL_DATADIR}/drl/ros/drl_node.launch
+                   map_file:=/any/map.yaml scan:=/front_laser/scan)
+  set_tests_properties("ros: roslaunch finds the installed drl_node" PROPERTIES
+                       FIXTURES_REQUIRED drl_installed
+                       PASS_REGULAR_EXPRESSION "consumer_prefix/.*drl/drl_node scan:=/front_laser/scan")
+endif()

@@ -11,8 +11,11 @@
 add_executable(drl_node drl_node.cpp node_bridge.cpp)
 target_link_libraries(drl_node PRIVATE drl drl_io PkgConfig::DRL_ROS drl_warnings)
 set_source_files_properties(drl_node.cpp PROPERTIES COMPILE_OPTIONS "-std=gnu++17")
-# bin/ for direct starts; lib/drl/ + share/drl/package.xml is where roslaunch and rosrun look.
+# bin/ for direct starts; for roslaunch and rosrun, share/drl/ (package.xml) is the package,
+# found through ROS_PACKAGE_PATH, and they look for its executables inside it (a catkin prefix
+# would have them in lib/drl/, which they only search in catkin workspaces): a link there.
 install(TARGETS drl_node RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
-install(TARGETS drl_node RUNTIME DESTINATION lib/drl)
 install(FILES package.xml DESTINATION ${CMAKE_INSTALL_DATADIR}/drl)
+install(CODE "file(CREATE_LINK ../../${CMAKE_INSTALL_BINDIR}/drl_node
+                   \$ENV{DESTDIR}\${CMAKE_INSTALL_PREFIX}/${CMAKE_INSTALL_DATADIR}/drl/drl_node SYMBOLIC)")
 install(FILES drl_node.launch DESTINATION ${CMAKE_INSTALL_DATADIR}/drl/ros)

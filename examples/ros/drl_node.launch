@@ -1,6 +1,7 @@
-<!-- drl_node in place of AMCL (docs/ros.md). Installed to <prefix>/share/drl/ros with a
-     package.xml in <prefix>/share/drl, so `roslaunch drl drl_node.launch` works when
-     <prefix>/share is on ROS_PACKAGE_PATH (Debian's ROS adds /usr/share by itself).
+<!-- drl_node in place of AMCL (docs/ros.md). Installed to <prefix>/share/drl/ros, with a
+     package.xml and a link to the node in <prefix>/share/drl, so `roslaunch drl
+     drl_node.launch` works when <prefix>/share is on ROS_PACKAGE_PATH (Debian's ROS searches
+     /usr/share by itself).
 
      roslaunch drl drl_node.launch map_file:=/path/map.yaml scan:=/my_robot/scan
        [config_file:=/path/params.yaml] [initial_pose_x:=.. initial_pose_y:=.. initial_pose_a:=..]

@@ -1,6 +1,8 @@
 """drl.PlanarLocalizer on a synthetic room: tracking, zero-copy input, the same pose whatever
 the input layout, global localization, parameters from a dict."""
 import math
+import threading
+import time
 
 import numpy as np
 import pytest
@@ -132,3 +134,33 @@ def test_map_points_come_back_as_an_array(room):
     pts = drl.PlanarLocalizer(grid).map_points()
     assert pts.dtype == np.float32 and pts.ndim == 2 and pts.shape[1] == 2 and len(pts) > 500
     assert pts[:, 0].min() > -0.1 and pts[:, 0].max() < 8.1
+
+
+def test_update_releases_the_gil_while_it_runs(room):
+    """Another Python thread keeps running while update() works on a large cloud. With the GIL
+    held it could run at most one switch interval (5 ms) inside the call and then wait for the
+    rest of it: the largest gap between its statements would be nearly the whole call."""
+    grid, shape = room
+    localizer = drl.PlanarLocalizer(grid)
+    localizer.set_pose(TRUE_PATH[0])
+    points = scan(shape, *TRUE_PATH[0])
+    large = np.tile(np.c_[points, np.zeros(len(points))], (4000, 1)).astype(np.float32)
+    window = {}
+
+    def work():
+        window["start"] = time.perf_counter()
+        window["report"] = localizer.update(large, None, 0.0)
+        window["end"] = time.perf_counter()
+
+    stamps = []
+    worker = threading.Thread(target=work)
+    worker.start()
+    while worker.is_alive():
+        stamps.append(time.perf_counter())
+    worker.join()
+    assert window["report"].points_in == len(large)
+    start, end = window["start"], window["end"]
+    inside = [start] + [s for s in stamps if start < s < end] + [end]
+    largest_gap = max(b - a for a, b in zip(inside, inside[1:]))
+    assert largest_gap < 0.5 * (end - start), "the other thread stood still for %.1f of %.1f ms" % (
+        1e3 * largest_gap, 1e3 * (end - start))
