@@ -154,20 +154,32 @@ TEST_CASE("node core: the Jarvis bag as messages gives drl_localize's poses") {
 
 namespace {
 
-drl::sim::SimulationConfig twoLasers(double duration) {
+/// A robot driving a 1 m circle in the synthetic room for `duration` s, with the front laser
+/// (and the rear one).
+struct SimulatedRoom {
+  drl::OccupancyGrid grid = drl::sim::makeSyntheticRoom(0.05);
+  drl::Pose2 start;
+  drl::Dataset data;
+};
+
+SimulatedRoom simulatedRoom(double duration, bool two_lasers = false) {
   drl::sim::SimulationConfig sim;
   sim.duration = duration;
-  sim.lasers = {drl::sim::frontLaser(), drl::sim::rearLaser()};
-  return sim;
-}
-
-drl::Dataset simulatedRun(const drl::OccupancyGrid& grid, const drl::sim::SimulationConfig& sim,
-                          drl::Pose2& start) {
+  if (two_lasers) sim.lasers = {drl::sim::frontLaser(), drl::sim::rearLaser()};
   const drl::sim::TrajectoryGenerator motion(drl::sim::circleCurve(1.0),
                                              drl::makePose2(3.2, 4.0, 0.0), drl::sim::SpeedLimits{},
                                              sim.duration);
-  start = motion.startPose();
-  return drl::sim::simulateDataset(grid, drl::sim::motionOf(motion), sim);
+  SimulatedRoom room;
+  room.start = motion.startPose();
+  room.data = drl::sim::simulateDataset(room.grid, drl::sim::motionOf(motion), sim);
+  return room;
+}
+
+/// Tracking only: the tests give the pose.
+drl::PlanarPipelineConfig withoutGlobalStage() {
+  drl::PlanarPipelineConfig c;
+  c.global.method = drl::PlanarGlobalMethod::None;
+  return c;
 }
 
 drl::LaserScan firstScan(const drl::Dataset& data) { return data.scans.at("/scan").front(); }
@@ -175,14 +187,12 @@ drl::LaserScan firstScan(const drl::Dataset& data) { return data.scans.at("/scan
 }  // namespace
 
 TEST_CASE("node core: two simulated lasers merged as the replay merges them") {
-  const drl::OccupancyGrid grid = drl::sim::makeSyntheticRoom(0.05);
-  drl::Pose2 start;
-  const drl::Dataset data = simulatedRun(grid, twoLasers(6.0), start);
+  const SimulatedRoom room = simulatedRoom(6.0, true);
   const std::vector<std::string> topics = {"/scan", "/scan_back"};
-  drl::PlanarPipelineConfig c;
-  c.global.method = drl::PlanarGlobalMethod::None;
-  const auto reference = offline(data, topics, grid, c, drl::toPose3(start));
-  const Online node = online(data, topics, grid, c, drl::toPose3(start));
+  const drl::PlanarPipelineConfig c = withoutGlobalStage();
+  const auto start = drl::toPose3(room.start);
+  const auto reference = offline(room.data, topics, room.grid, c, start);
+  const Online node = online(room.data, topics, room.grid, c, start);
   CHECK(reference.size() >= 40);  // 6 s of an 8 Hz laser
   requireSamePoses(node.accepted, reference);
   CHECK(node.map_to_odom_consistent);
@@ -191,17 +201,14 @@ TEST_CASE("node core: two simulated lasers merged as the replay merges them") {
 
 TEST_CASE(
     "node core: scans wait for their transforms, and are dropped with a reason when none come") {
-  const drl::OccupancyGrid grid = drl::sim::makeSyntheticRoom(0.05);
-  drl::Pose2 start;
-  drl::sim::SimulationConfig sim;
-  sim.duration = 4.0;
-  const drl::Dataset data = simulatedRun(grid, sim, start);
-  drl::PlanarPipelineConfig c;
-  c.global.method = drl::PlanarGlobalMethod::None;
+  const SimulatedRoom room = simulatedRoom(4.0);
+  const drl::Dataset& data = room.data;
+  const drl::OccupancyGrid& grid = room.grid;
+  const drl::PlanarPipelineConfig c = withoutGlobalStage();
   drl::NodeConfig nc;
   nc.max_queued_scans = 3;
   drl::PlanarNodeCore core(grid, c, nc);
-  core.setInitialPose(drl::toPose3(start));
+  core.setInitialPose(drl::toPose3(room.start));
   std::size_t updates = 0;
   const auto count = [&](const drl::NodeUpdate&) { ++updates; };
   const auto& scans = data.scans.at("/scan");
@@ -272,8 +279,7 @@ TEST_CASE(
 
 TEST_CASE("node core: the transform history stays bounded on a long run") {
   const drl::OccupancyGrid grid = drl::sim::makeSyntheticRoom(0.05);
-  drl::PlanarPipelineConfig c;
-  c.global.method = drl::PlanarGlobalMethod::None;
+  const drl::PlanarPipelineConfig c = withoutGlobalStage();
   drl::NodeConfig nc;
   nc.transform_history = 2.0;
   drl::PlanarNodeCore core(grid, c, nc);
@@ -286,6 +292,65 @@ TEST_CASE("node core: the transform history stays bounded on a long run") {
   CHECK(last == Approx(39.98));
   CHECK(first >= last - 2.0 - 0.02 - 1e-9);
   CHECK(first <= last - 2.0 + 1e-9);  // the sample just before the window is kept
+}
+
+}  // namespace test_node_core
+
+namespace test_node_core {
+
+namespace {
+
+/// Ground-truth position at time t (linear between the two samples around it).
+Eigen::Vector3d truthAt(const drl::Trajectory& gt, double t) {
+  const auto after = std::lower_bound(
+      gt.begin(), gt.end(), t, [](const drl::StampedPose& p, double v) { return p.stamp < v; });
+  REQUIRE(after != gt.begin());
+  REQUIRE(after != gt.end());
+  const auto before = std::prev(after);
+  const double w = (t - before->stamp) / (after->stamp - before->stamp);
+  return (1.0 - w) * before->pose.translation() + w * after->pose.translation();
+}
+
+}  // namespace
+
+TEST_CASE(
+    "node core: an initial pose with a stamp is carried along the odometry to the next scan") {
+  const SimulatedRoom room = simulatedRoom(5.0);
+  const drl::Dataset& data = room.data;
+  const auto& scans = data.scans.at("/scan");
+  const std::size_t k0 = 20;
+  // The pose is given for a time half a second before the scan it is applied at, as when
+  // someone clicks in RViz while the robot drives.
+  const drl::Trajectory& gt = data.ground_truth;
+  const auto given = std::min_element(gt.begin(), gt.end(), [&](const auto& a, const auto& b) {
+    return std::abs(a.stamp - (scans[k0].stamp - 0.5)) <
+           std::abs(b.stamp - (scans[k0].stamp - 0.5));
+  });
+  const Eigen::Vector3d truth_at_scan = truthAt(gt, scans[k0].stamp);
+  INFO("driven in between: " << (truth_at_scan - given->pose.translation()).norm() << " m");
+  REQUIRE((truth_at_scan - given->pose.translation()).norm() > 0.1);
+
+  const auto firstGuess = [&](bool with_stamp) {
+    drl::PlanarNodeCore core(room.grid, withoutGlobalStage(), drl::NodeConfig{});
+    for (const auto& t : data.transforms)
+      core.addTransform(t.parent, t.child, t.stamp, t.transform, t.is_static);
+    if (with_stamp) {
+      core.setInitialPose(given->pose, given->stamp);
+    } else {
+      core.setInitialPose(given->pose);
+    }
+    core.addScan(0, scans[k0], 0.0);
+    std::optional<drl::Pose3> guess;
+    core.process([&](const drl::NodeUpdate& u) { guess = u.report.guess; });
+    REQUIRE(guess);
+    return guess->translation();
+  };
+  const double carried = (firstGuess(true) - truth_at_scan).norm();
+  const double as_given = (firstGuess(false) - truth_at_scan).norm();
+  INFO("start of the first update from the truth: carried " << carried << " m, as given "
+                                                            << as_given << " m");
+  CHECK(carried < 0.02);  // what the odometry drifts in half a second
+  CHECK(as_given > 0.1);
 }
 
 }  // namespace test_node_core

@@ -292,7 +292,7 @@ class DrlNode {
     }
     const Transform pose = fromMsg(m->pose.pose);
     try {
-      bridge_->setInitialPose(pose);
+      bridge_->setInitialPose(pose, seconds(m->header.stamp));
     } catch (const std::exception& e) {
       ROS_WARN("drl_node: initial pose ignored: %s", e.what());
       return;

@@ -9,6 +9,7 @@
 #include <drl/adapters/yaml_config.hpp>
 #include <drl/adapters/yaml_occupancy_grid.hpp>
 #include <drl/node/planar_node_core.hpp>
+#include <limits>
 #include <optional>
 #include <string>
 
@@ -20,8 +21,9 @@ struct Bridge::Impl {
   std::size_t lasers = 1;
   std::optional<drl::PlanarNodeCore> core;
   std::optional<drl::Pose3> pending_initial;  // until the map is there
-  drl::LaserScan scan;                        // reused
-  Update update;                              // reused
+  double pending_initial_stamp = std::numeric_limits<double>::quiet_NaN();
+  drl::LaserScan scan;  // reused
+  Update update;        // reused
   std::size_t accepted = 0;
 
   void create(const drl::OccupancyGrid& grid) {
@@ -30,7 +32,7 @@ struct Bridge::Impl {
       return;
     }
     core.emplace(grid, pipeline, node, lasers);
-    if (pending_initial) core->setInitialPose(*pending_initial);
+    if (pending_initial) core->setInitialPose(*pending_initial, pending_initial_stamp);
     pending_initial.reset();
   }
 };
@@ -99,12 +101,14 @@ bool Bridge::addTransform(const std::string& parent, const std::string& child, d
   return impl_->core->addTransform(parent, child, stamp, t, is_static);
 }
 
-void Bridge::setInitialPose(const Transform& base_in_map) {
+void Bridge::setInitialPose(const Transform& base_in_map, double stamp) {
+  const double at = stamp > 0.0 ? stamp : std::numeric_limits<double>::quiet_NaN();
   if (impl_->core) {
-    impl_->core->setInitialPose(base_in_map);
+    impl_->core->setInitialPose(base_in_map, at);
   } else {
     if (!drl::isFinite(base_in_map)) throw drl::Error("the initial pose is not finite");
     impl_->pending_initial = base_in_map;
+    impl_->pending_initial_stamp = at;
   }
 }
 

@@ -89,7 +89,8 @@ class Bridge {
   /// False when the transform was ignored or refused (counted, see summary()).
   bool addTransform(const std::string& parent, const std::string& child, double stamp,
                     const Transform& parent_from_child, bool is_static);
-  void setInitialPose(const Transform& base_in_map);
+  /// `stamp` <= 0: apply as given (no time to carry it from).
+  void setInitialPose(const Transform& base_in_map, double stamp = 0.0);
   void addScan(std::size_t laser, const Scan& scan, double arrival);
   void process(const std::function<void(const Update&)>& publish);
   Summary summary() const;

@@ -9,7 +9,8 @@
 //     (de-skewed, other lasers merged) exactly as drl_localize's replay assembles them, and
 //     passed to the pipeline with the odometry at their reference time; a scan the transforms
 //     never cover is dropped and counted with the reason;
-//   - an initial pose (RViz's "2D Pose Estimate") is applied at the next scan;
+//   - an initial pose (RViz's "2D Pose Estimate") is applied at the next scan, carried along
+//     the odometry from its stamp to that scan;
 //   - every processed scan yields the report and the map -> odom transform of the last
 //     accepted pose, stamped transform_tolerance after the scan (AMCL and DRL post-date it).
 //
@@ -19,6 +20,7 @@
 #include <Eigen/Geometry>
 #include <cmath>
 #include <cstddef>
+#include <limits>
 #include <memory>
 #include <optional>
 #include <string>
@@ -116,10 +118,16 @@ class PlanarNodeCore {
     }
   }
 
-  /// The robot's pose in the map, applied at the next processed scan.
-  void setInitialPose(const Pose3& base_in_map) {
+  /// The robot's pose in the map, applied at the next processed scan. With `stamp` (the time
+  /// the pose refers to, e.g. the header of RViz's /initialpose) the pose is carried along the
+  /// odometry from then to that scan, as AMCL does, so a pose given while the robot drives is
+  /// not off by the distance driven; when the transforms do not cover `stamp` (or without
+  /// one) it is applied as given.
+  void setInitialPose(const Pose3& base_in_map,
+                      double stamp = std::numeric_limits<double>::quiet_NaN()) {
     if (!isFinite(base_in_map)) throw Error("node: the initial pose is not finite");
     pending_initial_ = base_in_map;
+    pending_initial_stamp_ = stamp;
     ++counters_.initial_poses;
   }
 
@@ -167,7 +175,8 @@ class PlanarNodeCore {
       }
       localizer_->visit([&](auto& l) {
         if (pending_initial_) {
-          l.setPose(*pending_initial_, q.scan.stamp);  // as drl_localize sets --initial-pose
+          // As drl_localize sets --initial-pose: at the scan's stamp.
+          l.setPose(initialPoseAt(*pending_initial_, odometry), q.scan.stamp);
           pending_initial_.reset();
         }
         l.map_updater.setNoReturnBeams(no_return_);
@@ -244,6 +253,18 @@ class PlanarNodeCore {
     return nullptr;
   }
 
+  /// The pending initial pose moved along the odometry from its stamp to now (`odometry`).
+  Pose3 initialPoseAt(const Pose3& pose, const Pose3& odometry) const {
+    if (!std::isfinite(pending_initial_stamp_)) return pose;
+    try {
+      const Pose3 then =
+          tf_.lookup(config_.odom_frame_id, config_.base_frame_id, pending_initial_stamp_);
+      return pose * then.inverse(Eigen::Isometry) * odometry;
+    } catch (const TransformError&) {
+      return pose;  // the transforms do not reach back (or forward) to its stamp
+    }
+  }
+
   /// For each other laser, its newest kept scan not newer than `stamp` (the replay's rule).
   void chooseOtherScans(double stamp) {
     for (std::size_t j = 0; j < others_.size(); ++j) {
@@ -281,6 +302,7 @@ class PlanarNodeCore {
   std::vector<Eigen::Vector3f> no_return_;
   UpdateReport report_;
   std::optional<Pose3> pending_initial_;
+  double pending_initial_stamp_ = std::numeric_limits<double>::quiet_NaN();
   std::optional<Pose3> map_to_odom_;
   std::optional<double> last_stamp_;
   NodeCounters counters_;
