@@ -2,8 +2,9 @@
 #
 # Two files, two standards: ROS 1's message headers do not compile as C++20 (they use
 # std::allocator<void>::rebind), drl needs C++20. drl_node.cpp (ROS) is compiled as C++17 and
-# sees no drl header; node_bridge.cpp (drl::PlanarNodeCore) as C++20 and sees no ROS header;
-# node_bridge.hpp, in standard-library and Eigen types, is all they share.
+# sees no C++20 drl header; node_bridge.cpp (drl::PlanarNodeCore) as C++20 and sees no ROS
+# header; node_bridge.hpp, in standard-library and Eigen types and drl's plain NodeConfig, is
+# all they share.
 #
 # The node links drl_warnings, not drl_project_options: under the sanitizers roscpp's own
 # leaks at shutdown would fail every run, and its logic is tested sanitized without ROS

@@ -156,24 +156,24 @@ class DrlNode {
       s.parameters_yaml = text.c_str();
       s.parameters_origin = "ROS parameter " + pnh_.resolveName("parameters");
     }
-    pnh_.param("global_frame_id", s.global_frame_id, s.global_frame_id);
-    pnh_.param("odom_frame_id", s.odom_frame_id, s.odom_frame_id);
-    pnh_.param("base_frame_id", s.base_frame_id, s.base_frame_id);
-    pnh_.param("transform_tolerance", s.transform_tolerance, s.transform_tolerance);
-    pnh_.param("max_transform_wait", s.max_transform_wait, s.max_transform_wait);
-    pnh_.param("transform_history", s.transform_history, s.transform_history);
-    pnh_.param("merge_window", s.merge_window, s.merge_window);
-    int queued = static_cast<int>(s.max_queued_scans);
+    pnh_.param("global_frame_id", s.node.global_frame_id, s.node.global_frame_id);
+    pnh_.param("odom_frame_id", s.node.odom_frame_id, s.node.odom_frame_id);
+    pnh_.param("base_frame_id", s.node.base_frame_id, s.node.base_frame_id);
+    pnh_.param("transform_tolerance", s.node.transform_tolerance, s.node.transform_tolerance);
+    pnh_.param("max_transform_wait", s.node.max_transform_wait, s.node.max_transform_wait);
+    pnh_.param("transform_history", s.node.transform_history, s.node.transform_history);
+    pnh_.param("merge_window", s.node.merge_window, s.node.merge_window);
+    int queued = static_cast<int>(s.node.max_queued_scans);
     pnh_.param("max_queued_scans", queued, queued);
     if (queued < 1) throw std::runtime_error("~max_queued_scans must be at least 1");
-    s.max_queued_scans = static_cast<std::size_t>(queued);
+    s.node.max_queued_scans = static_cast<std::size_t>(queued);
     pnh_.param("tf_broadcast", tf_broadcast_, true);
     std::vector<std::string> extra;
     pnh_.param("extra_scan_topics", extra, extra);
     s.lasers = 1 + extra.size();
-    global_frame_ = s.global_frame_id;
-    odom_frame_ = s.odom_frame_id;
-    base_frame_ = s.base_frame_id;
+    global_frame_ = s.node.global_frame_id;
+    odom_frame_ = s.node.odom_frame_id;
+    base_frame_ = s.node.base_frame_id;
     bridge_ = std::make_unique<drl_node::Bridge>(s);
 
     pose_pub_ = nh_.advertise<geometry_msgs::PoseWithCovarianceStamped>("amcl_pose", 2, true);
@@ -322,7 +322,7 @@ class DrlNode {
 
   void processAndPublish() {
     bridge_->process([this](const drl_node::Update& u) { publish(u); });
-    const std::string& problem = bridge_->summary().last_problem;
+    const std::string& problem = bridge_->lastProblem();
     if (problem != last_problem_) {
       last_problem_ = problem;
       ROS_WARN("drl_node: %s", last_problem_.c_str());

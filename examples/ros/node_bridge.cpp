@@ -51,16 +51,8 @@ Bridge::Bridge(const Settings& s) : impl_(std::make_unique<Impl>()) {
   if (!s.config_file.empty()) drl::loadPlanarConfig(s.config_file, impl_->pipeline);
   if (!s.parameters_yaml.empty())
     drl::loadPlanarConfig(YAML::Load(s.parameters_yaml), s.parameters_origin, impl_->pipeline);
-  drl::NodeConfig& n = impl_->node;
-  n.global_frame_id = s.global_frame_id;
-  n.odom_frame_id = s.odom_frame_id;
-  n.base_frame_id = s.base_frame_id;
-  n.transform_tolerance = s.transform_tolerance;
-  n.max_transform_wait = s.max_transform_wait;
-  n.transform_history = s.transform_history;
-  n.merge_window = s.merge_window;
-  n.max_queued_scans = s.max_queued_scans;
-  n.validate();
+  impl_->node = s.node;
+  impl_->node.validate();
   impl_->lasers = s.lasers;
   if (impl_->pipeline.global.method == drl::PlanarGlobalMethod::Features)
     throw drl::Error(
@@ -189,6 +181,11 @@ Summary Bridge::summary() const {
   s.queued = impl_->core->queued();
   s.last_problem = c.last_problem;
   return s;
+}
+
+const std::string& Bridge::lastProblem() const {
+  static const std::string none;
+  return impl_->core ? impl_->core->counters().last_problem : none;
 }
 
 std::string Bridge::globalMethod() const {

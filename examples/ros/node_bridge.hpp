@@ -2,11 +2,13 @@
 // The boundary between drl_node's two files. ROS 1's message headers do not compile as C++20
 // (they use std::allocator<void>::rebind, removed in C++20) and drl needs C++20, so the ROS
 // side (drl_node.cpp, C++17) and the drl side (node_bridge.cpp, C++20, drl::PlanarNodeCore)
-// meet here, in types both standards share: the standard library and Eigen.
+// meet here, in types both standards share: the standard library, Eigen and drl's plain
+// NodeConfig.
 
 #include <Eigen/Geometry>
 #include <cstddef>
 #include <cstdint>
+#include <drl/node/node_config.hpp>  // C++17-clean: plain data
 #include <functional>
 #include <memory>
 #include <string>
@@ -22,14 +24,7 @@ struct Settings {
   std::string config_file;      // drl's parameter file, or empty
   std::string parameters_yaml;  // ~parameters from the parameter server as YAML, or empty
   std::string parameters_origin;
-  std::string global_frame_id = "map";
-  std::string odom_frame_id = "odom";
-  std::string base_frame_id = "base_footprint";
-  double transform_tolerance = 0.1;
-  double max_transform_wait = 1.0;
-  double transform_history = 10.0;
-  double merge_window = 0.2;
-  std::size_t max_queued_scans = 16;
+  drl::NodeConfig node;  // frames, transform waiting, queue (drl/node/node_config.hpp)
   std::size_t lasers = 1;
 };
 
@@ -94,6 +89,8 @@ class Bridge {
   void addScan(std::size_t laser, const Scan& scan, double arrival);
   void process(const std::function<void(const Update&)>& publish);
   Summary summary() const;
+  /// The last dropped scan, refused transform or invalid input, in words (empty: none yet).
+  const std::string& lastProblem() const;
   std::string globalMethod() const;
 
  private:

@@ -66,6 +66,20 @@ YAML::Node yamlFromPython(const py::handle& obj, const std::string& path);
 PlanarPipelineConfig planarConfigArg(const py::handle& obj);
 SpatialPipelineConfig spatialConfigArg(const py::handle& obj);
 
+/// What both of those do, with `load` one of drl's loaders (loadPlanarConfig,
+/// loadSpatialConfig), which take a file path or a parsed document and its name.
+template <class Config, class Load>
+Config configArg(const py::handle& obj, Load&& load) {
+  Config c;
+  if (obj.is_none()) return c;
+  if (py::isinstance<py::dict>(obj)) {
+    load(yamlFromPython(obj, ""), std::string("parameter dict"), c);
+  } else {
+    load(existingFile(obj, "config"), c);
+  }
+  return c;
+}
+
 // Binders, one per translation unit.
 void bindCommon(py::module_& m);   // errors, maps, reports (module.cpp)
 void bindPlanar(py::module_& m);   // PlanarLocalizer (planar.cpp)

@@ -15,14 +15,8 @@
 namespace drl::python {
 
 PlanarPipelineConfig planarConfigArg(const py::handle& obj) {
-  PlanarPipelineConfig c;
-  if (obj.is_none()) return c;
-  if (py::isinstance<py::dict>(obj)) {
-    loadPlanarConfig(yamlFromPython(obj, ""), "parameter dict", c);
-  } else {
-    loadPlanarConfig(existingFile(obj, "config"), c);
-  }
-  return c;
+  return configArg<PlanarPipelineConfig>(
+      obj, [](auto&&... args) { loadPlanarConfig(std::forward<decltype(args)>(args)...); });
 }
 
 namespace {

@@ -6,6 +6,7 @@
 #include <drl/pipeline/configured_spatial_localizer.hpp>
 #include <memory>
 #include <optional>
+#include <utility>
 #ifdef DRL_PYTHON_HAVE_PCL
 #include <drl/adapters/pcl_io.hpp>
 #endif
@@ -15,14 +16,8 @@
 namespace drl::python {
 
 SpatialPipelineConfig spatialConfigArg(const py::handle& obj) {
-  SpatialPipelineConfig c;
-  if (obj.is_none()) return c;
-  if (py::isinstance<py::dict>(obj)) {
-    loadSpatialConfig(yamlFromPython(obj, ""), "parameter dict", c);
-  } else {
-    loadSpatialConfig(existingFile(obj, "config"), c);
-  }
-  return c;
+  return configArg<SpatialPipelineConfig>(
+      obj, [](auto&&... args) { loadSpatialConfig(std::forward<decltype(args)>(args)...); });
 }
 
 namespace {

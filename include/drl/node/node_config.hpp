@@ -2,6 +2,8 @@
 // Parameters of a localization node around the pipeline (drl/node/planar_node_core.hpp): the
 // frames of REP 105, how long to wait for transforms, how the map -> odom transform is stamped.
 // The names follow AMCL's parameters, so a launch file that ran AMCL can run drl_node.
+// Plain data that compiles as C++17: drl_node's ROS file (examples/ros, C++17 because of
+// ROS 1's message headers) includes it.
 
 #include <cstddef>
 #include <string>
