@@ -23,7 +23,7 @@ packages=(
   # for its test graph roscore (python3-roslaunch) and the Python message classes.
   libroscpp-dev libtf2-ros-dev libtf2-msgs-dev libsensor-msgs-dev libnav-msgs-dev
   libgeometry-msgs-dev libdiagnostic-msgs-dev
-  python3-roslaunch python3-geometry-msgs python3-tf2-msgs
+  python3-roslaunch python3-geometry-msgs python3-tf2-msgs python3-sensor-msgs
 )
 
 missing=()

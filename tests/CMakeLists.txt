@@ -158,6 +158,18 @@ if(TARGET drl_node AND TARGET drl_localize)
                        TIMEOUT 900 ENVIRONMENT "PYTHONDONTWRITEBYTECODE=1")
   add_dependencies(drl_tests drl_node)
 endif()
+# The same in 6 DoF (tests/ros/test_ros_graph_3d.py): simulated depth clouds as PointCloud2 on
+# simulated time, scored against drl_localize_3d; the updated map on map_updated.
+if(TARGET drl_node AND TARGET drl_localize_3d AND TARGET drl_simulate_depth)
+  add_test(NAME "ros: drl_node on simulated depth clouds (6 DoF)"
+           COMMAND ${drl_ros_python} ${CMAKE_CURRENT_SOURCE_DIR}/ros/test_ros_graph_3d.py
+                   $<TARGET_FILE:drl_node> $<TARGET_FILE:drl_localize_3d>
+                   $<TARGET_FILE:drl_simulate_depth> ${DRL_SHARED_DIR}
+                   ${CMAKE_CURRENT_BINARY_DIR}/ros_graph_3d)
+  set_tests_properties("ros: drl_node on simulated depth clouds (6 DoF)" PROPERTIES
+                       SKIP_RETURN_CODE 77 TIMEOUT 900
+                       ENVIRONMENT "PYTHONDONTWRITEBYTECODE=1")
+endif()
 
 # The installed launch file resolves the installed node through ROS_PACKAGE_PATH, as
 # `roslaunch drl drl_node.launch` does for a user (roslaunch --args prints the command line).

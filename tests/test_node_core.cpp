@@ -277,6 +277,46 @@ TEST_CASE(
   }
 }
 
+TEST_CASE("node core: the updated grid is handed out at most every map_publish_period") {
+  const SimulatedRoom room = simulatedRoom(6.0);
+  const auto run = [&](drl::MapUpdateMode mode, double period) {
+    drl::PlanarPipelineConfig c = withoutGlobalStage();
+    c.map_update.mode = mode;
+    drl::NodeConfig nc;
+    nc.map_publish_period = period;
+    drl::PlanarNodeCore core(room.grid, c, nc);
+    core.setInitialPose(drl::toPose3(room.start));
+    for (const auto& t : room.data.transforms)
+      core.addTransform(t.parent, t.child, t.stamp, t.transform, t.is_static);
+    std::vector<double> stamps;
+    bool current = true, sized = true;
+    for (const drl::LaserScan& scan : room.data.scans.at("/scan")) {
+      core.addScan(0, scan, 0.0);
+      core.process([&](const drl::NodeUpdate& u) {
+        CHECK(u.updated_cloud == nullptr);
+        if (!u.updated_grid) return;
+        stamps.push_back(u.report.stamp);
+        const drl::OccupancyGrid now = core.localizer().visit(
+            [](const auto& l) { return l.map_updater.currentGrid(l.map()); });
+        if (u.updated_grid->cells != now.cells) current = false;
+        if (u.updated_grid->width != room.grid.width || u.updated_grid->height != room.grid.height)
+          sized = false;
+      });
+    }
+    CHECK(current);
+    CHECK(sized);
+    CHECK(core.counters().maps_published == stamps.size());
+    for (std::size_t k = 1; k < stamps.size(); ++k) CHECK(stamps[k] - stamps[k - 1] >= period);
+    return stamps.size();
+  };
+  // 6 s of an 8 Hz laser, every accepted scan updating the occupancy grid: one grid a second.
+  const std::size_t grids = run(drl::MapUpdateMode::Occupancy, 1.0);
+  CHECK(grids >= 5);
+  CHECK(grids <= 7);
+  CHECK(run(drl::MapUpdateMode::Occupancy, 0.0) == 0);  // never
+  CHECK(run(drl::MapUpdateMode::None, 1.0) == 0);       // nothing changes
+}
+
 TEST_CASE("node core: the transform history stays bounded on a long run") {
   const drl::OccupancyGrid grid = drl::sim::makeSyntheticRoom(0.05);
   const drl::PlanarPipelineConfig c = withoutGlobalStage();

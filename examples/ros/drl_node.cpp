@@ -1,24 +1,31 @@
-// drl_node: drl's 3 DoF localization as a ROS 1 node, a drop-in for AMCL (or DRL's node) in an
-// existing launch file (docs/ros.md, drl_node.launch).
+// drl_node: drl's localization as a ROS 1 node, a drop-in for AMCL (or DRL's node) in an
+// existing launch file (docs/ros.md, drl_node.launch). 3 DoF from laser scans in a map_server
+// grid; 6 DoF from point clouds when ~map_file is a .pcd or .ply point map.
 //
-// Subscribes: scan (sensor_msgs/LaserScan; more lasers: ~extra_scan_topics), /tf, /tf_static,
-//   initialpose (geometry_msgs/PoseWithCovarianceStamped, RViz's "2D Pose Estimate"),
-//   map (nav_msgs/OccupancyGrid, latched, as map_server publishes it) unless ~map_file is set.
+// Subscribes: 3 DoF: scan (sensor_msgs/LaserScan; more lasers: ~extra_scan_topics) and map
+//   (nav_msgs/OccupancyGrid, latched, as map_server publishes it) unless ~map_file is set;
+//   6 DoF: cloud (sensor_msgs/PointCloud2, float32 or float64 x, y, z; organized or not).
+//   Both: /tf, /tf_static, initialpose (geometry_msgs/PoseWithCovarianceStamped, RViz's
+//   "2D Pose Estimate").
 // Publishes: amcl_pose (geometry_msgs/PoseWithCovarianceStamped, with drl's covariance),
 //   the map -> odom transform on /tf (post-dated by ~transform_tolerance), particlecloud
 //   (geometry_msgs/PoseArray: the global stage's hypotheses when it ran), /diagnostics
-//   (status, metrics, per-stage times, queue and latency).
-// Parameters: ~config_file (drl's parameter file, the one drl_localize --config reads) and/or
-//   ~parameters (the same sections on the parameter server, e.g. `rosparam load params.yaml
-//   /drl_node/parameters`; applied after the file); ~map_file; AMCL's ~global_frame_id,
-//   ~odom_frame_id, ~base_frame_id, ~transform_tolerance, ~tf_broadcast, ~initial_pose_x /
-//   _y / _a; drl's ~max_transform_wait, ~transform_history, ~merge_window, ~max_queued_scans,
-//   ~extra_scan_topics. Unknown private parameters and unknown keys are errors.
+//   (status, metrics, per-stage times, queue and latency), and with a map update
+//   (map_update.mode) map_updated, latched, at most every ~map_publish_period s of data time
+//   (nav_msgs/OccupancyGrid in 3 DoF, sensor_msgs/PointCloud2 of the map points in 6 DoF).
+// Parameters: ~config_file (drl's parameter file, the one drl_localize --config or
+//   drl_localize_3d --config reads) and/or ~parameters (the same sections on the parameter
+//   server, e.g. `rosparam load params.yaml /drl_node/parameters`; applied after the file);
+//   ~map_file; AMCL's ~global_frame_id, ~odom_frame_id, ~base_frame_id, ~transform_tolerance,
+//   ~tf_broadcast, ~initial_pose_x / _y / _a; drl's ~initial_pose_z / _roll / _pitch (6 DoF),
+//   ~max_transform_wait, ~transform_history, ~merge_window, ~max_queued_scans,
+//   ~extra_scan_topics, ~map_publish_period. Unknown private parameters and unknown keys are
+//   errors.
 //
-// The logic (queueing, transforms, initial pose, map -> odom) is drl::PlanarNodeCore, which has
-// no ROS type. This file is C++17 (ROS 1's message headers do not compile as C++20): it
-// converts messages to the types of node_bridge.hpp and publishes; node_bridge.cpp (C++20)
-// holds the core.
+// The logic (queueing, transforms, initial pose, map -> odom) is drl::PlanarNodeCore or
+// drl::SpatialNodeCore, which have no ROS type. This file is C++17 (ROS 1's message headers do not
+// compile as C++20): it converts messages to the types of node_bridge.hpp and publishes;
+// node_bridge.cpp (C++20) holds the core.
 //
 // Exit codes: 0 after a normal shutdown, 2 on bad parameters or a bad map (message on stderr).
 
@@ -29,6 +36,8 @@
 #include <nav_msgs/OccupancyGrid.h>
 #include <ros/ros.h>
 #include <sensor_msgs/LaserScan.h>
+#include <sensor_msgs/PointCloud2.h>
+#include <sensor_msgs/point_cloud2_iterator.h>
 #include <tf2_msgs/TFMessage.h>
 #include <tf2_ros/transform_broadcaster.h>
 #include <yaml-cpp/yaml.h>
@@ -36,6 +45,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <exception>
 #include <memory>
 #include <optional>
@@ -108,6 +118,54 @@ std::string withoutSlash(const std::string& frame) {
   return !frame.empty() && frame.front() == '/' ? frame.substr(1) : frame;
 }
 
+/// The valid points of a PointCloud2 (float32 or float64 x, y, z at any offsets, any point
+/// step, organized or not) into `out`, reusing its buffer. Returns the reason when the message
+/// cannot be read (missing fields, sizes that do not add up, big-endian data), else null.
+const char* readPoints(const sensor_msgs::PointCloud2& m, std::vector<Eigen::Vector3f>& out) {
+  out.clear();
+  int offset[3] = {-1, -1, -1};
+  std::uint8_t type = 0;
+  for (const sensor_msgs::PointField& f : m.fields) {
+    const int axis = f.name == "x" ? 0 : f.name == "y" ? 1 : f.name == "z" ? 2 : -1;
+    if (axis < 0) continue;
+    if (f.datatype != sensor_msgs::PointField::FLOAT32 &&
+        f.datatype != sensor_msgs::PointField::FLOAT64)
+      return "has x, y or z fields that are not float32 or float64";
+    if (type != 0 && f.datatype != type) return "mixes float32 and float64 coordinates";
+    type = f.datatype;
+    offset[axis] = static_cast<int>(f.offset);
+  }
+  if (offset[0] < 0 || offset[1] < 0 || offset[2] < 0) return "has no x, y and z fields";
+  if (m.is_bigendian) return "is big-endian";
+  const std::size_t size = type == sensor_msgs::PointField::FLOAT32 ? 4 : 8;
+  for (const int o : offset)
+    if (static_cast<std::size_t>(o) + size > m.point_step) return "has fields beyond point_step";
+  if (static_cast<std::uint64_t>(m.width) * m.point_step > m.row_step ||
+      static_cast<std::uint64_t>(m.row_step) * m.height > m.data.size())
+    return "is shorter than width, height, point_step and row_step say";
+  out.reserve(static_cast<std::size_t>(m.width) * m.height);
+  for (std::uint32_t r = 0; r < m.height; ++r) {
+    const std::uint8_t* row = m.data.data() + static_cast<std::size_t>(r) * m.row_step;
+    for (std::uint32_t c = 0; c < m.width; ++c) {
+      const std::uint8_t* p = row + static_cast<std::size_t>(c) * m.point_step;
+      Eigen::Vector3f v;
+      for (int a = 0; a < 3; ++a) {
+        if (size == 4) {
+          float f;
+          std::memcpy(&f, p + offset[a], 4);
+          v[a] = f;
+        } else {
+          double d;
+          std::memcpy(&d, p + offset[a], 8);
+          v[a] = static_cast<float>(d);
+        }
+      }
+      if (v.allFinite()) out.push_back(v);  // the holes of an organized cloud are NaN
+    }
+  }
+  return nullptr;
+}
+
 /// A parameter-server value as YAML, for drl's parameter reader (which names bad keys).
 YAML::Node toYaml(XmlRpc::XmlRpcValue& v, const std::string& path) {
   switch (v.getType()) {
@@ -167,6 +225,7 @@ class DrlNode {
     pnh_.param("max_queued_scans", queued, queued);
     if (queued < 1) throw std::runtime_error("~max_queued_scans must be at least 1");
     s.node.max_queued_scans = static_cast<std::size_t>(queued);
+    pnh_.param("map_publish_period", s.node.map_publish_period, s.node.map_publish_period);
     pnh_.param("tf_broadcast", tf_broadcast_, true);
     std::vector<std::string> extra;
     pnh_.param("extra_scan_topics", extra, extra);
@@ -174,33 +233,51 @@ class DrlNode {
     global_frame_ = s.node.global_frame_id;
     odom_frame_ = s.node.odom_frame_id;
     base_frame_ = s.node.base_frame_id;
+    pnh_.param("map_file", s.map_file, s.map_file);
     bridge_ = std::make_unique<drl_node::Bridge>(s);
+    const bool spatial = bridge_->spatial();
 
     pose_pub_ = nh_.advertise<geometry_msgs::PoseWithCovarianceStamped>("amcl_pose", 2, true);
     hypotheses_pub_ = nh_.advertise<geometry_msgs::PoseArray>("particlecloud", 2, true);
     diagnostics_pub_ = nh_.advertise<diagnostic_msgs::DiagnosticArray>("/diagnostics", 10);
+    if (spatial)
+      map_pub_ = nh_.advertise<sensor_msgs::PointCloud2>("map_updated", 1, true);
+    else
+      map_pub_ = nh_.advertise<nav_msgs::OccupancyGrid>("map_updated", 1, true);
 
-    std::string map_file;
-    if (pnh_.getParam("map_file", map_file) && !map_file.empty()) {
-      bridge_->loadMapFile(map_file);
-    } else {
+    if (!bridge_->hasMap()) {
       map_sub_ = nh_.subscribe("map", 1, &DrlNode::onMap, this);
       ROS_INFO("drl_node: waiting for the map on %s", nh_.resolveName("map").c_str());
     }
-    double x = 0, y = 0, a = 0;
-    const bool has_x = pnh_.getParam("initial_pose_x", x);
-    const bool has_y = pnh_.getParam("initial_pose_y", y);
-    const bool has_a = pnh_.getParam("initial_pose_a", a);
-    if (has_x || has_y || has_a) {
-      geometry_msgs::Quaternion q;
-      q.z = std::sin(a / 2);
-      q.w = std::cos(a / 2);
-      bridge_->setInitialPose(fromMsg(x, y, 0.0, q));
+    // AMCL's planar initial pose, and the three more values of a 6 DoF one (ZYX angles).
+    double x = 0, y = 0, z = 0, roll = 0, pitch = 0, a = 0;
+    bool given = false;
+    for (const auto& [name, value] : {std::pair<const char*, double*>{"initial_pose_x", &x},
+                                      {"initial_pose_y", &y},
+                                      {"initial_pose_z", &z},
+                                      {"initial_pose_roll", &roll},
+                                      {"initial_pose_pitch", &pitch},
+                                      {"initial_pose_a", &a}})
+      given = pnh_.getParam(name, *value) || given;
+    if (given) {
+      const Eigen::Quaterniond q = Eigen::AngleAxisd(a, Eigen::Vector3d::UnitZ()) *
+                                   Eigen::AngleAxisd(pitch, Eigen::Vector3d::UnitY()) *
+                                   Eigen::AngleAxisd(roll, Eigen::Vector3d::UnitX());
+      Transform t = Transform::Identity();
+      t.linear() = q.toRotationMatrix();
+      t.translation() = Eigen::Vector3d(x, y, z);
+      bridge_->setInitialPose(t);
     }
 
     tf_sub_ = nh_.subscribe("/tf", 1000, &DrlNode::onTf, this);
     tf_static_sub_ = nh_.subscribe("/tf_static", 100, &DrlNode::onTfStatic, this);
     initial_sub_ = nh_.subscribe("initialpose", 2, &DrlNode::onInitialPose, this);
+    if (spatial) {
+      cloud_sub_ = nh_.subscribe("cloud", 4, &DrlNode::onCloud, this);
+      ROS_INFO("drl_node: ready, 6 DoF (cloud topic %s, global stage %s)",
+               nh_.resolveName("cloud").c_str(), bridge_->globalMethod().c_str());
+      return;
+    }
     scan_subs_.push_back(nh_.subscribe<sensor_msgs::LaserScan>(
         "scan", 10, [this](const sensor_msgs::LaserScan::ConstPtr& m) { onScan(0, *m); }));
     for (std::size_t k = 0; k < extra.size(); ++k) {
@@ -208,8 +285,8 @@ class DrlNode {
           extra[k], 10,
           [this, k](const sensor_msgs::LaserScan::ConstPtr& m) { onScan(k + 1, *m); }));
     }
-    ROS_INFO("drl_node: ready (scan topic %s, global stage %s)", nh_.resolveName("scan").c_str(),
-             bridge_->globalMethod().c_str());
+    ROS_INFO("drl_node: ready, 3 DoF (scan topic %s, global stage %s)",
+             nh_.resolveName("scan").c_str(), bridge_->globalMethod().c_str());
   }
 
   /// One summary line on stdout (the ROS graph test reads it).
@@ -228,13 +305,15 @@ class DrlNode {
     };
     const drl_node::Summary c = bridge_->summary();
     std::printf(
-        "drl_node: %zu scans processed, %zu accepted, %zu dropped (transforms never covered %zu, "
-        "queue full %zu), %zu invalid, %zu still queued; latency scan -> pose median %.3f ms, "
+        "drl_node: %zu %s processed, %zu accepted, %zu dropped (transforms never covered %zu, "
+        "queue full %zu), %zu invalid, %zu still queued; latency %s -> pose median %.3f ms, "
         "p95 %.3f ms over the last %zu (of it the pipeline's update: median %.3f ms; the rest is "
-        "waiting for the odometry that covers the scan's last beam)\n",
-        c.processed, c.accepted, c.dropped_uncovered + c.dropped_queue_full, c.dropped_uncovered,
-        c.dropped_queue_full, c.invalid_scans, c.queued, at(0.5) * 1e3, at(0.95) * 1e3, l.size(),
-        median(u) * 1e3);
+        "waiting for the odometry that covers the %s)\n",
+        c.processed, bridge_->spatial() ? "clouds" : "scans", c.accepted,
+        c.dropped_uncovered + c.dropped_queue_full, c.dropped_uncovered, c.dropped_queue_full,
+        c.invalid_scans, c.queued, bridge_->spatial() ? "cloud" : "scan", at(0.5) * 1e3,
+        at(0.95) * 1e3, l.size(), median(u) * 1e3,
+        bridge_->spatial() ? "cloud's stamp" : "scan's last beam");
     std::fflush(stdout);
   }
 
@@ -247,7 +326,8 @@ class DrlNode {
         "transform_tolerance", "max_transform_wait", "transform_history",
         "merge_window",        "max_queued_scans",   "tf_broadcast",
         "extra_scan_topics",   "initial_pose_x",     "initial_pose_y",
-        "initial_pose_a"};
+        "initial_pose_a",      "initial_pose_z",     "initial_pose_roll",
+        "initial_pose_pitch",  "map_publish_period"};
     std::vector<std::string> names;
     if (!ros::param::getParamNames(names)) return;
     const std::string prefix = pnh_.getNamespace() + "/";
@@ -320,6 +400,19 @@ class DrlNode {
     processAndPublish();
   }
 
+  void onCloud(const sensor_msgs::PointCloud2::ConstPtr& m) {
+    const double arrival = ros::WallTime::now().toSec();
+    cloud_.stamp = seconds(m->header.stamp);
+    cloud_.frame_id = m->header.frame_id;
+    if (const char* why = readPoints(*m, cloud_.points)) {
+      ROS_WARN_THROTTLE(5.0, "drl_node: cloud on %s %s; ignored", cloud_sub_.getTopic().c_str(),
+                        why);
+      return;
+    }
+    bridge_->addCloud(cloud_, arrival);
+    processAndPublish();
+  }
+
   void processAndPublish() {
     bridge_->process([this](const drl_node::Update& u) { publish(u); });
     const std::string& problem = bridge_->lastProblem();
@@ -358,6 +451,8 @@ class DrlNode {
       for (const Transform& h : u.hypotheses) a.poses.push_back(toPoseMsg(h));
       hypotheses_pub_.publish(a);
     }
+    if (u.updated_grid) publishMap(*u.updated_grid, stamp);
+    if (u.updated_points) publishMap(*u.updated_points, stamp);
     const double latency = ros::WallTime::now().toSec() - u.arrival;
     latencies_[next_timed_] = latency;
     update_times_[next_timed_] = u.update_seconds;
@@ -389,13 +484,45 @@ class DrlNode {
     diagnostics_pub_.publish(d);
   }
 
+  void publishMap(const drl_node::Grid& g, const ros::Time& stamp) {
+    nav_msgs::OccupancyGrid m;
+    m.header.stamp = stamp;
+    m.header.frame_id = global_frame_;
+    m.info.map_load_time = stamp;
+    m.info.resolution = static_cast<float>(g.resolution);
+    m.info.width = g.width;
+    m.info.height = g.height;
+    m.info.origin = toPoseMsg(g.origin);
+    m.data.assign(g.cells.begin(), g.cells.end());
+    map_pub_.publish(m);
+  }
+  void publishMap(const std::vector<Eigen::Vector3f>& points, const ros::Time& stamp) {
+    sensor_msgs::PointCloud2 m;
+    m.header.stamp = stamp;
+    m.header.frame_id = global_frame_;
+    sensor_msgs::PointCloud2Modifier modifier(m);
+    modifier.setPointCloud2FieldsByString(1, "xyz");
+    modifier.resize(points.size());
+    sensor_msgs::PointCloud2Iterator<float> x(m, "x"), y(m, "y"), z(m, "z");
+    for (const Eigen::Vector3f& p : points) {
+      *x = p.x();
+      *y = p.y();
+      *z = p.z();
+      ++x;
+      ++y;
+      ++z;
+    }
+    map_pub_.publish(m);
+  }
+
   ros::NodeHandle nh_, pnh_;
   std::string global_frame_, odom_frame_, base_frame_;
   bool tf_broadcast_ = true;
   std::unique_ptr<drl_node::Bridge> bridge_;
-  drl_node::Scan scan_;  // reused for every message
-  ros::Publisher pose_pub_, hypotheses_pub_, diagnostics_pub_;
-  ros::Subscriber map_sub_, tf_sub_, tf_static_sub_, initial_sub_;
+  drl_node::Scan scan_;    // reused for every message
+  drl_node::Cloud cloud_;  // reused for every message
+  ros::Publisher pose_pub_, hypotheses_pub_, diagnostics_pub_, map_pub_;
+  ros::Subscriber map_sub_, tf_sub_, tf_static_sub_, initial_sub_, cloud_sub_;
   std::vector<ros::Subscriber> scan_subs_;
   tf2_ros::TransformBroadcaster broadcaster_;
   // s, of the last 4096 scans (rings: no allocation per scan)

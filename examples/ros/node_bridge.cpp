@@ -1,30 +1,46 @@
-// drl_node's drl side (C++20): the parameters read as drl_localize reads them, and
-// drl::PlanarNodeCore (drl/node/planar_node_core.hpp) doing the work. See node_bridge.hpp.
+// drl_node's drl side (C++20): the parameters read as drl_localize (or drl_localize_3d) reads
+// them, and drl::PlanarNodeCore (drl/node/planar_node_core.hpp) or drl::SpatialNodeCore
+// (spatial_node_core.hpp) doing the work. See node_bridge.hpp.
 
 #include "node_bridge.hpp"
 
 #include <yaml-cpp/yaml.h>
 
+#include <algorithm>
+#include <cctype>
 #include <cstdio>
 #include <drl/adapters/yaml_config.hpp>
 #include <drl/adapters/yaml_occupancy_grid.hpp>
+#include <drl/adapters/yaml_spatial_config.hpp>
 #include <drl/node/planar_node_core.hpp>
+#include <drl/node/spatial_node_core.hpp>
 #include <limits>
 #include <optional>
 #include <string>
+#ifdef DRL_NODE_HAVE_PCL
+#include <drl/adapters/pcl_io.hpp>
+#endif
 
 namespace drl_node {
 
 struct Bridge::Impl {
   drl::PlanarPipelineConfig pipeline;
+  drl::SpatialPipelineConfig spatial_pipeline;
   drl::NodeConfig node;
   std::size_t lasers = 1;
   std::optional<drl::PlanarNodeCore> core;
+  std::optional<drl::SpatialNodeCore> spatial_core;
   std::optional<drl::Pose3> pending_initial;  // until the map is there
   double pending_initial_stamp = std::numeric_limits<double>::quiet_NaN();
   drl::LaserScan scan;  // reused
   Update update;        // reused
+  Grid updated_grid;    // reused
   std::size_t accepted = 0;
+
+  const drl::NodeCounters& counters() const {
+    return spatial_core ? spatial_core->counters() : core->counters();
+  }
+  std::size_t queued() const { return spatial_core ? spatial_core->queued() : core->queued(); }
 
   void create(const drl::OccupancyGrid& grid) {
     if (core) {
@@ -39,6 +55,14 @@ struct Bridge::Impl {
 
 namespace {
 
+/// .pcd or .ply, in any letter case.
+bool isPointCloudFile(const std::string& path) {
+  std::string ext = path.size() >= 4 ? path.substr(path.size() - 4) : "";
+  std::transform(ext.begin(), ext.end(), ext.begin(),
+                 [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  return ext == ".pcd" || ext == ".ply";
+}
+
 std::string number(double v) {
   char text[32];
   std::snprintf(text, sizeof text, "%.6g", v);
@@ -48,27 +72,43 @@ std::string number(double v) {
 }  // namespace
 
 Bridge::Bridge(const Settings& s) : impl_(std::make_unique<Impl>()) {
-  if (!s.config_file.empty()) drl::loadPlanarConfig(s.config_file, impl_->pipeline);
-  if (!s.parameters_yaml.empty())
-    drl::loadPlanarConfig(YAML::Load(s.parameters_yaml), s.parameters_origin, impl_->pipeline);
   impl_->node = s.node;
   impl_->node.validate();
   impl_->lasers = s.lasers;
+  if (isPointCloudFile(s.map_file)) {
+    // 6 DoF: drl_localize_3d's parameter sections; the map is there from the start.
+    if (!s.config_file.empty()) drl::loadSpatialConfig(s.config_file, impl_->spatial_pipeline);
+    if (!s.parameters_yaml.empty())
+      drl::loadSpatialConfig(YAML::Load(s.parameters_yaml), s.parameters_origin,
+                             impl_->spatial_pipeline);
+    if (s.lasers > 1) throw drl::Error("~extra_scan_topics: a 6 DoF node takes one cloud topic");
+#ifdef DRL_NODE_HAVE_PCL
+    impl_->spatial_core.emplace(drl::loadPointCloudFile(s.map_file), impl_->spatial_pipeline,
+                                impl_->node);
+    return;
+#else
+    throw drl::Error("~map_file '" + s.map_file +
+                     "': this drl_node was built without PCL (drl::pcl), which reads point maps");
+#endif
+  }
+  if (!s.config_file.empty()) drl::loadPlanarConfig(s.config_file, impl_->pipeline);
+  if (!s.parameters_yaml.empty())
+    drl::loadPlanarConfig(YAML::Load(s.parameters_yaml), s.parameters_origin, impl_->pipeline);
   if (impl_->pipeline.global.method == drl::PlanarGlobalMethod::Features)
     throw drl::Error(
         "global.method 'features' (PCL descriptors) is only available in drl_localize; use "
         "'branch_and_bound' or 'none'");
+  if (!s.map_file.empty()) impl_->create(drl::loadOccupancyGrid(s.map_file));
 }
 
 Bridge::~Bridge() = default;
 
-bool Bridge::hasMap() const { return impl_->core.has_value(); }
+bool Bridge::spatial() const { return impl_->spatial_core.has_value(); }
 
-void Bridge::loadMapFile(const std::string& map_yaml) {
-  impl_->create(drl::loadOccupancyGrid(map_yaml));
-}
+bool Bridge::hasMap() const { return impl_->core || impl_->spatial_core; }
 
 void Bridge::setMap(const Grid& g, const std::string& source) {
+  if (spatial()) throw drl::Error(source + ": a 6 DoF node localizes in its point map");
   if (g.width == 0 || g.height == 0 ||
       g.cells.size() != static_cast<std::size_t>(g.width) * g.height)
     throw drl::Error(source + ": " + std::to_string(g.width) + " x " + std::to_string(g.height) +
@@ -89,13 +129,17 @@ void Bridge::setMap(const Grid& g, const std::string& source) {
 
 bool Bridge::addTransform(const std::string& parent, const std::string& child, double stamp,
                           const Transform& t, bool is_static) {
+  if (impl_->spatial_core)
+    return impl_->spatial_core->addTransform(parent, child, stamp, t, is_static);
   if (!impl_->core) return false;
   return impl_->core->addTransform(parent, child, stamp, t, is_static);
 }
 
 void Bridge::setInitialPose(const Transform& base_in_map, double stamp) {
   const double at = stamp > 0.0 ? stamp : std::numeric_limits<double>::quiet_NaN();
-  if (impl_->core) {
+  if (impl_->spatial_core) {
+    impl_->spatial_core->setInitialPose(base_in_map, at);
+  } else if (impl_->core) {
     impl_->core->setInitialPose(base_in_map, at);
   } else {
     if (!drl::isFinite(base_in_map)) throw drl::Error("the initial pose is not finite");
@@ -122,10 +166,15 @@ void Bridge::addScan(std::size_t laser, const Scan& m, double arrival) {
   impl_->core->addScan(laser, s, arrival);
 }
 
+void Bridge::addCloud(const Cloud& c, double arrival) {
+  if (!impl_->spatial_core) throw drl::Error("a 3 DoF node takes laser scans, not clouds");
+  impl_->spatial_core->addCloud(c.stamp, c.frame_id, c.points, arrival);
+}
+
 void Bridge::process(const std::function<void(const Update&)>& publish) {
-  if (!impl_->core) return;
+  if (!hasMap()) return;
   Impl& im = *impl_;
-  im.core->process([&](const drl::NodeUpdate& u) {
+  const auto convert = [&](const drl::NodeUpdate& u) {
     const drl::UpdateReport& r = u.report;
     Update& out = im.update;
     out.stamp = r.stamp;
@@ -145,7 +194,18 @@ void Bridge::process(const std::function<void(const Update&)>& publish) {
       out.hypotheses.push_back(r.global.hypotheses[k].pose);
     out.arrival = u.arrival;
     out.update_seconds = r.timings.total;
-    const drl::NodeCounters& c = im.core->counters();
+    out.updated_grid = nullptr;
+    if (u.updated_grid) {
+      const drl::OccupancyGrid& g = *u.updated_grid;
+      im.updated_grid.resolution = g.resolution;
+      im.updated_grid.origin = drl::toPose3(g.origin);
+      im.updated_grid.width = static_cast<std::uint32_t>(g.width);
+      im.updated_grid.height = static_cast<std::uint32_t>(g.height);
+      im.updated_grid.cells = g.cells;
+      out.updated_grid = &im.updated_grid;
+    }
+    out.updated_points = u.updated_cloud ? &u.updated_cloud->points : nullptr;
+    const drl::NodeCounters& c = im.counters();
     out.diagnostics = {
         {"stage", out.stage},
         {"reject reasons", drl::rejectReasonsToString(r.validation.reasons)},
@@ -163,32 +223,38 @@ void Bridge::process(const std::function<void(const Update&)>& publish) {
         {"time update (ms)", number(r.timings.total * 1e3)},
         {"scans processed", std::to_string(c.scans_processed)},
         {"scans dropped", std::to_string(c.scans_dropped_uncovered + c.scans_dropped_queue_full)},
-        {"scans queued", std::to_string(im.core->queued())},
+        {"scans queued", std::to_string(im.queued())},
+        {"maps published", std::to_string(c.maps_published)},
         {"last problem", c.last_problem}};
     publish(out);
-  });
+  };
+  if (im.spatial_core)
+    im.spatial_core->process(convert);
+  else
+    im.core->process(convert);
 }
 
 Summary Bridge::summary() const {
   Summary s;
-  if (!impl_->core) return s;
-  const drl::NodeCounters& c = impl_->core->counters();
+  if (!hasMap()) return s;
+  const drl::NodeCounters& c = impl_->counters();
   s.processed = c.scans_processed;
   s.accepted = impl_->accepted;
   s.dropped_uncovered = c.scans_dropped_uncovered;
   s.dropped_queue_full = c.scans_dropped_queue_full;
   s.invalid_scans = c.scans_invalid;
-  s.queued = impl_->core->queued();
+  s.queued = impl_->queued();
   s.last_problem = c.last_problem;
   return s;
 }
 
 const std::string& Bridge::lastProblem() const {
   static const std::string none;
-  return impl_->core ? impl_->core->counters().last_problem : none;
+  return hasMap() ? impl_->counters().last_problem : none;
 }
 
 std::string Bridge::globalMethod() const {
+  if (spatial()) return "none (6 DoF: the initial pose is needed)";
   return impl_->pipeline.global.method == drl::PlanarGlobalMethod::None ? "none"
                                                                         : "branch_and_bound";
 }

@@ -1,9 +1,9 @@
 #pragma once
 // The boundary between drl_node's two files. ROS 1's message headers do not compile as C++20
 // (they use std::allocator<void>::rebind, removed in C++20) and drl needs C++20, so the ROS
-// side (drl_node.cpp, C++17) and the drl side (node_bridge.cpp, C++20, drl::PlanarNodeCore)
-// meet here, in types both standards share: the standard library, Eigen and drl's plain
-// NodeConfig.
+// side (drl_node.cpp, C++17) and the drl side (node_bridge.cpp, C++20, drl::PlanarNodeCore or
+// drl::SpatialNodeCore) meet here, in types both standards share: the standard library, Eigen and
+// drl's plain NodeConfig.
 
 #include <Eigen/Geometry>
 #include <cstddef>
@@ -24,6 +24,9 @@ struct Settings {
   std::string config_file;      // drl's parameter file, or empty
   std::string parameters_yaml;  // ~parameters from the parameter server as YAML, or empty
   std::string parameters_origin;
+  /// ~map_file: a map_server yaml (3 DoF, laser scans) or a .pcd / .ply point map (6 DoF,
+  /// point clouds); empty: a 3 DoF node waiting for the map topic.
+  std::string map_file;
   drl::NodeConfig node;  // frames, transform waiting, queue (drl/node/node_config.hpp)
   std::size_t lasers = 1;
 };
@@ -35,6 +38,13 @@ struct Scan {
   float angle_min = 0, angle_max = 0, angle_increment = 0, time_increment = 0, scan_time = 0;
   float range_min = 0, range_max = 0;
   std::vector<float> ranges, intensities;
+};
+
+/// A point cloud's valid points, in its frame (reused from message to message).
+struct Cloud {
+  double stamp = 0.0;
+  std::string frame_id;
+  std::vector<Eigen::Vector3f> points;
 };
 
 /// A map_server grid as nav_msgs/OccupancyGrid carries it.
@@ -61,6 +71,10 @@ struct Update {
   double arrival = 0.0;         // the ROS side's wall clock when the scan arrived
   double update_seconds = 0.0;  // the pipeline's own time for this scan (timings.total)
   std::vector<std::pair<std::string, std::string>> diagnostics;
+  /// The updated map when it is due (NodeConfig::map_publish_period), else null: a grid in
+  /// 3 DoF, the map's points in 6 DoF.
+  const Grid* updated_grid = nullptr;
+  const std::vector<Eigen::Vector3f>* updated_points = nullptr;
 };
 
 struct Summary {
@@ -69,8 +83,8 @@ struct Summary {
   std::string last_problem;
 };
 
-/// drl::PlanarNodeCore behind a firewall. Every method throws std::exception (drl::Error)
-/// with a message naming the file, key or value on bad input.
+/// drl::PlanarNodeCore or drl::SpatialNodeCore behind a firewall. Every method throws
+/// std::exception (drl::Error) with a message naming the file, key or value on bad input.
 class Bridge {
  public:
   explicit Bridge(const Settings& settings);
@@ -78,8 +92,9 @@ class Bridge {
   Bridge(const Bridge&) = delete;
   Bridge& operator=(const Bridge&) = delete;
 
+  /// True for a point-cloud map: the node takes clouds (addCloud), not scans.
+  bool spatial() const;
   bool hasMap() const;
-  void loadMapFile(const std::string& map_yaml);
   void setMap(const Grid& grid, const std::string& source);
   /// False when the transform was ignored or refused (counted, see summary()).
   bool addTransform(const std::string& parent, const std::string& child, double stamp,
@@ -87,6 +102,7 @@ class Bridge {
   /// `stamp` <= 0: apply as given (no time to carry it from).
   void setInitialPose(const Transform& base_in_map, double stamp = 0.0);
   void addScan(std::size_t laser, const Scan& scan, double arrival);
+  void addCloud(const Cloud& cloud, double arrival);
   void process(const std::function<void(const Update&)>& publish);
   Summary summary() const;
   /// The last dropped scan, refused transform or invalid input, in words (empty: none yet).

@@ -97,6 +97,9 @@ def test_bad_parameters_name_the_key(tmp_path):
     assert "params.yaml" in str(e.value) and "max_iterations" in str(e.value)
     with pytest.raises(ValueError, match="features"):
         drl.PlanarLocalizer(grid, {"global": {"method": "features"}})
+    # A key the module cannot honour is refused, not ignored: it does not smooth maps.
+    with pytest.raises(drl.Error, match="map.mls_radius"):
+        drl.SpatialLocalizer(room_points_3d(), {"map": {"mls_radius": 0.05}})
 
 
 def test_bad_grids():

@@ -11,6 +11,7 @@ poses). Everything started is stopped at the end, also when a check fails.
 Exit codes: 0 passed, 1 failed, 77 skipped (ROS, the bag or python3-rosbag missing).
 """
 import bisect
+import importlib
 import math
 import os
 import re
@@ -19,6 +20,7 @@ import socket
 import subprocess
 import sys
 import time
+import types
 
 SKIP = 77
 SCAN_TOPIC = "/driver_laser_navigation/laser_scan"
@@ -29,6 +31,19 @@ RATE = "2"  # playback speed: the bag is 25.5 s
 def skip(why):
     print("SKIPPED: " + why)
     sys.exit(SKIP)
+
+
+def require_ros(modules=()):
+    """Skips (exit 77, with the reason) unless roscore, rosbag, rospy, the message packages the
+    tests use and `modules` are there."""
+    for tool in ("roscore", "rosbag"):
+        if subprocess.run(["which", tool], capture_output=True).returncode != 0:
+            skip("%s is not installed (python3-roslaunch, python3-rosbag)" % tool)
+    for module in ("rospy", "geometry_msgs.msg", "tf2_msgs.msg") + tuple(modules):
+        try:
+            importlib.import_module(module)
+        except ImportError as e:
+            skip("a ROS Python package is missing (%s)" % e)
 
 
 def free_port():
@@ -77,6 +92,35 @@ class Graph:
         return open(os.path.join(self.scratch, name + ".log")).read()
 
 
+def start_graph(scratch, bag, caller):
+    """A private roscore on a free port, its environment set for this process and every child
+    (ROS_MASTER_URI, logs under `scratch`, DRL_TEST_BAG=bag). Returns (graph, master); the
+    caller closes the graph (it is closed here when roscore does not come up)."""
+    port = free_port()
+    env = dict(os.environ, ROS_MASTER_URI="http://localhost:%d" % port, ROS_HOSTNAME="localhost",
+               ROS_HOME=os.path.join(scratch, "ros_home"), ROS_LOG_DIR=os.path.join(scratch, "ros_log"),
+               DRL_TEST_BAG=bag)
+    os.environ.update({k: env[k] for k in ("ROS_MASTER_URI", "ROS_HOSTNAME", "ROS_HOME",
+                                           "ROS_LOG_DIR", "DRL_TEST_BAG")})
+    graph = Graph(env, scratch)
+    try:
+        core = graph.start("roscore", ["roscore", "-p", str(port)])
+        from rosgraph.masterapi import Master
+        master = Master(caller)
+
+        def online():
+            try:
+                return master.is_online()
+            except Exception:
+                return False
+        wait_for("roscore", lambda: core.poll() is not None or online(), 60)
+        assert core.poll() is None, "roscore exited: " + graph.log("roscore")
+        return graph, master
+    except BaseException:
+        graph.close()
+        raise
+
+
 def wait_for(what, condition, timeout):
     end = time.time() + timeout
     while time.time() < end:
@@ -86,10 +130,46 @@ def wait_for(what, condition, timeout):
     raise AssertionError("timed out after %.0f s waiting for %s" % (timeout, what))
 
 
+def map_to_odom_recorder(stamps):
+    """A /tf callback appending the stamp of every map -> odom transform to `stamps`."""
+    def on_tf(m):
+        for t in m.transforms:
+            if t.header.frame_id.lstrip("/") == "map" and t.child_frame_id.lstrip("/") == "odom":
+                stamps.append(t.header.stamp.to_sec())
+    return on_tf
+
+
+def play_through_node(graph, name, command, topics, subs, play, before_play=None):
+    """Starts drl_node (`command`, named /drl_node), waits until it subscribes to `topics` and
+    our subscribers `subs` are connected, calls before_play(), runs `rosbag play` with the
+    arguments `play`, waits for the last messages and stops the node. Returns its summary
+    line."""
+    from rosgraph.masterapi import Master
+    p = graph.start(name, command + ["__name:=drl_node"])
+    master = Master("/drl_ros_graph_test_" + name)
+
+    def subscribed():
+        _, subscribers, _ = master.getSystemState()
+        return set(topics) <= {t for t, nodes in subscribers if "/drl_node" in nodes}
+
+    wait_for("drl_node to subscribe", lambda: p.poll() is not None or subscribed(), 120)
+    assert p.poll() is None, "drl_node exited: " + graph.log(name)
+    wait_for("our subscriptions to connect", lambda: all(s.get_num_connections() > 0 for s in subs), 20)
+    if before_play:
+        before_play()
+    bag = graph.start(name + "_rosbag", ["rosbag", "play", "-q"] + play)
+    bag.wait(180)
+    assert bag.returncode == 0, "rosbag play failed: " + graph.log(name + "_rosbag")
+    time.sleep(2.0)  # the last messages through the node
+    graph.stop(p)
+    summary = [l for l in graph.log(name).splitlines() if l.startswith("drl_node: ") and "processed" in l]
+    assert p.returncode == 0, "drl_node exit code %s: %s" % (p.returncode, graph.log(name))
+    return summary[-1] if summary else "(no summary line)"
+
+
 def run_node(graph, name, node, map_file, initial_pose, rospy, msgs):
     """One node run over the whole bag; returns (poses [(stamp, x, y, yaw)], map->odom stamps,
     the node's summary line)."""
-    from rosgraph.masterapi import Master
     poses, map_to_odom = [], []
 
     def on_pose(m):
@@ -97,26 +177,9 @@ def run_node(graph, name, node, map_file, initial_pose, rospy, msgs):
         poses.append((m.header.stamp.to_sec(), m.pose.pose.position.x, m.pose.pose.position.y,
                       2.0 * math.atan2(q.z, q.w)))
 
-    def on_tf(m):
-        for t in m.transforms:
-            if t.header.frame_id.lstrip("/") == "map" and t.child_frame_id.lstrip("/") == "odom":
-                map_to_odom.append(t.header.stamp.to_sec())
-
-    subs = [rospy.Subscriber("/amcl_pose", msgs.PoseWithCovarianceStamped, on_pose, queue_size=1000),
-            rospy.Subscriber("/tf", msgs.TFMessage, on_tf, queue_size=10000)]
-    p = graph.start(name, [node, "scan:=" + SCAN_TOPIC, "_map_file:=" + map_file,
-                           "__name:=drl_node"])
-    master = Master("/drl_ros_graph_test")
-
-    def subscribed():
-        _, subscribers, _ = master.getSystemState()
-        topics = {t for t, nodes in subscribers if "/drl_node" in nodes}
-        return {SCAN_TOPIC, "/tf", "/initialpose"} <= topics
-
-    wait_for("drl_node to subscribe", lambda: p.poll() is not None or subscribed(), 60)
-    assert p.poll() is None, "drl_node exited: " + graph.log(name)
-    wait_for("our subscriptions to connect", lambda: all(s.get_num_connections() > 0 for s in subs), 20)
-    if initial_pose is not None:
+    def send_initial_pose():
+        if initial_pose is None:
+            return
         pub = rospy.Publisher("/initialpose", msgs.PoseWithCovarianceStamped, queue_size=1,
                               latch=True)
         m = msgs.PoseWithCovarianceStamped()
@@ -126,17 +189,20 @@ def run_node(graph, name, node, map_file, initial_pose, rospy, msgs):
         m.pose.pose.orientation.w = math.cos(initial_pose[2] / 2)
         pub.publish(m)
         wait_for("drl_node to take the initial pose", lambda: "initial pose" in graph.log(name), 20)
-    bag = graph.start(name + "_rosbag", ["rosbag", "play", "-q", "-d", "2", "-r", RATE,
-                                         os.environ["DRL_TEST_BAG"], "--topics", "/tf", SCAN_TOPIC])
-    bag.wait(180)
-    assert bag.returncode == 0, "rosbag play failed: " + graph.log(name + "_rosbag")
-    time.sleep(2.0)  # the last messages through the node
-    graph.stop(p)
-    for s in subs:
-        s.unregister()
-    summary = [l for l in graph.log(name).splitlines() if l.startswith("drl_node: ") and "processed" in l]
-    assert p.returncode == 0, "drl_node exit code %s: %s" % (p.returncode, graph.log(name))
-    return poses, map_to_odom, summary[-1] if summary else "(no summary line)"
+
+    subs = [rospy.Subscriber("/amcl_pose", msgs.PoseWithCovarianceStamped, on_pose, queue_size=1000),
+            rospy.Subscriber("/tf", msgs.TFMessage, map_to_odom_recorder(map_to_odom),
+                             queue_size=10000)]
+    try:
+        summary = play_through_node(
+            graph, name, [node, "scan:=" + SCAN_TOPIC, "_map_file:=" + map_file],
+            [SCAN_TOPIC, "/tf", "/initialpose"], subs,
+            ["-d", "2", "-r", RATE, os.environ["DRL_TEST_BAG"], "--topics", "/tf", SCAN_TOPIC],
+            send_initial_pose)
+    finally:
+        for s in subs:
+            s.unregister()
+    return poses, map_to_odom, summary
 
 
 def compare(label, node_poses, map_to_odom, reference):
@@ -173,15 +239,7 @@ def main():
     map_file = os.path.join(shared, "datasets/jarvis/i-108_10mm.yaml")
     if not os.path.exists(bag) or not os.path.exists(map_file):
         skip("the shared Jarvis bag or map is absent (%s)" % bag)
-    for tool in ("roscore", "rosbag"):
-        if subprocess.run(["which", tool], capture_output=True).returncode != 0:
-            skip("%s is not installed (python3-roslaunch, python3-rosbag)" % tool)
-    try:
-        import rospy  # noqa: F401
-        from geometry_msgs.msg import PoseWithCovarianceStamped  # noqa: F401
-        from tf2_msgs.msg import TFMessage  # noqa: F401
-    except ImportError as e:
-        skip("rospy or the message packages are missing (%s)" % e)
+    require_ros()
     os.makedirs(scratch, exist_ok=True)
 
     # The offline reference: the bag converted, drl_localize with and without the initial pose.
@@ -198,33 +256,13 @@ def main():
         subprocess.run(cmd, check=True, capture_output=True)
         references[label] = read_tum(tum)
 
-    port = free_port()
-    env = dict(os.environ, ROS_MASTER_URI="http://localhost:%d" % port, ROS_HOSTNAME="localhost",
-               ROS_HOME=os.path.join(scratch, "ros_home"), ROS_LOG_DIR=os.path.join(scratch, "ros_log"),
-               DRL_TEST_BAG=bag)
-    os.environ.update({k: env[k] for k in ("ROS_MASTER_URI", "ROS_HOSTNAME", "ROS_HOME",
-                                           "ROS_LOG_DIR", "DRL_TEST_BAG")})
-    graph = Graph(env, scratch)
+    graph, _ = start_graph(scratch, bag, "/drl_ros_graph_test")
     try:
-        core = graph.start("roscore", ["roscore", "-p", str(port)])
-        from rosgraph.masterapi import Master
-        master = Master("/drl_ros_graph_test")
-
-        def online():
-            try:
-                return master.is_online()
-            except Exception:
-                return False
-        wait_for("roscore", lambda: core.poll() is not None or online(), 60)
-        assert core.poll() is None, "roscore exited: " + graph.log("roscore")
         import rospy
         from geometry_msgs.msg import PoseWithCovarianceStamped
         from tf2_msgs.msg import TFMessage
-
-        class Msgs:
-            pass
-        msgs = Msgs()
-        msgs.PoseWithCovarianceStamped, msgs.TFMessage = PoseWithCovarianceStamped, TFMessage
+        msgs = types.SimpleNamespace(PoseWithCovarianceStamped=PoseWithCovarianceStamped,
+                                     TFMessage=TFMessage)
         rospy.init_node("drl_ros_graph_test", anonymous=True, disable_signals=True)
         for label, pose in (("initial pose", INITIAL_POSE), ("global start", None)):
             name = "drl_node_" + label.replace(" ", "_")

@@ -62,6 +62,7 @@ void bindSpatial(py::module_& m) {
       "reacquisition, validation and map update, as drl_localize_3d runs them.")
       .def(py::init([](const py::handle& map, const py::handle& config) {
              const SpatialPipelineConfig c = spatialConfigArg(config);
+             requireNoMapSmoothing(c, "drl.SpatialLocalizer");
              auto b = std::make_unique<SpatialLocalizerBinding>();
              if (py::isinstance<py::str>(map) ||
                  py::isinstance(map, py::module_::import("os").attr("PathLike"))) {

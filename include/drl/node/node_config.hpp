@@ -1,10 +1,11 @@
 #pragma once
-// Parameters of a localization node around the pipeline (drl/node/planar_node_core.hpp): the
-// frames of REP 105, how long to wait for transforms, how the map -> odom transform is stamped.
-// The names follow AMCL's parameters, so a launch file that ran AMCL can run drl_node.
-// Plain data that compiles as C++17: drl_node's ROS file (examples/ros, C++17 because of
-// ROS 1's message headers) includes it.
+// Parameters of a localization node around the pipeline (drl/node/planar_node_core.hpp,
+// spatial_node_core.hpp): the frames of REP 105, how long to wait for transforms, how the map ->
+// odom transform is stamped. The names follow AMCL's parameters, so a launch file that ran AMCL can
+// run drl_node. Plain data that compiles as C++17: drl_node's ROS file (examples/ros, C++17 because
+// of ROS 1's message headers) includes it.
 
+#include <cmath>
 #include <cstddef>
 #include <string>
 
@@ -32,6 +33,10 @@ struct NodeConfig {
   /// Recent scans kept per additional laser, to merge the right one into a primary scan
   /// that waited (64: 1.6 s of a 40 Hz laser).
   std::size_t kept_other_scans = 64;
+  /// s of data time between two hand-outs of the updated map (NodeUpdate::updated_grid /
+  /// updated_cloud) while the map update changes it; 0: never. Converting the map costs about
+  /// as much as a copy of it, so it is not done per scan.
+  double map_publish_period = 1.0;
 
   void validate() const {
     if (global_frame_id.empty() || odom_frame_id.empty() || base_frame_id.empty())
@@ -40,10 +45,11 @@ struct NodeConfig {
         global_frame_id == base_frame_id)
       throw Error("node: global_frame_id, odom_frame_id and base_frame_id must differ");
     if (!(transform_tolerance >= 0.0) || !(max_transform_wait > 0.0) ||
-        !(transform_history > max_transform_wait) || !(merge_window >= 0.0))
+        !(transform_history > max_transform_wait) || !(merge_window >= 0.0) ||
+        !(map_publish_period >= 0.0) || !std::isfinite(map_publish_period))
       throw Error(
           "node: transform_tolerance must be >= 0, max_transform_wait > 0, transform_history > "
-          "max_transform_wait and merge_window >= 0");
+          "max_transform_wait, merge_window >= 0 and map_publish_period finite and >= 0");
     if (max_queued_scans == 0 || kept_other_scans == 0)
       throw Error("node: max_queued_scans and kept_other_scans must be at least 1");
   }

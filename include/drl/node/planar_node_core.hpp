@@ -12,7 +12,11 @@
 //   - an initial pose (RViz's "2D Pose Estimate") is applied at the next scan, carried along
 //     the odometry from its stamp to that scan;
 //   - every processed scan yields the report and the map -> odom transform of the last
-//     accepted pose, stamped transform_tolerance after the scan (AMCL and DRL post-date it).
+//     accepted pose, stamped transform_tolerance after the scan (AMCL and DRL post-date it);
+//   - with a map update (map_update.mode), the updated map as a map_server grid at most every
+//     map_publish_period.
+// The transforms, the initial pose, map -> odom and the updated map's timing are NodeCoreBase
+// (drl/node/node_core_base.hpp), shared with the 6 DoF core (drl/node/spatial_node_core.hpp).
 //
 // With the same scans, transforms and initial pose, the poses are drl_localize's
 // (tests/test_node_core.cpp replays the Jarvis bag message by message).
@@ -32,8 +36,9 @@
 #include "drl/core/occupancy_grid.hpp"
 #include "drl/core/point_cloud.hpp"
 #include "drl/core/pose.hpp"
-#include "drl/core/transform_buffer.hpp"
 #include "drl/node/node_config.hpp"
+#include "drl/node/node_core_base.hpp"
+#include "drl/node/node_update.hpp"
 #include "drl/pipeline/configured_planar_localizer.hpp"
 #include "drl/pipeline/planar_pipeline_config.hpp"
 #include "drl/pipeline/update_report.hpp"
@@ -41,43 +46,19 @@
 
 namespace drl {
 
-/// What one processed scan produced (valid during the sink call).
-struct NodeUpdate {
-  const UpdateReport& report;
-  Pose3 odometry = Pose3::Identity();  // base in the odometry frame at report.stamp
-  /// The map -> odom transform of the last accepted pose (this scan's when it was accepted);
-  /// absent until a pose has been accepted.
-  std::optional<Pose3> map_to_odom;
-  double map_to_odom_stamp = 0.0;  // report.stamp + transform_tolerance
-  double arrival = 0.0;            // the caller's clock when the scan was added
-};
-
-/// What the node did with its input, for diagnostics.
-struct NodeCounters {
-  std::size_t scans_processed = 0;
-  std::size_t scans_dropped_uncovered = 0;  // the transforms never covered them
-  std::size_t scans_dropped_queue_full = 0;
-  std::size_t scans_invalid = 0;       // malformed scans (non-finite angles, ...)
-  std::size_t transforms_ignored = 0;  // edges into the map frame
-  std::size_t transforms_invalid = 0;  // non-finite, or a loop in the tree
-  std::size_t initial_poses = 0;
-  std::string last_problem;  // the last drop, invalid input or ignored edge, in words
-};
-
-class PlanarNodeCore {
+class PlanarNodeCore : public NodeCoreBase {
  public:
   /// `lasers`: how many scan streams feed the node; stream 0 paces the updates, the others
   /// are merged into its scans (drl_localize's repeated --scan-topic).
   PlanarNodeCore(const OccupancyGrid& map, const PlanarPipelineConfig& pipeline,
                  const NodeConfig& node, std::size_t lasers = 1)
-      : config_(node),
+      : NodeCoreBase(node),
         pipeline_(pipeline),
         assembler_(assemblyConfig(pipeline, node)),
         localizer_(std::make_unique<RuntimePlanarLocalizer>(map, pipeline)),
         queue_(node.max_queued_scans),
         others_(lasers > 0 ? lasers - 1 : 0, RecentScans(node.kept_other_scans)),
         other_choice_(others_.size(), nullptr) {
-    node.validate();
     if (lasers == 0) throw Error("node: at least one laser");
   }
 
@@ -87,48 +68,6 @@ class PlanarNodeCore {
     auto next = std::make_unique<RuntimePlanarLocalizer>(map, pipeline_);
     localizer_ = std::move(next);
     if (pose && last_stamp_) localizer_->visit([&](auto& l) { l.setPose(*pose, *last_stamp_); });
-  }
-
-  /// One transform of /tf (or /tf_static with `is_static`). Returns false when it was ignored
-  /// (an edge into the map frame) or refused (non-finite, a loop), counted either way.
-  bool addTransform(const std::string& parent, const std::string& child, double stamp,
-                    const Pose3& parent_from_child, bool is_static) {
-    const std::string p = TransformBuffer::normalize(parent);
-    const std::string c = TransformBuffer::normalize(child);
-    // Edges into the map frame (another localizer's, or a recording's) and the node's own
-    // map -> odom would re-parent the tree it publishes into; the pipeline needs neither.
-    if (c == config_.global_frame_id ||
-        (p == config_.global_frame_id && c == config_.odom_frame_id)) {
-      ++counters_.transforms_ignored;
-      counters_.last_problem = "ignored transform " + p + " -> " + c + " (the map frame's)";
-      return false;
-    }
-    try {
-      if (is_static) {
-        tf_.setStatic(p, c, parent_from_child);
-      } else {
-        tf_.add(p, c, stamp, parent_from_child);
-        if (!(stamp <= newest_transform_)) newest_transform_ = stamp;
-      }
-      return true;
-    } catch (const TransformError& e) {
-      ++counters_.transforms_invalid;
-      counters_.last_problem = e.what();
-      return false;
-    }
-  }
-
-  /// The robot's pose in the map, applied at the next processed scan. With `stamp` (the time
-  /// the pose refers to, e.g. the header of RViz's /initialpose) the pose is carried along the
-  /// odometry from then to that scan, as AMCL does, so a pose given while the robot drives is
-  /// not off by the distance driven; when the transforms do not cover `stamp` (or without
-  /// one) it is applied as given.
-  void setInitialPose(const Pose3& base_in_map,
-                      double stamp = std::numeric_limits<double>::quiet_NaN()) {
-    if (!isFinite(base_in_map)) throw Error("node: the initial pose is not finite");
-    pending_initial_ = base_in_map;
-    pending_initial_stamp_ = stamp;
-    ++counters_.initial_poses;
   }
 
   /// A scan of stream `laser`, copied into the node's reused buffers (no allocation once
@@ -163,36 +102,36 @@ class PlanarNodeCore {
       double reference = 0.0;
       try {
         chooseOtherScans(q.scan.stamp);
-        reference = assembler_.assembleMerged(q.scan, other_choice_, config_.merge_window, tf_,
-                                              cloud_, &no_return_);
-        odometry = tf_.lookup(config_.odom_frame_id, config_.base_frame_id, reference);
+        reference = assembler_.assembleMerged(q.scan, other_choice_, config_.merge_window,
+                                              tf_.buffer(), cloud_, &no_return_);
+        odometry = tf_.odometry(reference);
       } catch (const TransformError& e) {
-        if (newest_transform_ - q.scan.endTime() > config_.max_transform_wait) {
+        if (tf_.gaveUpOn(q.scan.endTime())) {
           drop(counters_.scans_dropped_uncovered, e.what());
           continue;
         }
         break;  // wait for newer transforms
       }
+      const std::optional<Pose3> initial = takeInitialPose(odometry);
       localizer_->visit([&](auto& l) {
-        if (pending_initial_) {
-          // As drl_localize sets --initial-pose: at the scan's stamp.
-          l.setPose(initialPoseAt(*pending_initial_, odometry), q.scan.stamp);
-          pending_initial_.reset();
-        }
+        // As drl_localize sets --initial-pose: at the scan's stamp.
+        if (initial) l.setPose(*initial, q.scan.stamp);
         l.map_updater.setNoReturnBeams(no_return_);
         report_ = l.update(cloud_, odometry, reference);
       });
       last_stamp_ = reference;
-      if (report_.accepted()) map_to_odom_ = report_.pose * odometry.inverse(Eigen::Isometry);
-      ++counters_.scans_processed;
       ++done;
       const double arrival = q.arrival;
       pop();
-      sink(NodeUpdate{report_, odometry, map_to_odom_, reference + config_.transform_tolerance,
-                      arrival});
+      NodeUpdate u = finished(report_, odometry, reference, arrival);
+      if (mapDue(reference)) {
+        published_grid_ =
+            localizer_->visit([](const auto& l) { return l.map_updater.currentGrid(l.map()); });
+        u.updated_grid = &published_grid_;
+      }
+      sink(u);
     }
-    if (std::isfinite(newest_transform_))
-      tf_.forgetBefore(newest_transform_ - config_.transform_history);
+    tf_.forgetOld();
     return done;
   }
 
@@ -206,9 +145,6 @@ class PlanarNodeCore {
     localizer_->visit([](auto& l) { l.clearPose(); });
   }
   std::size_t queued() const { return queued_; }
-  const NodeCounters& counters() const { return counters_; }
-  const NodeConfig& config() const { return config_; }
-  const TransformBuffer& transforms() const { return tf_; }
   RuntimePlanarLocalizer& localizer() { return *localizer_; }
 
  private:
@@ -253,18 +189,6 @@ class PlanarNodeCore {
     return nullptr;
   }
 
-  /// The pending initial pose moved along the odometry from its stamp to now (`odometry`).
-  Pose3 initialPoseAt(const Pose3& pose, const Pose3& odometry) const {
-    if (!std::isfinite(pending_initial_stamp_)) return pose;
-    try {
-      const Pose3 then =
-          tf_.lookup(config_.odom_frame_id, config_.base_frame_id, pending_initial_stamp_);
-      return pose * then.inverse(Eigen::Isometry) * odometry;
-    } catch (const TransformError&) {
-      return pose;  // the transforms do not reach back (or forward) to its stamp
-    }
-  }
-
   /// For each other laser, its newest kept scan not newer than `stamp` (the replay's rule).
   void chooseOtherScans(double stamp) {
     for (std::size_t j = 0; j < others_.size(); ++j) {
@@ -282,18 +206,13 @@ class PlanarNodeCore {
     --queued_;
   }
   void drop(std::size_t& counter, const std::string& why) {
-    ++counter;
-    counters_.last_problem =
-        "dropped the scan of " + std::to_string(queue_[head_].scan.stamp) + " s: " + why;
+    countDrop(counter, "scan", queue_[head_].scan.stamp, why);
     pop();
   }
 
-  NodeConfig config_;
   PlanarPipelineConfig pipeline_;
   ScanAssembler assembler_;
   std::unique_ptr<RuntimePlanarLocalizer> localizer_;
-  TransformBuffer tf_;
-  double newest_transform_ = -INFINITY;
   std::vector<Queued> queue_;
   std::size_t head_ = 0, queued_ = 0;
   std::vector<RecentScans> others_;
@@ -301,11 +220,8 @@ class PlanarNodeCore {
   PointCloud cloud_;
   std::vector<Eigen::Vector3f> no_return_;
   UpdateReport report_;
-  std::optional<Pose3> pending_initial_;
-  double pending_initial_stamp_ = std::numeric_limits<double>::quiet_NaN();
-  std::optional<Pose3> map_to_odom_;
   std::optional<double> last_stamp_;
-  NodeCounters counters_;
+  OccupancyGrid published_grid_;
 };
 
 }  // namespace drl

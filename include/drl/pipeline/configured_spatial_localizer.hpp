@@ -5,7 +5,10 @@
 // (`map_update.mode`) chosen from the configuration instead of the type. drl_localize_3d and
 // the Python module use it, so both run exactly the same pipeline for the same parameters.
 
+#include <string>
+
 #include "drl/core/cloud_traits.hpp"
+#include "drl/core/error.hpp"
 #include "drl/mapping/spatial_map_updater.hpp"
 #include "drl/pipeline/spatial_localizer.hpp"
 #include "drl/pipeline/spatial_pipeline_config.hpp"
@@ -24,6 +27,16 @@ struct ConfiguredSpatialPolicies : SpatialPolicies<PointToPlane, PointToPlane, O
 };
 
 using ConfiguredSpatialLocalizer = Localizer<ConfiguredSpatialPolicies>;
+
+/// map.mls_radius asks for the map to be smoothed before the localizer is made from it (PCL's
+/// MLS, seconds for a room; drl_localize_3d does it). Front ends that take the map as it is
+/// (the node, the Python module) call this to refuse the key rather than ignore it.
+inline void requireNoMapSmoothing(const SpatialPipelineConfig& c, const std::string& who) {
+  if (c.map.mls_radius > 0.0)
+    throw Error("map.mls_radius: " + who +
+                " does not smooth maps; smooth the map once with drl_map_smoothing and give " +
+                who + " the result");
+}
 
 /// The localizer for map cloud `map_cloud` (any drl cloud type) and parameters `c`.
 template <Cloud C>
