@@ -13,6 +13,8 @@ template <class Config, class Load>
 Config checkSharedDefaults(const std::string& file, Config loaded, Load load) {
   loaded.tracking.icp.max_correspondence_distance = 9.0f;
   loaded.preprocessing.max_points = 1;
+  loaded.localizer.time_budget.max_update_time = 1.0;
+  loaded.localizer.time_budget.min_points = 1;
   loaded.localizer.tracking_validation.max_correction_rotation = 0.0;
   loaded.localizer.tracking_validation.max_free_space_violation_ratio = 0.5;
   loaded.localizer.tracking_validation.max_free_space_crossing_ratio = 0.5;
@@ -26,6 +28,8 @@ Config checkSharedDefaults(const std::string& file, Config loaded, Load load) {
         Approx(d.tracking.icp.rotation_epsilon).epsilon(1e-3));
   CHECK(loaded.preprocessing.max_points == d.preprocessing.max_points);
   CHECK(loaded.preprocessing.voxel_size == d.preprocessing.voxel_size);
+  CHECK(loaded.localizer.time_budget.max_update_time == d.localizer.time_budget.max_update_time);
+  CHECK(loaded.localizer.time_budget.min_points == d.localizer.time_budget.min_points);
   CHECK(loaded.recovery.objective == d.recovery.objective);
   CHECK(loaded.recovery.icp.max_correspondence_distance ==
         d.recovery.icp.max_correspondence_distance);

@@ -16,6 +16,10 @@ preprocessing:                  # sensor cloud (paper section 2.2)
   voxel_size: 0.02              # m
   max_points: 500               # random sample (the paper's tests use 500 / 250 / 125)
   seed: 42
+  max_update_time: 0.0          # s: time budget per update; > 0 adapts the sample size between
+                                # min_points and max_points to the measured cost per point so
+                                # the update's p95 stays within it (0: always max_points)
+  min_points: 50                # fewest points the time budget samples down to
 
 map:
   normal_radius: 0.05           # m, PCA neighbourhood of the grid map's line normals

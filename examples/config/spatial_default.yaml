@@ -13,6 +13,10 @@ preprocessing:                  # sensor cloud (paper section 2.2), one fused pa
   voxel_size: 0.04              # m, voxel centroids
   max_points: 2000              # seeded random sample of the centroids
   seed: 42
+  max_update_time: 0.0          # s: time budget per update; > 0 adapts the sample size between
+                                # min_points and max_points to the measured cost per point so
+                                # the update's p95 stays within it (0: always max_points)
+  min_points: 50                # fewest points the time budget samples down to
 
 map:
   mls_radius: 0.0               # m, MLS smoothing of the map's points first (3-5 x their spacing); 0 = off

@@ -261,6 +261,8 @@ void bindReports(py::module_& m) {
       .def_readonly("input_flags", &UpdateReport::input_flags)
       .def_readonly("points_in", &UpdateReport::points_in)
       .def_readonly("points_filtered", &UpdateReport::points_filtered)
+      .def_readonly("point_budget", &UpdateReport::point_budget,
+                    "sample size the time budget chose (0: no preprocessing.max_update_time)")
       .def_readonly("covariance", &UpdateReport::covariance,
                     "6 x 6 over (x, y, z, roll, pitch, yaw) of the accepted pose")
       .def_readonly("consecutive_failures", &UpdateReport::consecutive_failures)

@@ -25,7 +25,8 @@ inline void readPlanarSections(YamlSection& top, PlanarPipelineConfig& config) {
   a.checkNoUnknownKeys();
 
   auto p = top.section("preprocessing");
-  readDownsampling(readRangeLimits(p, config.preprocessing), config.preprocessing);
+  readDownsampling(readRangeLimits(p, config.preprocessing), config.preprocessing,
+                   config.localizer.time_budget);
   p.checkNoUnknownKeys();
 
   auto m = top.section("map");
@@ -78,6 +79,7 @@ inline void readPlanarSections(YamlSection& top, PlanarPipelineConfig& config) {
 /// Values no key rule catches; errors name the file and the key path.
 inline void checkPlanarValues(const YamlSection& top, const PlanarPipelineConfig& config) {
   top.require(config.preprocessing.voxel_size > 0.0f, "preprocessing.voxel_size must be positive");
+  top.validated([&] { config.localizer.time_budget.validate(); });
   top.require(config.map.lookup_resolution > 0.0f, "map.lookup_resolution must be positive");
   const BranchAndBoundConfig& bc = config.global.branch_and_bound;
   top.require(bc.grid.resolution > 0.0f, "global.branch_and_bound.resolution must be positive");

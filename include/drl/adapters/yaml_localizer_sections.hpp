@@ -20,12 +20,15 @@ YamlSection& readRangeLimits(YamlSection& s, Config& c) {
   return s.field("min_range", c.min_range).field("max_range", c.max_range);
 }
 
-/// The down-sampling both pipelines' preprocessing ends with: voxel_size, max_points, seed.
+/// The down-sampling both pipelines' preprocessing ends with: voxel_size, max_points, seed,
+/// and the time budget that adapts the sample size (max_update_time, min_points).
 template <class Config>
-YamlSection& readDownsampling(YamlSection& s, Config& c) {
+YamlSection& readDownsampling(YamlSection& s, Config& c, UpdateTimeBudgetConfig& budget) {
   return s.field("voxel_size", c.voxel_size)
       .field("max_points", c.max_points)
-      .field("seed", c.seed);
+      .field("seed", c.seed)
+      .field("max_update_time", budget.max_update_time)
+      .field("min_points", budget.min_points);
 }
 
 /// The fields every ICP configuration has (Icp2Config, Icp3Config).

@@ -36,7 +36,7 @@ inline void readSpatialSections(YamlSection& top, SpatialPipelineConfig& config)
       .field("crop_negative", pc.crop_negative);
   readVector3(p, "crop_min", pc.crop_min);
   readVector3(p, "crop_max", pc.crop_max);
-  readDownsampling(p, pc);
+  readDownsampling(p, pc, config.localizer.time_budget);
   p.checkNoUnknownKeys();
 
   auto m = top.section("map");
@@ -76,6 +76,7 @@ inline void readSpatialSections(YamlSection& top, SpatialPipelineConfig& config)
 /// Values no key rule catches; errors name the file.
 inline void checkSpatialValues(const YamlSection& top, const SpatialPipelineConfig& config) {
   top.validated([&] { config.preprocessing.validate(); });
+  top.validated([&] { config.localizer.time_budget.validate(); });
   top.validated([&] { config.reacquisition.validate(); });
   top.require(config.map.search_resolution > 0.0f, "map.search_resolution must be positive");
   top.require(config.map.voxel_size >= 0.0f, "map.voxel_size must be >= 0");

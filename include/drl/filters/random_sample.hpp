@@ -18,6 +18,8 @@ class RandomSample {
       : max_points_(max_points), rng_(seed) {}
 
   std::size_t maxPoints() const { return max_points_; }
+  /// A new sample size from the next filter() on (the update time budget's knob).
+  void setMaxPoints(std::size_t n) { max_points_ = n; }
   void reseed(std::uint64_t seed) { rng_.seed(seed); }
 
   template <class Vec>

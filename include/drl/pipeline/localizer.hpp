@@ -17,8 +17,10 @@
 // boundary in double: a translation by the origin, exact at these magnitudes, no allocation.
 
 #include <Eigen/Core>
+#include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdint>
 #include <optional>
 #include <type_traits>
 #include <utility>
@@ -199,6 +201,22 @@ class Localizer {
     failures_ = 0;
     lost_ = false;
   }
+  /// Sets the preprocessor's sample size for this update from the time budget; returns it.
+  std::uint32_t applyTimeBudget() {
+    if constexpr (requires { preprocess.setMaxPoints(std::size_t{}); }) {
+      config.time_budget.validate();
+      if (budget_max_points_ == 0)  // the configured sample size is the most the budget uses
+        budget_max_points_ = static_cast<std::uint32_t>(
+            std::max<std::size_t>(1, std::min<std::size_t>(preprocess.maxPoints(), UINT32_MAX)));
+      const std::uint32_t n = budget_.points(config.time_budget, budget_max_points_);
+      preprocess.setMaxPoints(n);
+      return n;
+    } else {
+      throw Error(
+          "preprocessing.max_update_time: this Localizer's preprocessor has no sample size "
+          "to adapt (setMaxPoints)");
+    }
+  }
   static void fillCovariance(UpdateReport& r) {
     r.covariance = poseCovariance<Vec::RowsAtCompileTime>(r.registration);
   }
@@ -217,6 +235,8 @@ class Localizer {
   detail::MapUpdateStep<Vec> map_update_;
   Eigen::Vector3d sensor_origin_ = Eigen::Vector3d::Zero();  // base frame
   bool global_stale_ = false;  // the map changed since the global stage prepared for it
+  UpdateTimeBudget budget_;
+  std::uint32_t budget_max_points_ = 0;  // the preprocessor's sample size before the budget
 };
 
 // ---------------------------------------------------------------------------------------------
@@ -279,6 +299,11 @@ UpdateReport Localizer<P>::update(const Cloud& cloud, const Pose3& odometry, dou
     if constexpr (kHasMapUpdate)
       if (report.accepted()) updateMap(report);
     report.timings.total = seconds(start, Clock::now());
+    // The budget learns from updates that tracked (recovery and the global stage have their
+    // own limits: max_time, max_iterations); the throttled map update is not per update.
+    if (report.point_budget > 0 && report.stage == Stage::Tracking && report.stages_run == 1)
+      budget_.observe(config.time_budget, report.timings.total - report.timings.map_update,
+                      report.points_filtered);
     reportInMapFrame(report);
     observer.onUpdate(report);
     return report;
@@ -297,6 +322,7 @@ UpdateReport Localizer<P>::update(const Cloud& cloud, const Pose3& odometry, dou
   }
 
   const auto t_filter = Clock::now();
+  if (config.time_budget.active()) report.point_budget = applyTimeBudget();
   preprocess.apply(cloud, source_);
   report.points_filtered = static_cast<std::uint32_t>(source_.size());
   report.timings.filtering = seconds(t_filter, Clock::now());

@@ -7,6 +7,7 @@
 #include "drl/global/hypothesis_ranking_config.hpp"
 #include "drl/mapping/map_update_config.hpp"
 #include "drl/pipeline/stage.hpp"
+#include "drl/pipeline/update_time_budget.hpp"
 #include "drl/validation/validation_config.hpp"
 
 namespace drl {
@@ -51,6 +52,8 @@ struct LocalizerConfig {
   HypothesisRankingConfig global_ranking;
   /// How often an accepted pose updates the map (the MapUpdater policy; paper section 2.6).
   MapUpdateThrottle map_update;
+  /// A time per update the sample size adapts to (preprocessing.max_update_time).
+  UpdateTimeBudgetConfig time_budget;
 };
 
 }  // namespace drl

@@ -4,6 +4,7 @@
 // 500 points as in the paper's tests). Buffers are reused across scans.
 
 #include <Eigen/Core>
+#include <tuple>
 #include <vector>
 
 #include "drl/core/cloud_traits.hpp"
@@ -24,6 +25,34 @@ class PlanarPreprocessor {
 
   PlanarPreprocessor() = default;
   explicit PlanarPreprocessor(Chain c) : chain(std::move(c)) {}
+
+  /// The sample size of the chain's sampling filter (a RandomSample; 0 without one) and a new
+  /// one for the next apply(): what the Localizer's time budget adapts
+  /// (drl/pipeline/update_time_budget.hpp).
+  std::size_t maxPoints() const {
+    std::size_t n = 0;
+    std::apply(
+        [&](const auto&... f) {
+          (
+              [&](const auto& filter) {
+                if constexpr (requires { filter.maxPoints(); }) n = filter.maxPoints();
+              }(f),
+              ...);
+        },
+        chain.filters);
+    return n;
+  }
+  void setMaxPoints(std::size_t n) {
+    std::apply(
+        [&](auto&... f) {
+          (
+              [&](auto& filter) {
+                if constexpr (requires { filter.setMaxPoints(n); }) filter.setMaxPoints(n);
+              }(f),
+              ...);
+        },
+        chain.filters);
+  }
 
   template <Cloud C>
   void apply(const C& in, std::vector<Vec>& out) {

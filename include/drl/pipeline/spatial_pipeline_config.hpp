@@ -81,7 +81,8 @@ struct SpatialPipelineConfig {
       // registration's wider reach brings them in.
       .global_refinement = Stage::Recovery,
       .global_ranking = {},
-      .map_update = {}};
+      .map_update = {},
+      .time_budget = {}};
   /// Which map update a SpatialMapUpdater runs (none or point integration; paper section
   /// 2.6); how often: localizer.map_update.
   MapUpdateConfig map_update;

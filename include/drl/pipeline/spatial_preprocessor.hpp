@@ -58,6 +58,11 @@ class SpatialPreprocessor {
   /// Origin of the sensor in the base frame (where the map updater's rays start).
   Eigen::Vector3d sensorOrigin() const { return t_.cast<double>(); }
 
+  /// The random sample's size and a new one for the next apply(): what the Localizer's time
+  /// budget adapts (drl/pipeline/update_time_budget.hpp).
+  std::size_t maxPoints() const { return sample_.maxPoints(); }
+  void setMaxPoints(std::size_t n) { sample_.setMaxPoints(n); }
+
   /// Points that survived the stride, range and crop tests in the last call (before voxels).
   std::size_t keptBeforeVoxels() const { return kept_; }
   /// Occupied voxels in the last call (before the random sample).

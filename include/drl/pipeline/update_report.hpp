@@ -86,6 +86,9 @@ struct UpdateReport {
   std::uint32_t input_flags = kInputOk;
   std::uint32_t points_in = 0;        // points given to update()
   std::uint32_t points_filtered = 0;  // after preprocessing (used by registration)
+  /// The sample size the time budget chose for this update (0: no budget, the
+  /// preprocessing's max_points).
+  std::uint32_t point_budget = 0;
   RegistrationResult registration;    // of the reported stage
   Validation validation;              // of the reported stage
   Validation tracking_validation;     // of the tracking stage, when it ran
