@@ -11,6 +11,7 @@
 #include <drl/adapters/yaml_config.hpp>
 #include <drl/adapters/yaml_spatial_config.hpp>
 #include <drl/pipeline/configured_planar_localizer.hpp>
+#include <drl/pipeline/planar_preprocessor.hpp>
 #include <drl/pipeline/update_time_budget.hpp>
 #include <drl/replay/scan_replay.hpp>
 #include <drl/sim/dataset_simulator.hpp>
@@ -24,6 +25,12 @@
 namespace test_time_budget {
 
 namespace {
+
+/// What the Localizer asks of a preprocessor before it applies a time budget.
+template <class P>
+concept BudgetAdaptable = requires(P& p, std::size_t n) {
+  p.setMaxPoints(n);
+};
 
 /// An update costing `fixed` s plus `per_point` s per sampled point, times a log-normal
 /// scatter (sigma 0.25: the p95 is 1.5 times the median, as drl's updates on the Jarvis bag).
@@ -152,6 +159,11 @@ TEST_CASE("time budget: the Localizer samples what the budget chose and reports 
   for (const auto& r : run(10.0)) CHECK(r.point_budget == 500);
   // No budget: nothing chosen.
   for (const auto& r : run(0.0)) CHECK(r.point_budget == 0);
+  // A preprocessor whose chain does not sample has no size to adapt: the Localizer refuses a
+  // budget for it rather than pretending to hold it.
+  STATIC_REQUIRE(BudgetAdaptable<drl::PlanarPreprocessor<>>);
+  using Unsampled = drl::PlanarPreprocessor<drl::FilterChain<Eigen::Vector2f, drl::RangeFilter>>;
+  STATIC_REQUIRE_FALSE(BudgetAdaptable<Unsampled>);
 }
 
 TEST_CASE("time budget: the parameter files read max_update_time and min_points, and check them") {

@@ -299,8 +299,8 @@ UpdateReport Localizer<P>::update(const Cloud& cloud, const Pose3& odometry, dou
     if constexpr (kHasMapUpdate)
       if (report.accepted()) updateMap(report);
     report.timings.total = seconds(start, Clock::now());
-    // The budget learns from updates that tracked (recovery and the global stage have their
-    // own limits: max_time, max_iterations); the throttled map update is not per update.
+    // The budget learns from updates that only tracked (recovery is bounded by its ICP's
+    // max_iterations / max_time); the throttled map update is not a per-update cost.
     if (report.point_budget > 0 && report.stage == Stage::Tracking && report.stages_run == 1)
       budget_.observe(config.time_budget, report.timings.total - report.timings.map_update,
                       report.points_filtered);

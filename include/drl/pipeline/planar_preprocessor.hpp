@@ -4,7 +4,10 @@
 // 500 points as in the paper's tests). Buffers are reused across scans.
 
 #include <Eigen/Core>
+#include <concepts>
+#include <cstddef>
 #include <tuple>
+#include <type_traits>
 #include <vector>
 
 #include "drl/core/cloud_traits.hpp"
@@ -17,6 +20,21 @@ namespace drl {
 
 using DefaultPlanarChain = FilterChain<Eigen::Vector2f, RangeFilter, VoxelGrid<2>, RandomSample>;
 
+/// A filter that samples to a size that can be set (RandomSample): what a time budget adapts.
+template <class F>
+concept SamplingFilter = requires(F& f, std::size_t n) {
+  f.setMaxPoints(n);
+  { f.maxPoints() } -> std::convertible_to<std::size_t>;
+};
+
+namespace detail {
+/// True when a filter of the chain (a tuple of filters) is a SamplingFilter.
+template <class Filters>
+struct ChainSamples : std::false_type {};
+template <class... F>
+struct ChainSamples<std::tuple<F...>> : std::bool_constant<(SamplingFilter<F> || ...)> {};
+}  // namespace detail
+
 template <class Chain = DefaultPlanarChain>
 class PlanarPreprocessor {
  public:
@@ -26,28 +44,31 @@ class PlanarPreprocessor {
   PlanarPreprocessor() = default;
   explicit PlanarPreprocessor(Chain c) : chain(std::move(c)) {}
 
-  /// The sample size of the chain's sampling filter (a RandomSample; 0 without one) and a new
-  /// one for the next apply(): what the Localizer's time budget adapts
-  /// (drl/pipeline/update_time_budget.hpp).
-  std::size_t maxPoints() const {
+  /// The sample size of the chain's sampling filter (a RandomSample) and a new one for the
+  /// next apply(): what the Localizer's time budget adapts (drl/pipeline/update_time_budget.hpp).
+  /// Only for chains that sample: without one there is nothing to adapt, and the Localizer
+  /// refuses a budget.
+  std::size_t maxPoints() const requires detail::ChainSamples<decltype(Chain::filters)>::value {
     std::size_t n = 0;
     std::apply(
         [&](const auto&... f) {
           (
               [&](const auto& filter) {
-                if constexpr (requires { filter.maxPoints(); }) n = filter.maxPoints();
+                if constexpr (SamplingFilter<std::remove_cvref_t<decltype(filter)>>)
+                  n = filter.maxPoints();
               }(f),
               ...);
         },
         chain.filters);
     return n;
   }
-  void setMaxPoints(std::size_t n) {
+  void setMaxPoints(std::size_t n) requires detail::ChainSamples<decltype(Chain::filters)>::value {
     std::apply(
         [&](auto&... f) {
           (
               [&](auto& filter) {
-                if constexpr (requires { filter.setMaxPoints(n); }) filter.setMaxPoints(n);
+                if constexpr (SamplingFilter<std::remove_cvref_t<decltype(filter)>>)
+                  filter.setMaxPoints(n);
               }(f),
               ...);
         },
