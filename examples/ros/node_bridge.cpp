@@ -6,8 +6,6 @@
 
 #include <yaml-cpp/yaml.h>
 
-#include <algorithm>
-#include <cctype>
 #include <cstdio>
 #include <drl/adapters/yaml_config.hpp>
 #include <drl/adapters/yaml_occupancy_grid.hpp>
@@ -17,6 +15,8 @@
 #include <limits>
 #include <optional>
 #include <string>
+
+#include "../program_options.hpp"  // drl::cli::isPointCloudPath, as drl_localize decides
 #ifdef DRL_NODE_HAVE_PCL
 #include <drl/adapters/pcl_io.hpp>
 #endif
@@ -55,14 +55,6 @@ struct Bridge::Impl {
 
 namespace {
 
-/// .pcd or .ply, in any letter case.
-bool isPointCloudFile(const std::string& path) {
-  std::string ext = path.size() >= 4 ? path.substr(path.size() - 4) : "";
-  std::transform(ext.begin(), ext.end(), ext.begin(),
-                 [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
-  return ext == ".pcd" || ext == ".ply";
-}
-
 std::string number(double v) {
   char text[32];
   std::snprintf(text, sizeof text, "%.6g", v);
@@ -75,7 +67,7 @@ Bridge::Bridge(const Settings& s) : impl_(std::make_unique<Impl>()) {
   impl_->node = s.node;
   impl_->node.validate();
   impl_->lasers = s.lasers;
-  if (isPointCloudFile(s.map_file)) {
+  if (drl::cli::isPointCloudPath(s.map_file)) {
     // 6 DoF: drl_localize_3d's parameter sections; the map is there from the start.
     if (!s.config_file.empty()) drl::loadSpatialConfig(s.config_file, impl_->spatial_pipeline);
     if (!s.parameters_yaml.empty())

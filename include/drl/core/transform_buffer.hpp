@@ -99,6 +99,10 @@ class TransformBuffer {
 // ---------------------------------------------------------------------------------------------
 
 inline FrameId TransformBuffer::idFor(const std::string& raw) {
+  // Known frames are found without a copy (every add() of a running node names two); only a
+  // new frame or a name with a leading '/' makes the normalised copy.
+  if (!raw.empty() && raw.front() != '/')
+    if (auto it = ids_.find(raw); it != ids_.end()) return it->second;
   const std::string name = normalize(raw);
   if (name.empty()) throw TransformError("transform buffer: empty frame name");
   auto it = ids_.find(name);

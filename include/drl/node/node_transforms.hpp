@@ -7,6 +7,7 @@
 #include <Eigen/Geometry>
 #include <cmath>
 #include <string>
+#include <string_view>
 
 #include "drl/core/pose.hpp"
 #include "drl/core/transform_buffer.hpp"
@@ -23,21 +24,22 @@ class NodeTransforms {
   /// (an edge into the map frame) or refused (non-finite, a loop), counted either way.
   bool add(const std::string& parent, const std::string& child, double stamp,
            const Pose3& parent_from_child, bool is_static, NodeCounters& counters) {
-    const std::string p = TransformBuffer::normalize(parent);
-    const std::string c = TransformBuffer::normalize(child);
+    // Compared as views without a leading '/': no copy per message.
+    const std::string_view p = withoutSlash(parent), c = withoutSlash(child);
     // Edges into the map frame (another localizer's, or a recording's) and the node's own
     // map -> odom would re-parent the tree it publishes into; the pipeline needs neither.
     if (c == config_.global_frame_id ||
         (p == config_.global_frame_id && c == config_.odom_frame_id)) {
       ++counters.transforms_ignored;
-      counters.last_problem = "ignored transform " + p + " -> " + c + " (the map frame's)";
+      counters.last_problem =
+          "ignored transform " + std::string(p) + " -> " + std::string(c) + " (the map frame's)";
       return false;
     }
     try {
       if (is_static) {
-        buffer_.setStatic(p, c, parent_from_child);
+        buffer_.setStatic(parent, child, parent_from_child);
       } else {
-        buffer_.add(p, c, stamp, parent_from_child);
+        buffer_.add(parent, child, stamp, parent_from_child);
         if (!(stamp <= newest_)) newest_ = stamp;
       }
       return true;
@@ -77,6 +79,12 @@ class NodeTransforms {
   }
 
  private:
+  static std::string_view withoutSlash(const std::string& frame) {
+    std::string_view v = frame;
+    if (!v.empty() && v.front() == '/') v.remove_prefix(1);
+    return v;
+  }
+
   NodeConfig config_;
   TransformBuffer buffer_;
   double newest_ = -INFINITY;

@@ -36,6 +36,7 @@
 #include "drl/core/occupancy_grid.hpp"
 #include "drl/core/point_cloud.hpp"
 #include "drl/core/pose.hpp"
+#include "drl/node/input_queue.hpp"
 #include "drl/node/node_config.hpp"
 #include "drl/node/node_core_base.hpp"
 #include "drl/node/node_update.hpp"
@@ -83,12 +84,10 @@ class PlanarNodeCore : public NodeCoreBase {
       others_[laser - 1].push(scan);
       return;
     }
-    if (queued_ == queue_.size())
-      drop(counters_.scans_dropped_queue_full, "the scan queue is full");
-    Queued& slot = queue_[(head_ + queued_) % queue_.size()];
+    if (queue_.full()) drop(counters_.scans_dropped_queue_full, "the scan queue is full");
+    Queued& slot = queue_.push();
     slot.scan = scan;
     slot.arrival = arrival;
-    ++queued_;
   }
 
   /// Processes every queued scan the transforms cover, oldest first; sink(const NodeUpdate&)
@@ -96,8 +95,8 @@ class PlanarNodeCore : public NodeCoreBase {
   template <class Sink>
   std::size_t process(Sink&& sink) {
     std::size_t done = 0;
-    while (queued_ > 0) {
-      Queued& q = queue_[head_];
+    while (!queue_.empty()) {
+      Queued& q = queue_.front();
       Pose3 odometry;
       double reference = 0.0;
       try {
@@ -122,7 +121,7 @@ class PlanarNodeCore : public NodeCoreBase {
       last_stamp_ = reference;
       ++done;
       const double arrival = q.arrival;
-      pop();
+      queue_.pop();
       NodeUpdate u = finished(report_, odometry, reference, arrival);
       if (mapDue(reference)) {
         published_grid_ =
@@ -144,7 +143,7 @@ class PlanarNodeCore : public NodeCoreBase {
   void clearPose() {
     localizer_->visit([](auto& l) { l.clearPose(); });
   }
-  std::size_t queued() const { return queued_; }
+  std::size_t queued() const { return queue_.size(); }
   RuntimePlanarLocalizer& localizer() { return *localizer_; }
 
  private:
@@ -201,20 +200,15 @@ class PlanarNodeCore : public NodeCoreBase {
     }
   }
 
-  void pop() {
-    head_ = (head_ + 1) % queue_.size();
-    --queued_;
-  }
   void drop(std::size_t& counter, const std::string& why) {
-    countDrop(counter, "scan", queue_[head_].scan.stamp, why);
-    pop();
+    countDrop(counter, "scan", queue_.front().scan.stamp, why);
+    queue_.pop();
   }
 
   PlanarPipelineConfig pipeline_;
   ScanAssembler assembler_;
   std::unique_ptr<RuntimePlanarLocalizer> localizer_;
-  std::vector<Queued> queue_;
-  std::size_t head_ = 0, queued_ = 0;
+  InputQueue<Queued> queue_;
   std::vector<RecentScans> others_;
   std::vector<const LaserScan*> other_choice_;
   PointCloud cloud_;

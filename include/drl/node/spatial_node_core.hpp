@@ -32,6 +32,7 @@
 #include "drl/core/point_cloud.hpp"
 #include "drl/core/pose.hpp"
 #include "drl/core/transform_buffer.hpp"
+#include "drl/node/input_queue.hpp"
 #include "drl/node/node_config.hpp"
 #include "drl/node/node_core_base.hpp"
 #include "drl/node/node_update.hpp"
@@ -62,16 +63,15 @@ class SpatialNodeCore : public NodeCoreBase {
       counters_.last_problem = "cloud from '" + frame_id + "' has a non-finite stamp";
       return;
     }
-    if (queued_ == queue_.size())
-      drop(counters_.scans_dropped_queue_full, "the cloud queue is full");
-    Queued& slot = queue_[(head_ + queued_) % queue_.size()];
+    if (queue_.full()) drop(counters_.scans_dropped_queue_full, "the cloud queue is full");
+    Queued& slot = queue_.push();
     slot.stamp = stamp;
-    slot.frame_id = TransformBuffer::normalize(frame_id);
+    // Without a leading '/' (tf2's spelling), into the slot's reused string.
+    slot.frame_id.assign(frame_id, !frame_id.empty() && frame_id.front() == '/' ? 1 : 0);
     slot.arrival = arrival;
     slot.cloud.clear();
     for (const Eigen::Vector3f& p : points)
       if (p.allFinite()) slot.cloud.points.push_back(p);
-    ++queued_;
   }
 
   /// Processes every queued cloud the transforms cover, oldest first; sink(const NodeUpdate&)
@@ -79,8 +79,8 @@ class SpatialNodeCore : public NodeCoreBase {
   template <class Sink>
   std::size_t process(Sink&& sink) {
     std::size_t done = 0;
-    while (queued_ > 0) {
-      Queued& q = queue_[head_];
+    while (!queue_.empty()) {
+      Queued& q = queue_.front();
       Pose3 sensor_in_base = Pose3::Identity(), odometry;
       try {
         if (q.frame_id != config_.base_frame_id)
@@ -104,7 +104,7 @@ class SpatialNodeCore : public NodeCoreBase {
         copyMapPoints();
         u.updated_cloud = &published_cloud_;
       }
-      pop();
+      queue_.pop();
       sink(u);
     }
     tf_.forgetOld();
@@ -114,7 +114,7 @@ class SpatialNodeCore : public NodeCoreBase {
   std::optional<Pose3> pose() const { return localizer_.pose(); }
   bool lost() const { return localizer_.lost(); }
   void clearPose() { localizer_.clearPose(); }
-  std::size_t queued() const { return queued_; }
+  std::size_t queued() const { return queue_.size(); }
   ConfiguredSpatialLocalizer& localizer() { return localizer_; }
 
  private:
@@ -140,18 +140,13 @@ class SpatialNodeCore : public NodeCoreBase {
     if (map.hasNormals()) published_cloud_.normals = map.normals;
   }
 
-  void pop() {
-    head_ = (head_ + 1) % queue_.size();
-    --queued_;
-  }
   void drop(std::size_t& counter, const std::string& why) {
-    countDrop(counter, "cloud", queue_[head_].stamp, why);
-    pop();
+    countDrop(counter, "cloud", queue_.front().stamp, why);
+    queue_.pop();
   }
 
   ConfiguredSpatialLocalizer localizer_;
-  std::vector<Queued> queue_;
-  std::size_t head_ = 0, queued_ = 0;
+  InputQueue<Queued> queue_;
   UpdateReport report_;
   PointCloud published_cloud_;
 };
