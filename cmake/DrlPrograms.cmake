@@ -1,5 +1,6 @@
 # drl_add_programs(): every <name>.cpp in the calling folder becomes an installed executable
-# <name>, linked with drl, drl::io, the tooling headers and CLI11 (and drl::pcl when available).
+# <name>, linked with drl, drl::io, the tooling headers and CLI11 (and drl::pcl when available,
+# unless the program is in DRL_PROGRAMS_WITHOUT_PCL).
 # Used by tools/ and examples/ so both folders build their programs the same way.
 #
 # A program may have more translation units in a folder of its name (<name>/*.cpp): the parts
@@ -25,7 +26,9 @@ function(drl_program_settings target)
   endif()
   # The programs' shared option and report headers (examples/program_*.hpp).
   target_include_directories(${target} PRIVATE ${PROJECT_SOURCE_DIR}/examples)
-  if(TARGET drl::pcl)
+  # Programs in DRL_PROGRAMS_WITHOUT_PCL (set by the calling folder) load their PCL parts as a
+  # module instead (examples/pcl_parts.hpp), so that a run without them never maps PCL.
+  if(TARGET drl::pcl AND NOT target IN_LIST DRL_PROGRAMS_WITHOUT_PCL)
     target_link_libraries(${target} PRIVATE drl::pcl)
   endif()
 endfunction()

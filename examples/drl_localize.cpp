@@ -18,7 +18,9 @@
 // --initial-pose "x y z roll pitch yaw".
 //
 // This file holds the options, the loading and the dispatch; the pipelines are compiled in
-// examples/drl_localize/*.cpp, one per global stage (see localize_planar.hpp).
+// examples/drl_localize/*.cpp, one per global stage (see localize_planar.hpp). The parts that
+// need PCL (the 6 DoF program, the feature-based global stage) are in the module
+// drl_localize_pcl.so, loaded only for a run that needs them (examples/pcl_parts.hpp).
 //
 // Exit codes: 0 success, 2 bad input (message on stderr).
 
@@ -31,6 +33,7 @@
 
 #include "drl/adapters/yaml_config.hpp"
 #include "drl/adapters/yaml_occupancy_grid.hpp"
+#include "pcl_parts_loader.hpp"
 #include "program_options.hpp"
 #include "program_report.hpp"
 
@@ -96,7 +99,13 @@ void addOptions(CLI::App& app, drl::examples::PlanarOptions& o) {
 }  // namespace
 
 int runLocalize(int argc, char** argv) {
-  if (spatialMapGiven(argc, argv)) return drl::examples::runSpatialProgram(argc, argv);
+  if (spatialMapGiven(argc, argv)) {
+    try {
+      return drl::examples::pclParts().run_spatial_program(argc, argv);
+    } catch (const drl::Error& e) {
+      return drl::cli::reportBadInput(kProgram, e.what());
+    }
+  }
   drl::examples::PlanarOptions o;
   CLI::App app{
       "Replays a dataset through the 3 DoF localization pipeline; writes the "
@@ -150,7 +159,7 @@ int runLocalize(int argc, char** argv) {
       case drl::PlanarGlobalMethod::BranchAndBound:
         return drl::examples::replayPlanarBranchAndBound(o, cfg, grid, data);
       case drl::PlanarGlobalMethod::Features:
-        return drl::examples::replayPlanarFeatures(o, cfg, grid, data);
+        return drl::examples::pclParts().replay_planar_features(o, cfg, grid, data);
     }
     throw drl::cli::BadInput("unknown global.method");
   } catch (const drl::Error& e) {

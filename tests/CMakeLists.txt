@@ -110,6 +110,16 @@ add_test(NAME drl_consumer_project
                  -DCMAKE_BUILD_TYPE=Release
                  --test-command consumer_app)
 set_tests_properties(drl_consumer_project PROPERTIES FIXTURES_REQUIRED drl_installed)
+# The installed drl_localize finds its PCL module (examples/pcl_parts.hpp) in <libdir>/drl: the
+# 6 DoF program's help, printed for a point-cloud map, is in the module.
+if(TARGET drl_localize_pcl)
+  add_test(NAME drl_installed_localize_finds_its_module
+           COMMAND ${PROJECT_BINARY_DIR}/consumer_prefix/${CMAKE_INSTALL_BINDIR}/drl_localize
+                   --map any.ply --help)
+  set_tests_properties(drl_installed_localize_finds_its_module PROPERTIES
+                       FIXTURES_REQUIRED drl_installed
+                       PASS_REGULAR_EXPRESSION "6 DoF localization pipeline against a point map")
+endif()
 
 # The Python module's tests (pytest, tests/python), one ctest entry per file so they run in
 # parallel with the rest. They import the module from the build tree; the last one imports the
