@@ -59,7 +59,15 @@ class LookupGrid2 {
     width_ = static_cast<std::int32_t>(w);
     height_ = static_cast<std::int32_t>(h);
     cells_.assign(static_cast<std::size_t>(width_) * static_cast<std::size_t>(height_), -1);
-    std::vector<float> best(cells_.size(), std::numeric_limits<float>::infinity());
+    // The squared distance from a cell's centre to its site is recomputed from the site when
+    // compared rather than kept in a second array over the whole grid: that array doubled the
+    // peak memory of the build (10 MB on the Jarvis map, issue 12), and the recomputation gives
+    // the same float, so the grid is the same.
+    const auto siteDistance = [&](std::int32_t i, std::int32_t j, std::size_t c) {
+      const std::int32_t site = cells_[c];
+      return site < 0 ? std::numeric_limits<float>::infinity()
+                      : (center(i, j) - points_[static_cast<std::size_t>(site)]).squaredNorm();
+    };
 
     std::deque<std::int32_t> queue;
     for (std::size_t k = 0; k < points_.size(); ++k) {
@@ -67,9 +75,8 @@ class LookupGrid2 {
       cellOf(points_[k], i, j);
       const std::size_t c = index(i, j);
       const float d = (center(i, j) - points_[k]).squaredNorm();
-      if (d < best[c]) {
+      if (d < siteDistance(i, j, c)) {
         if (cells_[c] < 0) queue.push_back(static_cast<std::int32_t>(c));
-        best[c] = d;
         cells_[c] = static_cast<std::int32_t>(k);
       }
     }
@@ -88,8 +95,7 @@ class LookupGrid2 {
           if ((di == 0 && dj == 0) || ni < 0 || nj < 0 || ni >= width_ || nj >= height_) continue;
           const std::size_t n = index(ni, nj);
           const float d = (center(ni, nj) - site).squaredNorm();
-          if (d < best[n] && d <= max_sq) {
-            best[n] = d;
+          if (d <= max_sq && d < siteDistance(ni, nj, n)) {
             cells_[n] = cells_[static_cast<std::size_t>(c)];
             queue.push_back(static_cast<std::int32_t>(n));
           }
