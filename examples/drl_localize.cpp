@@ -27,12 +27,14 @@
 // clang-format off
 #include "localize_planar.hpp"  // first: see its note on EIGEN_MALLOC_ALREADY_ALIGNED
 // clang-format on
+#include <chrono>
 #include <exception>
 #include <filesystem>
 #include <string>
 
 #include "drl/adapters/yaml_config.hpp"
 #include "drl/adapters/yaml_occupancy_grid.hpp"
+#include "drl/pipeline/map_cache.hpp"
 #include "pcl_parts_loader.hpp"
 #include "program_options.hpp"
 #include "program_report.hpp"
@@ -88,6 +90,7 @@ void addOptions(CLI::App& app, drl::examples::PlanarOptions& o) {
                           "one row per update: status, metrics, stage times");
   drl::cli::addMapUpdateMode(app, o.map_update, "scan",
                              "log-odds grid, rays clear what has gone away");
+  drl::cli::addMapCache(app, o.map_cache);
   drl::cli::addOutputFile(app, "--save-map", o.save_map, "OUT.yaml",
                           "the updated map at the end, as a map_server yaml + pgm "
                           "(needs a map update)");
@@ -99,6 +102,7 @@ void addOptions(CLI::App& app, drl::examples::PlanarOptions& o) {
 }  // namespace
 
 int runLocalize(int argc, char** argv) {
+  const auto started = std::chrono::steady_clock::now();
   if (spatialMapGiven(argc, argv)) {
     try {
       return drl::examples::pclParts().run_spatial_program(argc, argv);
@@ -107,6 +111,7 @@ int runLocalize(int argc, char** argv) {
     }
   }
   drl::examples::PlanarOptions o;
+  o.started = started;
   CLI::App app{
       "Replays a dataset through the 3 DoF localization pipeline; writes the "
       "trajectory (TUM) and per-update diagnostics (CSV).",
@@ -119,6 +124,9 @@ int runLocalize(int argc, char** argv) {
   try {
     drl::PlanarPipelineConfig cfg;
     if (!o.config.empty()) drl::loadPlanarConfig(o.config, cfg);
+    if (o.map_cache) cfg.map.cache = *o.map_cache;
+    // --slam starts from an empty map: nothing to cache.
+    cfg.map.cache = o.slam ? std::string() : drl::mapCachePath(cfg.map.cache, o.map);
     if (o.slam) {
       if (!o.map_update.empty() && o.map_update != "occupancy")
         throw drl::cli::BadInput("--slam builds the map with --map-update occupancy");
@@ -142,7 +150,8 @@ int runLocalize(int argc, char** argv) {
       throw drl::cli::BadInput("--odometry-only does not update the map");
     drl::cli::requireOutputDirectory(o.save_map);
     const drl::OccupancyGrid grid = o.slam ? drl::OccupancyGrid{} : drl::loadOccupancyGrid(o.map);
-    const drl::Dataset data = drl::readDataset(o.dataset);
+    // Only the lasers to replay are read (all when --scan-topic is not given).
+    const drl::Dataset data = drl::readDataset(o.dataset, {o.scan_topics});
     if (o.scan_topics.empty()) {
       for (const auto& [topic, scans] : data.scans) o.scan_topics.push_back(topic);
     }

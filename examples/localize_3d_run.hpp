@@ -60,8 +60,11 @@ inline bool isOctoMapPath(const std::string& path) {
 struct Options {
   std::string program = "drl_localize_3d";
   std::string dataset, map, config, trajectory, diagnostics, cloud_topic;
-  std::string map_update;  // --map-update: overrides map_update.mode
-  std::string save_map;    // --save-map: the updated map, .pcd or .ply
+  std::string map_update;                // --map-update: overrides map_update.mode
+  std::string save_map;                  // --save-map: the updated map, .pcd or .ply
+  std::optional<std::string> map_cache;  // --map-cache: overrides map.cache
+  /// When the program started: the summary's start-up is from here to the first update's pose.
+  std::chrono::steady_clock::time_point started = std::chrono::steady_clock::now();
   std::string base_frame = "camera_link";
   std::string odom_frame = "odom";
   std::optional<Pose3> initial;
@@ -102,6 +105,7 @@ inline void addOptions(CLI::App& app, Options& o) {
   cli::addOutputFile(app, "--diagnostics", o.diagnostics, "OUT.csv",
                      "one row per update: status, metrics, stage times");
   cli::addMapUpdateMode(app, o.map_update, "cloud", "log-odds voxels with free-space clearing");
+  cli::addMapCache(app, o.map_cache);
   cli::addOutputFile(app, "--save-map", o.save_map, "OUT.pcd|OUT.ply|OUT.bt|OUT.ot",
                      "the updated map at the end (needs a map update): its points as PCD / "
                      "PLY, or, with --map-update occupancy, its voxels as an OctoMap file");
@@ -137,15 +141,18 @@ inline int replay(const Options& o, const SpatialPipelineConfig& cfg, const Poin
                           std::to_string(cfg.map.mls_radius) +
                           " m holds fewer than 3 neighbours of any point)");
   }
+  MapCacheReport cache;
   SpatialReplayLocalizer localizer =
-      makeConfiguredSpatialLocalizer(cfg.map.mls_radius > 0.0 ? smoothed : map_cloud, cfg);
+      makeConfiguredSpatialLocalizer(cfg.map.mls_radius > 0.0 ? smoothed : map_cloud, cfg, &cache);
   const double map_ms = ms(t_map, Clock::now());
+  warnAboutMapCache(o.program, cache);
   localizer.setPose(*o.initial, frames.front().stamp);
 
   ReplayRecorder rec({o.program, "clouds", "cloud file read", "update", "cloud -> validated pose",
                       Diagnostics::Spatial},
                      frames.size(), o.quiet, o.trajectory, o.diagnostics);
   StampedCloud cloud;
+  std::optional<double> startup_ms;  // program start to the end of the first update
   for (std::size_t k = 0; k < frames.size(); ++k) {
     const auto t0 = Clock::now();
     data.loadCloud(topic, k, cloud);
@@ -162,6 +169,7 @@ inline int replay(const Options& o, const SpatialPipelineConfig& cfg, const Poin
       continue;
     }
     const UpdateReport r = localizer.update(cloud.cloud, odom, cloud.stamp);
+    if (!startup_ms) startup_ms = ms(o.started, Clock::now());
     rec.update(k, cloud.stamp, r, ms(t0, t1), ms(t1, Clock::now()));
   }
   rec.finish();
@@ -185,7 +193,7 @@ inline int replay(const Options& o, const SpatialPipelineConfig& cfg, const Poin
     if (map.hasNormals()) out.normals = map.normals;
     savePointCloudFile(out, o.save_map);
   }
-  rec.printCounts(map_ms);
+  rec.printCounts(map_ms, cache, startup_ms);
   if (cfg.map.mls_radius > 0.0)
     std::printf("  map smoothed by MLS (radius %g m, order %d): %zu -> %zu points\n",
                 cfg.map.mls_radius, cfg.map.mls_polynomial_order, map_cloud.size(),
@@ -238,6 +246,8 @@ inline int runSpatial(int argc, char** argv) {
   try {
     SpatialPipelineConfig cfg;
     if (!o.config.empty()) loadSpatialConfig(o.config, cfg);
+    if (o.map_cache) cfg.map.cache = *o.map_cache;
+    cfg.map.cache = mapCachePath(cfg.map.cache, o.map);
     if (!o.map_update.empty())
       cfg.map_update.mode = *enumFromName<MapUpdateMode>(o.map_update, kMapUpdateModeNames);
     if (!o.save_map.empty() && cfg.map_update.mode == MapUpdateMode::None)

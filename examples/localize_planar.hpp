@@ -14,6 +14,7 @@
 #define EIGEN_MALLOC_ALREADY_ALIGNED 1
 #endif
 
+#include <chrono>
 #include <optional>
 #include <string>
 #include <vector>
@@ -30,6 +31,9 @@ struct PlanarOptions {
   std::string dataset, map, config, trajectory, diagnostics;
   std::string map_update;  // --map-update: overrides the parameter file's map_update.mode
   std::string save_map;    // --save-map: the updated map as a map_server yaml + pgm
+  std::optional<std::string> map_cache;  // --map-cache: overrides map.cache
+  /// When main() started: the summary's start-up is from here to the first update's pose.
+  std::chrono::steady_clock::time_point started = std::chrono::steady_clock::now();
   std::vector<std::string> scan_topics;  // every laser topic of the dataset when empty
   std::string base_frame = "base_footprint";
   std::string odom_frame = "odom";

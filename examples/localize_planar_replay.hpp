@@ -64,8 +64,10 @@ int replayPlanar(const PlanarOptions& o, const PlanarPipelineConfig& cfg, const 
     }
     if (seed.cells.empty()) throw cli::BadInput("--slam: no scan could be assembled");
   }
-  L localizer = makeConfiguredPlanarLocalizer(o.slam ? seed : grid, cfg, std::move(global));
+  MapCacheReport cache;
+  L localizer = makeConfiguredPlanarLocalizer(o.slam ? seed : grid, cfg, std::move(global), &cache);
   const double map_ms = ms(t_map, Clock::now());
+  warnAboutMapCache("drl_localize", cache);
   if (o.initial_pose) localizer.setPose(toPose3(*o.initial_pose), replay.scan(0).stamp);
 
   ReplayRecorder rec({"drl_localize", "scans", "assembly (de-skew)", "update (no assembly)",
@@ -75,6 +77,7 @@ int replayPlanar(const PlanarOptions& o, const PlanarPipelineConfig& cfg, const 
   std::vector<double> global_ms;
   int ambiguous = 0;
   std::optional<std::size_t> first_pose;  // scan index of the first accepted pose
+  std::optional<double> startup_ms;       // main() to the end of the first update
   for (std::size_t k = 0; k < replay.size(); ++k) {
     const auto t0 = Clock::now();
     ReplayInput in;
@@ -93,6 +96,7 @@ int replayPlanar(const PlanarOptions& o, const PlanarPipelineConfig& cfg, const 
     }
     localizer.map_updater.setNoReturnBeams(*in.no_return_ends);
     const UpdateReport r = localizer.update(*in.cloud, in.odometry, in.stamp);
+    if (!startup_ms) startup_ms = ms(o.started, Clock::now());
     if (r.ambiguous()) ++ambiguous;
     if (r.accepted() && !first_pose) first_pose = k;
     if (r.global.ran) global_ms.push_back(r.timings.total * 1e3);
@@ -103,7 +107,7 @@ int replayPlanar(const PlanarOptions& o, const PlanarPipelineConfig& cfg, const 
   if (!o.save_map.empty())
     writeOccupancyGrid(localizer.map_updater.currentGrid(localizer.map()), o.save_map);
 
-  rec.printCounts(map_ms);
+  rec.printCounts(map_ms, cache, startup_ms);
   if (!o.initial_pose) {
     if (first_pose) {
       std::printf("  global start: first pose at scan %zu\n", *first_pose);

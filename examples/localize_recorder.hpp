@@ -7,16 +7,26 @@
 
 #include <cstdio>
 #include <map>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "drl/core/pose.hpp"
+#include "drl/pipeline/map_cache.hpp"
 #include "drl/pipeline/update_report.hpp"
 #include "drl/replay/tum_trajectory.hpp"
 #include "localize_diagnostics.hpp"
 #include "program_report.hpp"
 
 namespace drl::examples {
+
+/// A damaged cache, or one that could not be written, is worth a line on stderr as well as in
+/// the summary: the next start will be slow again.
+inline void warnAboutMapCache(const std::string& program, const MapCacheReport& cache) {
+  if (cache.status == MapCacheStatus::RebuiltCorrupt || cache.status == MapCacheStatus::WriteFailed)
+    std::fprintf(stderr, "%s: warning: map cache '%s' %s: %s\n", program.c_str(),
+                 cache.path.c_str(), toString(cache.status), cache.reason.c_str());
+}
 
 /// What a replay feeds, for its messages and its summary.
 struct ReplayLabels {
@@ -88,14 +98,19 @@ class ReplayRecorder {
     cli::closeOutput(diag_, diagnostics_path_);
   }
 
-  /// The summary's first lines: updates, skipped inputs, map time, status counts.
-  void printCounts(double map_ms) {
+  /// The summary's first lines: updates, skipped inputs, map time and cache, status counts.
+  void printCounts(double map_ms, const MapCacheReport& cache, std::optional<double> startup_ms) {
     const int accepted =
         counts_[Status::Tracking] + counts_[Status::Recovered] + counts_[Status::Relocalized];
     const bool planar = labels_.diagnostics == Diagnostics::Planar;
-    std::printf("%s: %zu updates from %zu %s (%d skipped), map built in %.1f ms\n",
+    std::printf("%s: %zu updates from %zu %s (%d skipped), map %s in %.1f ms\n",
                 labels_.program.c_str(), total_ms_.size(), inputs_, labels_.inputs, skipped_,
-                map_ms);
+                cache.status == MapCacheStatus::Loaded ? "loaded from its cache" : "built", map_ms);
+    if (cache.status != MapCacheStatus::MemoryOnly)
+      std::printf("  map cache: %s, %s%s%s\n", toString(cache.status), cache.path.c_str(),
+                  cache.reason.empty() ? "" : ": ", cache.reason.c_str());
+    if (startup_ms)
+      std::printf("  start-up: %.1f ms from main() to the first update's result\n", *startup_ms);
     std::printf("  status: tracking %d, recovered %d, relocalized %d, rejected %d, lost %d",
                 counts_[Status::Tracking], counts_[Status::Recovered], counts_[Status::Relocalized],
                 counts_[Status::Rejected], counts_[Status::Lost]);

@@ -213,4 +213,15 @@ inline CLI::Option* addMapUpdateMode(CLI::App& app, std::string& mode, const std
       ->type_name("MODE");
 }
 
+/// --map-cache: where the prepared map is cached (overrides map.cache; resolved against the
+/// map file by drl::mapCachePath).
+inline CLI::Option* addMapCache(CLI::App& app, std::optional<std::string>& cache) {
+  return app
+      .add_option("--map-cache", cache,
+                  "the prepared map (normals, nearest-neighbour structure) is loaded from / "
+                  "written to this file; 'none' = no cache (overrides map.cache; default: next "
+                  "to the map, MAP.drlcache)")
+      ->type_name("FILE|none");
+}
+
 }  // namespace drl::cli

@@ -31,7 +31,8 @@ inline void readPlanarSections(YamlSection& top, PlanarPipelineConfig& config) {
 
   auto m = top.section("map");
   m.field("normal_radius", config.map.normal_radius)
-      .field("lookup_resolution", config.map.lookup_resolution);
+      .field("lookup_resolution", config.map.lookup_resolution)
+      .field("cache", config.map.cache);
   m.checkNoUnknownKeys();
 
   const std::map<std::string, PlanarObjective> objectives{

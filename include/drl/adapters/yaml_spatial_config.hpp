@@ -44,7 +44,8 @@ inline void readSpatialSections(YamlSection& top, SpatialPipelineConfig& config)
       .field("mls_polynomial_order", config.map.mls_polynomial_order)
       .field("voxel_size", config.map.voxel_size)
       .field("normal_neighbours", config.map.normal_neighbours)
-      .field("search_resolution", config.map.search_resolution);
+      .field("search_resolution", config.map.search_resolution)
+      .field("cache", config.map.cache);
   m.checkNoUnknownKeys();
 
   const std::map<std::string, SpatialObjective> objectives{

@@ -38,11 +38,11 @@ using ConfiguredPlanarLocalizer = Localizer<ConfiguredPlanarPolicies<Global>>;
 
 /// The localizer for map `grid` and parameters `c`, with global stage `global` moved in.
 template <class Global>
-ConfiguredPlanarLocalizer<Global> makeConfiguredPlanarLocalizer(const OccupancyGrid& grid,
-                                                                const PlanarPipelineConfig& c,
-                                                                Global global) {
-  auto localizer =
-      makePlanarLocalizer<ConfiguredPlanarLocalizer<Global>>(grid, c, std::move(global));
+ConfiguredPlanarLocalizer<Global> makeConfiguredPlanarLocalizer(
+    const OccupancyGrid& grid, const PlanarPipelineConfig& c, Global global,
+    MapCacheReport* cache_report = nullptr) {
+  auto localizer = makePlanarLocalizer<ConfiguredPlanarLocalizer<Global>>(
+      grid, c, std::move(global), cache_report);
   localizer.tracking.useFirst(c.tracking.objective == PlanarObjective::PointToLine);
   localizer.recovery.useFirst(c.recovery.objective == PlanarObjective::PointToLine);
   return localizer;

@@ -38,11 +38,13 @@ inline void requireNoMapSmoothing(const SpatialPipelineConfig& c, const std::str
                 who + " the result");
 }
 
-/// The localizer for map cloud `map_cloud` (any drl cloud type) and parameters `c`.
+/// The localizer for map cloud `map_cloud` (any drl cloud type) and parameters `c`; with
+/// c.map.cache a path the prepared map is cached there (drl/pipeline/map_cache.hpp).
 template <Cloud C>
 ConfiguredSpatialLocalizer makeConfiguredSpatialLocalizer(const C& map_cloud,
-                                                          const SpatialPipelineConfig& c) {
-  auto localizer = makeSpatialLocalizer<ConfiguredSpatialLocalizer>(map_cloud, c);
+                                                          const SpatialPipelineConfig& c,
+                                                          MapCacheReport* cache_report = nullptr) {
+  auto localizer = makeSpatialLocalizer<ConfiguredSpatialLocalizer>(map_cloud, c, cache_report);
   localizer.tracking.useFirst(c.tracking.objective == SpatialObjective::PointToPlane);
   localizer.recovery.useFirst(c.recovery.objective == SpatialObjective::PointToPlane);
   return localizer;

@@ -12,6 +12,7 @@
 #include "drl/mapping/planar_map_updater.hpp"
 #include "drl/mapping/point_integration.hpp"
 #include "drl/pipeline/localizer.hpp"
+#include "drl/pipeline/map_cache.hpp"
 #include "drl/pipeline/planar_pipeline_config.hpp"
 #include "drl/pipeline/planar_preprocessor.hpp"
 #include "drl/pipeline/policies.hpp"
@@ -33,18 +34,35 @@ template <class TrackingObjective = PointToLine, class RecoveryObjective = Point
 using PlanarLocalizer =
     Localizer<PlanarPolicies<TrackingObjective, RecoveryObjective, GlobalStage, Search>>;
 
-/// Builds the search map once for every distance any stage or validator will query.
+/// Builds the search map once for every distance any stage or validator will query. With
+/// c.map.cache a path (and the lookup grid as search), the prepared map is loaded from that
+/// cache file when it holds this map, and written to it otherwise (drl/pipeline/map_cache.hpp);
+/// what happened goes to `cache_report` when given.
 template <class Search = LookupGrid2>
-PlanarMap<Search> makePlanarMap(const OccupancyGrid& grid, const PlanarPipelineConfig& c) {
+PlanarMap<Search> makePlanarMap(const OccupancyGrid& grid, const PlanarPipelineConfig& c,
+                                MapCacheReport* cache_report = nullptr) {
   const LocalizerConfig& l = c.localizer;
   const float reach =
       std::max({c.tracking.icp.max_correspondence_distance,
                 c.recovery.icp.max_correspondence_distance, l.tracking_validation.inlier_distance,
                 l.recovery_validation.inlier_distance, l.global_validation.inlier_distance});
-  Search search;
-  if constexpr (std::is_same_v<Search, LookupGrid2>) search.resolution = c.map.lookup_resolution;
-  return PlanarMap<Search>::fromCloud(planarMapFromGrid(grid, c.map.normal_radius), reach,
-                                      std::move(search));
+  const auto build = [&] {
+    Search search;
+    if constexpr (std::is_same_v<Search, LookupGrid2>) search.resolution = c.map.lookup_resolution;
+    return PlanarMap<Search>::fromCloud(planarMapFromGrid(grid, c.map.normal_radius), reach,
+                                        std::move(search));
+  };
+  if constexpr (std::is_same_v<Search, LookupGrid2>) {
+    const std::string path = c.map.cache == "none" ? std::string() : c.map.cache;
+    return cachedMap<PlanarMap<Search>>(
+        path, map_cache_detail::kPlanarLookupGridKind,
+        path.empty() ? 0
+                     : planarMapCacheKey(grid, c.map.normal_radius, c.map.lookup_resolution, reach),
+        build, cache_report);
+  } else {
+    if (cache_report) *cache_report = MapCacheReport{};
+    return build();
+  }
 }
 
 /// The global stage a PlanarPipelineConfig describes, for the stage types drl's core knows;
@@ -78,8 +96,8 @@ Updater makePlanarMapUpdater(const OccupancyGrid& grid, const PlanarPipelineConf
 
 template <class L>
 L makePlanarLocalizer(const OccupancyGrid& grid, const PlanarPipelineConfig& c,
-                      typename L::GlobalType global) {
-  L localizer(makePlanarMap<typename L::MapType::SearchType>(grid, c),
+                      typename L::GlobalType global, MapCacheReport* cache_report = nullptr) {
+  L localizer(makePlanarMap<typename L::MapType::SearchType>(grid, c, cache_report),
               makePlanarPreprocessor(c.preprocessing.min_range, c.preprocessing.max_range,
                                      c.preprocessing.voxel_size, c.preprocessing.max_points,
                                      c.preprocessing.seed),

@@ -20,6 +20,7 @@
 #include "drl/mapping/point_integration.hpp"
 #include "drl/mapping/spatial_map_updater.hpp"
 #include "drl/pipeline/localizer.hpp"
+#include "drl/pipeline/map_cache.hpp"
 #include "drl/pipeline/policies.hpp"
 #include "drl/pipeline/spatial_pipeline_config.hpp"
 #include "drl/pipeline/spatial_preprocessor.hpp"
@@ -62,40 +63,11 @@ Eigen::Vector3d spatialMapOrigin(const C& cloud) {
   }
 }
 
-/// The map ready for registration, built once: points relative to `origin` (subtracted in
-/// the cloud's precision, then stored in float), optional voxel downsampling, PCA normals when
-/// the cloud has none (point-to-plane needs them), non-finite points dropped, then the search
-/// structure for the largest distance any stage or validator will query. Any drl cloud type
-/// (drl/core/cloud_traits.hpp); give the Localizer the same origin (setMapOrigin).
-template <class Search = VoxelHash3, class C>
-SpatialMap<Search> makeSpatialMap(const C& cloud, const SpatialPipelineConfig& c,
-                                  const Eigen::Vector3d& origin = Eigen::Vector3d::Zero()) {
-  static_assert(checkCloud<C>());
-  const LocalizerConfig& l = c.localizer;
-  const float reach =
-      std::max({c.tracking.icp.max_correspondence_distance,
-                c.recovery.icp.max_correspondence_distance, l.tracking_validation.inlier_distance,
-                l.recovery_validation.inlier_distance, l.global_validation.inlier_distance});
-  SpatialMap<Search> m;
-  const bool normals = cloudHasNormals(cloud);
-  const bool shifted = !origin.isZero(0.0);
-  using S = cloud_scalar_t<C>;
-  const Eigen::Matrix<S, 3, 1> o = origin.cast<S>();
-  for (std::size_t i = 0; i < cloudSize(cloud); ++i) {
-    const Eigen::Vector3f p =
-        shifted ? Eigen::Vector3f((cloudPosition(cloud, i) - o).template cast<float>())
-                : cloudPoint(cloud, i);
-    if (!p.allFinite()) continue;
-    if constexpr (CloudWithNormals<C>) {
-      if (normals) {
-        const Eigen::Vector3f n = CloudTraits<C>::normal(cloud, i);
-        if (!n.allFinite() || !(n.norm() > 1e-6f)) continue;
-        m.normals.push_back(n.normalized());
-      }
-    }
-    m.points.push_back(p);
-  }
-  (void)normals;
+/// makeSpatialMap's preparation of the points and normals taken from the cloud: downsampling,
+/// normals, the search structure.
+template <class Search>
+SpatialMap<Search> prepareSpatialMap(SpatialMap<Search> m, const SpatialPipelineConfig& c,
+                                     float reach) {
   if (c.map.voxel_size > 0.0f) {  // centroids lose the file's normals: re-estimate them
     std::vector<Eigen::Vector3f> down;
     VoxelGrid<3>(c.map.voxel_size).filter(m.points, down);
@@ -123,6 +95,58 @@ SpatialMap<Search> makeSpatialMap(const C& cloud, const SpatialPipelineConfig& c
   return m;
 }
 
+/// The map ready for registration, built once: points relative to `origin` (subtracted in
+/// the cloud's precision, then stored in float), optional voxel downsampling, PCA normals when
+/// the cloud has none (point-to-plane needs them), non-finite points dropped, then the search
+/// structure for the largest distance any stage or validator will query. Any drl cloud type
+/// (drl/core/cloud_traits.hpp); give the Localizer the same origin (setMapOrigin).
+///
+/// With c.map.cache a path (and the voxel hash as search), the prepared map is loaded from that
+/// cache file when it holds the map for these points, normals, origin and parameters, and
+/// written to it otherwise (drl/pipeline/map_cache.hpp); what happened goes to `cache_report`.
+template <class Search = VoxelHash3, class C>
+SpatialMap<Search> makeSpatialMap(const C& cloud, const SpatialPipelineConfig& c,
+                                  const Eigen::Vector3d& origin = Eigen::Vector3d::Zero(),
+                                  MapCacheReport* cache_report = nullptr) {
+  static_assert(checkCloud<C>());
+  const LocalizerConfig& l = c.localizer;
+  const float reach =
+      std::max({c.tracking.icp.max_correspondence_distance,
+                c.recovery.icp.max_correspondence_distance, l.tracking_validation.inlier_distance,
+                l.recovery_validation.inlier_distance, l.global_validation.inlier_distance});
+  SpatialMap<Search> m;
+  const bool normals = cloudHasNormals(cloud);
+  const bool shifted = !origin.isZero(0.0);
+  using S = cloud_scalar_t<C>;
+  const Eigen::Matrix<S, 3, 1> o = origin.cast<S>();
+  for (std::size_t i = 0; i < cloudSize(cloud); ++i) {
+    const Eigen::Vector3f p =
+        shifted ? Eigen::Vector3f((cloudPosition(cloud, i) - o).template cast<float>())
+                : cloudPoint(cloud, i);
+    if (!p.allFinite()) continue;
+    if constexpr (CloudWithNormals<C>) {
+      if (normals) {
+        const Eigen::Vector3f n = CloudTraits<C>::normal(cloud, i);
+        if (!n.allFinite() || !(n.norm() > 1e-6f)) continue;
+        m.normals.push_back(n.normalized());
+      }
+    }
+    m.points.push_back(p);
+  }
+  (void)normals;
+  const auto prepare = [&] { return prepareSpatialMap<Search>(std::move(m), c, reach); };
+  if constexpr (std::is_same_v<Search, VoxelHash3>) {
+    const std::string path = c.map.cache == "none" ? std::string() : c.map.cache;
+    return cachedMap<SpatialMap<Search>>(
+        path, map_cache_detail::kSpatialVoxelHashKind,
+        path.empty() ? 0 : spatialMapCacheKey(m.points, m.normals, origin, c.map, reach), prepare,
+        cache_report);
+  } else {
+    if (cache_report) *cache_report = MapCacheReport{};
+    return prepare();
+  }
+}
+
 template <class L>
 L makeSpatialLocalizer(SpatialMap<typename L::MapType::SearchType> map,
                        const SpatialPipelineConfig& c) {
@@ -146,10 +170,11 @@ L makeSpatialLocalizer(SpatialMap<typename L::MapType::SearchType> map,
 /// From a map cloud of any drl cloud type; double-precision clouds (UTM maps) get a map origin
 /// (spatialMapOrigin), poses stay in the cloud's frame.
 template <class L, Cloud C>
-L makeSpatialLocalizer(const C& map_cloud, const SpatialPipelineConfig& c) {
+L makeSpatialLocalizer(const C& map_cloud, const SpatialPipelineConfig& c,
+                       MapCacheReport* cache_report = nullptr) {
   const Eigen::Vector3d origin = spatialMapOrigin(map_cloud);
   L loc = makeSpatialLocalizer<L>(
-      makeSpatialMap<typename L::MapType::SearchType>(map_cloud, c, origin), c);
+      makeSpatialMap<typename L::MapType::SearchType>(map_cloud, c, origin, cache_report), c);
   loc.setMapOrigin(origin);
   return loc;
 }

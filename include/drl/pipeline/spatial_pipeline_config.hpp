@@ -5,6 +5,7 @@
 // initialisers work in code.
 
 #include <cstdint>
+#include <string>
 
 #include "drl/global/orientation_search_config.hpp"
 #include "drl/mapping/map_update_config.hpp"
@@ -25,6 +26,8 @@ struct SpatialMapConfig {
   float voxel_size = 0.0f;               // m, map downsampling (after MLS); 0 = keep all
   std::uint32_t normal_neighbours = 16;  // PCA normals when the map file has none
   float search_resolution = 0.02f;       // m, voxel of the precomputed nearest-point hash
+  /// The prepared map (normals, voxel hash) is cached in this file, as PlanarMapConfig::cache.
+  std::string cache;
 };
 
 struct SpatialStageConfig {

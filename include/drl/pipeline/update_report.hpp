@@ -89,9 +89,9 @@ struct UpdateReport {
   /// The sample size the time budget chose for this update (0: no budget, the
   /// preprocessing's max_points).
   std::uint32_t point_budget = 0;
-  RegistrationResult registration;    // of the reported stage
-  Validation validation;              // of the reported stage
-  Validation tracking_validation;     // of the tracking stage, when it ran
+  RegistrationResult registration;  // of the reported stage
+  Validation validation;            // of the reported stage
+  Validation tracking_validation;   // of the tracking stage, when it ran
   int stages_run = 0;
   std::uint32_t consecutive_failures = 0;
   Eigen::Matrix<double, 6, 6> covariance = Eigen::Matrix<double, 6, 6>::Zero();  // x y z r p y

@@ -133,6 +133,50 @@ class LookupGrid2 {
   }
   std::size_t memoryBytes() const { return cells_.size() * sizeof(std::int32_t); }
 
+  /// What build() computed besides the cells, for a cache file (drl/pipeline/map_cache.hpp).
+  struct Geometry {
+    float resolution = 0.0f, max_distance = 0.0f;
+    float origin_x = 0.0f, origin_y = 0.0f;
+    std::int32_t width = 0, height = 0;
+  };
+  Geometry geometry() const {
+    return {resolution, max_distance_, origin_.x(), origin_.y(), width_, height_};
+  }
+  /// Per cell (row-major, width x height) the index of its nearest map point, or -1.
+  const std::vector<std::int32_t>& cells() const { return cells_; }
+
+  /// The grid as build(points, g.max_distance) made it, from a cache: O(cells) to check, no
+  /// propagation. Throws drl::Error when the parts do not fit together (a damaged cache), the
+  /// grid then left empty.
+  void restore(std::vector<Vec> points, const Geometry& g, std::vector<std::int32_t> cells) {
+    points_.clear();
+    cells_.clear();
+    width_ = height_ = 0;
+    revision_ = detail::nextSearchRevision();
+    const auto bad = [](const std::string& what) {
+      return Error("lookup grid: cannot restore: " + what);
+    };
+    if (!(g.resolution > 0.0f && std::isfinite(g.resolution) && g.max_distance >= 0.0f &&
+          std::isfinite(g.max_distance) && std::isfinite(g.origin_x) && std::isfinite(g.origin_y)))
+      throw bad("non-finite or non-positive geometry");
+    if (g.width <= 0 || g.height <= 0 ||
+        static_cast<std::size_t>(g.width) * static_cast<std::size_t>(g.height) != cells.size())
+      throw bad(std::to_string(cells.size()) + " cells for a " + std::to_string(g.width) + " x " +
+                std::to_string(g.height) + " grid");
+    const auto n = static_cast<std::int32_t>(points.size());
+    for (const std::int32_t k : cells)
+      if (k < -1 || k >= n) throw bad("a cell names map point " + std::to_string(k));
+    for (const Vec& p : points)
+      if (!p.allFinite()) throw bad("a non-finite map point");
+    resolution = g.resolution;
+    max_distance_ = g.max_distance;
+    origin_ = Vec(g.origin_x, g.origin_y);
+    width_ = g.width;
+    height_ = g.height;
+    points_ = std::move(points);
+    cells_ = std::move(cells);
+  }
+
   Nearest nearest(const Vec& q) const {
     Nearest out;
     const float fi = std::floor((q.x() - origin_.x()) / resolution);

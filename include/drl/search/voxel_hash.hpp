@@ -23,6 +23,7 @@
 // drl/search/dynamic_brushfire.hpp runs over the voxels whose nearest point changes only.
 
 #include <Eigen/Core>
+#include <array>
 #include <cmath>
 #include <cstdint>
 #include <limits>
@@ -162,6 +163,67 @@ class VoxelHash3 {
     const std::int32_t k =
         cells_[static_cast<std::size_t>(block) * kBlockVoxels + static_cast<std::size_t>(local)];
     return storedNearest(points_, k, q, max_distance_);
+  }
+
+  /// What build() computed besides the cells, for a cache file (drl/pipeline/map_cache.hpp).
+  struct Geometry {
+    float resolution = 0.0f, max_distance = 0.0f;
+  };
+  using BlockCoordinates = std::array<std::int32_t, 3>;
+  Geometry geometry() const { return {resolution, max_distance_}; }
+  /// Block coordinates in allocation order; block b's voxels are cells()[b * 512, (b + 1) * 512).
+  std::vector<BlockCoordinates> blockCoordinates() const {
+    std::vector<BlockCoordinates> out;
+    out.reserve(block_keys_.size());
+    for (const BlockCoord& b : block_keys_) out.push_back({b.x, b.y, b.z});
+    return out;
+  }
+  /// Per voxel the index of its nearest map point, or -1.
+  const std::vector<std::int32_t>& cells() const { return cells_; }
+
+  /// The hash as build(points, g.max_distance) made it, from a cache: O(voxels) to check and
+  /// O(blocks) to re-hash, no nearest-neighbour queries. Throws drl::Error when the parts do
+  /// not fit together (a damaged cache), the hash then left empty.
+  void restore(std::vector<Vec> points, const Geometry& g,
+               const std::vector<BlockCoordinates>& blocks, std::vector<std::int32_t> cells) {
+    points_.clear();
+    cells_.clear();
+    blocks_.clear();
+    block_keys_.clear();
+    revision_ = detail::nextSearchRevision();
+    const auto bad = [](const std::string& what) {
+      return Error("voxel hash: cannot restore: " + what);
+    };
+    if (!(g.resolution > 0.0f && std::isfinite(g.resolution) && g.max_distance >= 0.0f &&
+          std::isfinite(g.max_distance)))
+      throw bad("non-finite or non-positive geometry");
+    if (cells.size() != blocks.size() * static_cast<std::size_t>(kBlockVoxels))
+      throw bad(std::to_string(cells.size()) + " voxels for " + std::to_string(blocks.size()) +
+                " blocks");
+    const auto n = static_cast<std::int32_t>(points.size());
+    for (const std::int32_t k : cells)
+      if (k < -1 || k >= n) throw bad("a voxel names map point " + std::to_string(k));
+    for (const Vec& p : points)
+      if (!p.allFinite()) throw bad("a non-finite map point");
+    constexpr std::int32_t kLimit = detail::VoxelKey::kLimit;
+    blocks_.reserve(blocks.size());
+    block_keys_.reserve(blocks.size());
+    for (const BlockCoordinates& b : blocks) {
+      for (const std::int32_t c : b)
+        if (c < -kLimit || c >= kLimit) throw bad("a block beyond the voxel key range");
+      const auto next = static_cast<std::int32_t>(block_keys_.size());
+      if (blocks_.insert(packBlock(b[0], b[1], b[2]), next) != next) {
+        blocks_.clear();
+        block_keys_.clear();
+        throw bad("a block listed twice");
+      }
+      block_keys_.push_back({b[0], b[1], b[2]});
+    }
+    resolution = g.resolution;
+    max_distance_ = g.max_distance;
+    inv_resolution_ = 1.0f / resolution;
+    points_ = std::move(points);
+    cells_ = std::move(cells);
   }
 
   std::size_t blockCount() const { return blocks_.size(); }

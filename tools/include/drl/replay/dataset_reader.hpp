@@ -2,6 +2,7 @@
 // Reader of drl datasets (format version 1, docs/dataset_format.md): the manifest, then every
 // file it lists, each checked against the count the manifest gives.
 
+#include <algorithm>
 #include <cstdint>
 #include <filesystem>
 #include <set>
@@ -183,9 +184,15 @@ inline std::filesystem::path entryPath(const TextFile& manifest, const std::file
 
 }  // namespace dataset_detail
 
-/// Reads a dataset directory. Throws drl::Error naming the file and line on a missing,
-/// truncated or malformed file.
-inline Dataset readDataset(const std::string& directory) {
+/// What of a dataset to read: a replay of one laser need not parse (and hold) the others.
+struct DatasetSelection {
+  std::vector<std::string> scan_topics;  // the laser topics to read; empty = every one
+};
+
+/// Reads a dataset directory (the scan topics `selection` names, or all). Throws drl::Error
+/// naming the file and line on a missing, truncated or malformed file, and naming the topics
+/// the dataset has when a selected one is not among them.
+inline Dataset readDataset(const std::string& directory, const DatasetSelection& selection = {}) {
   namespace fs = std::filesystem;
   namespace d = dataset_detail;
   const fs::path dir(directory);
@@ -278,7 +285,19 @@ inline Dataset readDataset(const std::string& directory) {
     }
   }
 
-  for (const auto& e : scan_entries) ds.scans[e.topic] = d::readScans(e.file, e.count);
+  for (const std::string& wanted : selection.scan_topics) {
+    const auto is = [&](const Entry& e) { return e.topic == wanted; };
+    if (std::find_if(scan_entries.begin(), scan_entries.end(), is) != scan_entries.end()) continue;
+    std::string have;
+    for (const Entry& e : scan_entries) have += (have.empty() ? "" : ", ") + e.topic;
+    throw Error("dataset '" + directory + "' has no scan topic '" + wanted + "' (it has " +
+                (have.empty() ? std::string("none") : have) + ")");
+  }
+  for (const auto& e : scan_entries) {
+    const auto& wanted = selection.scan_topics;
+    if (wanted.empty() || std::find(wanted.begin(), wanted.end(), e.topic) != wanted.end())
+      ds.scans[e.topic] = d::readScans(e.file, e.count);
+  }
   for (const auto& e : cloud_entries) ds.clouds[e.topic] = d::readCloudIndex(e.file, e.count);
   for (const auto& e : odometry_entries) ds.odometry[e.topic] = d::readOdometry(e.file, e.count);
   if (have_transforms) ds.transforms = d::readTransforms(transforms_file, transforms_count);

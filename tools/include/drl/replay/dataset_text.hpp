@@ -9,9 +9,9 @@
 #include <charconv>
 #include <cmath>
 #include <cstddef>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
-#include <sstream>
 #include <string>
 #include <string_view>
 #include <system_error>
@@ -25,27 +25,40 @@ namespace drl::dataset_detail {
 
 inline bool isBlank(char c) { return c == ' ' || c == '\t' || c == '\r'; }
 
-/// One text file of a dataset, read whole, handed out line by line with line numbers so every
-/// error can name the file and the line.
+/// One text file of a dataset, handed out line by line with line numbers so every error can
+/// name the file and the line. Read in chunks through a buffer of a few hundred kilobytes, not
+/// whole: holding a recording's 6 MB scan file as text doubled the reader's memory, and
+/// allocating it cost a fifth of drl_localize's start-up on the Jarvis dataset (issue 12).
+/// A line handed out stays valid until the next call.
 class TextFile {
  public:
+  /// Only regular files: a device or a pipe could be read without end.
   explicit TextFile(std::filesystem::path path) : path_(std::move(path)) {
-    std::ifstream in(path_, std::ios::binary);
-    if (!in) throw Error("dataset '" + path_.string() + "': cannot open file");
-    std::ostringstream ss;
-    ss << in.rdbuf();
-    if (in.bad()) throw Error("dataset '" + path_.string() + "': read error");
-    text_ = std::move(ss).str();
+    std::error_code ec;
+    const auto status = std::filesystem::status(path_, ec);
+    if (ec || !std::filesystem::exists(status))
+      throw Error("dataset '" + path_.string() + "': cannot open file");
+    if (!std::filesystem::is_regular_file(status))
+      throw Error("dataset '" + path_.string() + "': not a regular file");
+    in_.open(path_, std::ios::binary);
+    if (!in_) throw Error("dataset '" + path_.string() + "': cannot open file");
+    buffer_.resize(kChunk);
   }
 
   const std::filesystem::path& path() const { return path_; }
 
   /// Next line without its end of line (and without a trailing '\r'); false at end of file.
   bool nextLine(std::string_view& line) {
-    if (pos_ >= text_.size()) return false;
-    const std::size_t end = text_.find('\n', pos_);
-    const std::size_t stop = end == std::string::npos ? text_.size() : end;
-    line = std::string_view(text_).substr(pos_, stop - pos_);
+    std::size_t stop = findNewline();
+    while (stop == std::string::npos && !eof_) {
+      refill();
+      stop = findNewline();
+    }
+    if (stop == std::string::npos) {  // the last line has no end of line
+      if (pos_ >= end_) return false;
+      stop = end_;
+    }
+    line = std::string_view(buffer_.data() + pos_, stop - pos_);
     if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
     pos_ = stop + 1;
     ++line_no_;
@@ -71,9 +84,32 @@ class TextFile {
   }
 
  private:
+  static constexpr std::size_t kChunk = std::size_t{256} << 10;
+
+  std::size_t findNewline() const {
+    const void* hit = pos_ < end_ ? std::memchr(buffer_.data() + pos_, '\n', end_ - pos_) : nullptr;
+    return hit ? static_cast<std::size_t>(static_cast<const char*>(hit) - buffer_.data())
+               : std::string::npos;
+  }
+  /// Moves the unread tail to the front and reads the next chunk behind it (the buffer grows
+  /// only for a line longer than it).
+  void refill() {
+    const std::size_t tail = end_ - pos_;
+    std::memmove(buffer_.data(), buffer_.data() + pos_, tail);
+    pos_ = 0;
+    end_ = tail;
+    if (buffer_.size() - end_ < kChunk / 2) buffer_.resize(buffer_.size() * 2);
+    in_.read(buffer_.data() + end_, static_cast<std::streamsize>(buffer_.size() - end_));
+    end_ += static_cast<std::size_t>(in_.gcount());
+    if (in_.bad()) throw Error("dataset '" + path_.string() + "': read error");
+    if (in_.eof()) eof_ = true;
+  }
+
   std::filesystem::path path_;
-  std::string text_;
-  std::size_t pos_ = 0;
+  std::ifstream in_;
+  std::vector<char> buffer_;
+  std::size_t pos_ = 0, end_ = 0;
+  bool eof_ = false;
   std::size_t line_no_ = 0;
 };
 
