@@ -48,7 +48,8 @@ def run(build, dataset, budget_ms, scratch, k):
     subprocess.run([os.path.join(build, "examples/drl_localize"), "--dataset", dataset, "--map",
                     os.path.join(SHARED, "i-108_10mm.yaml"), "--scan-topic", SCAN_TOPIC,
                     "--initial-pose", "14.937 6.079 3.110", "--config", config, "--trajectory",
-                    tum, "--diagnostics", csv_path, "--quiet"], check=True, capture_output=True)
+                    tum, "--diagnostics", csv_path, "--quiet", "--map-cache", "none"], check=True,
+                   capture_output=True)
     rows = list(csv.DictReader(open(csv_path)))
     times = [float(r["total_ms"]) for r in rows]
     points = [int(r["points_filtered"]) for r in rows]

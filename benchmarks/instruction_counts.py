@@ -110,7 +110,8 @@ def main():
                              "--map", os.path.join(SHARED, "jarvis/i-108_10mm.yaml"),
                              "--scan-topic", "/driver_laser_navigation/laser_scan",
                              "--initial-pose", "14.937 6.079 3.110", "--diagnostics", diag,
-                             "--quiet"], os.path.join(scratch, "callgrind.jarvis"))
+                             "--quiet", "--map-cache", "none"],  # the map's preparation counted
+                            os.path.join(scratch, "callgrind.jarvis"))
     report("3 DoF, Jarvis bag, drl_localize (500 points)", rows, total, PLANAR_STAGES, lines(diag))
 
     # 6 DoF: full Kinect frames over the ASL arena map.
@@ -124,7 +125,7 @@ def main():
     diag3 = os.path.join(scratch, "arena.csv")
     rows, total = callgrind([os.path.join(b, "examples/drl_localize_3d"), "--dataset", data,
                              "--map", arena, "--initial-pose", " ".join(initial),
-                             "--diagnostics", diag3, "--quiet"],
+                             "--diagnostics", diag3, "--quiet", "--map-cache", "none"],
                             os.path.join(scratch, "callgrind.arena"))
     report("6 DoF, simulated Kinect 640 x 480 over the ASL arena, drl_localize_3d", rows, total,
            SPATIAL_STAGES, lines(diag3))

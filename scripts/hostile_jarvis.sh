@@ -41,7 +41,7 @@ run() {  # name dataset map start [extra drl_localize arguments]
   [ "$start" = given ] && args+=(--initial-pose "14.937 6.079 3.110")
   local status=0
   "$bin/examples/drl_localize" --dataset "$dataset" --map "$map" \
-    --scan-topic /driver_laser_navigation/laser_scan "${args[@]}" \
+    --scan-topic /driver_laser_navigation/laser_scan --map-cache none "${args[@]}" \
     --trajectory "$out/$name-$start.tum" > "$out/$name-$start.log" 2>&1 || status=$?
   local accepted
   accepted=$(grep -vc '^#' "$out/$name-$start.tum" || true)

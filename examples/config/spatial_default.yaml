@@ -24,6 +24,7 @@ map:
   voxel_size: 0.0               # m, map downsampling; 0 keeps the file's points and normals
   normal_neighbours: 16         # PCA normals when the map file has none
   search_resolution: 0.02       # m, voxel of the precomputed nearest-point hash
+  cache: ""                     # prepared map's cache file: "" = next to the map (MAP.ply.drlcache), none = no cache
 
 tracking:                       # stage 1 (paper section 2.4)
   objective: point_to_plane     # point_to_plane | point_to_point

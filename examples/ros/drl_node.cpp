@@ -234,7 +234,10 @@ class DrlNode {
     odom_frame_ = s.node.odom_frame_id;
     base_frame_ = s.node.base_frame_id;
     pnh_.param("map_file", s.map_file, s.map_file);
+    std::string map_cache;
+    if (pnh_.getParam("map_cache", map_cache)) s.map_cache = map_cache;
     bridge_ = std::make_unique<drl_node::Bridge>(s);
+    logMapCache();
     const bool spatial = bridge_->spatial();
 
     pose_pub_ = nh_.advertise<geometry_msgs::PoseWithCovarianceStamped>("amcl_pose", 2, true);
@@ -327,7 +330,7 @@ class DrlNode {
         "merge_window",        "max_queued_scans",   "tf_broadcast",
         "extra_scan_topics",   "initial_pose_x",     "initial_pose_y",
         "initial_pose_a",      "initial_pose_z",     "initial_pose_roll",
-        "initial_pose_pitch",  "map_publish_period"};
+        "initial_pose_pitch",  "map_publish_period", "map_cache"};
     std::vector<std::string> names;
     if (!ros::param::getParamNames(names)) return;
     const std::string prefix = pnh_.getNamespace() + "/";
@@ -349,8 +352,21 @@ class DrlNode {
       g.cells.assign(m->data.begin(), m->data.end());
       bridge_->setMap(g, "map topic " + map_sub_.getTopic());
       ROS_INFO("drl_node: map of %u x %u cells of %.3f m", g.width, g.height, g.resolution);
+      logMapCache();
     } catch (const std::exception& e) {
       ROS_ERROR("drl_node: map refused: %s", e.what());
+    }
+  }
+
+  /// A damaged or unwritable cache only costs start-up time, but is worth a warning.
+  void logMapCache() const {
+    bool warn = false;
+    const std::string what = bridge_->mapCacheSummary(warn);
+    if (what.empty()) return;
+    if (warn) {
+      ROS_WARN("drl_node: %s", what.c_str());
+    } else {
+      ROS_INFO("drl_node: %s", what.c_str());
     }
   }
 

@@ -74,6 +74,9 @@ Bridge::Bridge(const Settings& s) : impl_(std::make_unique<Impl>()) {
       drl::loadSpatialConfig(YAML::Load(s.parameters_yaml), s.parameters_origin,
                              impl_->spatial_pipeline);
     if (s.lasers > 1) throw drl::Error("~extra_scan_topics: a 6 DoF node takes one cloud topic");
+    if (s.map_cache) impl_->spatial_pipeline.map.cache = *s.map_cache;
+    impl_->spatial_pipeline.map.cache =
+        drl::mapCachePath(impl_->spatial_pipeline.map.cache, s.map_file);
 #ifdef DRL_NODE_HAVE_PCL
     impl_->spatial_core.emplace(drl::loadPointCloudFile(s.map_file), impl_->spatial_pipeline,
                                 impl_->node);
@@ -90,7 +93,20 @@ Bridge::Bridge(const Settings& s) : impl_(std::make_unique<Impl>()) {
     throw drl::Error(
         "global.method 'features' (PCL descriptors) is only available in drl_localize; use "
         "'branch_and_bound' or 'none'");
+  if (s.map_cache) impl_->pipeline.map.cache = *s.map_cache;
+  impl_->pipeline.map.cache = drl::mapCachePath(impl_->pipeline.map.cache, s.map_file);
   if (!s.map_file.empty()) impl_->create(drl::loadOccupancyGrid(s.map_file));
+}
+
+std::string Bridge::mapCacheSummary(bool& warn) const {
+  const drl::MapCacheReport* r = impl_->spatial_core ? &impl_->spatial_core->mapCache()
+                                 : impl_->core       ? &impl_->core->mapCache()
+                                                     : nullptr;
+  warn = r && (r->status == drl::MapCacheStatus::RebuiltCorrupt ||
+               r->status == drl::MapCacheStatus::WriteFailed);
+  if (!r || r->status == drl::MapCacheStatus::MemoryOnly) return "";
+  return std::string("map cache ") + drl::toString(r->status) + ": " + r->path +
+         (r->reason.empty() ? "" : " (" + r->reason + ")");
 }
 
 Bridge::~Bridge() = default;

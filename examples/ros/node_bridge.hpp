@@ -11,6 +11,7 @@
 #include <drl/node/node_config.hpp>  // C++17-clean: plain data
 #include <functional>
 #include <memory>
+#include <optional>
 #include <string>
 #include <utility>
 #include <vector>
@@ -27,6 +28,9 @@ struct Settings {
   /// ~map_file: a map_server yaml (3 DoF, laser scans) or a .pcd / .ply point map (6 DoF,
   /// point clouds); empty: a 3 DoF node waiting for the map topic.
   std::string map_file;
+  /// ~map_cache (overrides map.cache): the prepared map's cache file; "" = next to ~map_file,
+  /// "none" = no cache. Without ~map_file (the map topic) only an explicit path caches.
+  std::optional<std::string> map_cache;
   drl::NodeConfig node;  // frames, transform waiting, queue (drl/node/node_config.hpp)
   std::size_t lasers = 1;
 };
@@ -108,6 +112,9 @@ class Bridge {
   /// The last dropped scan, refused transform or invalid input, in words (empty: none yet).
   const std::string& lastProblem() const;
   std::string globalMethod() const;
+  /// What preparing the map did with its cache, in words ("" without a cache), and whether it
+  /// is worth a warning (a damaged cache or one that could not be written).
+  std::string mapCacheSummary(bool& warn) const;
 
  private:
   struct Impl;

@@ -45,7 +45,8 @@ def test_jarvis_replay_gives_drl_localize_poses(jarvis_dataset, drl_localize, tm
                                                 initial_pose):
     tum = tmp_path / "drl_localize.tum"
     cmd = [drl_localize, "--dataset", str(jarvis_dataset), "--map", str(JARVIS_MAP),
-           "--scan-topic", JARVIS_SCAN_TOPIC, "--trajectory", str(tum), "--quiet"]
+           "--scan-topic", JARVIS_SCAN_TOPIC, "--trajectory", str(tum), "--quiet",
+           "--map-cache", "none"]  # never a cache file next to the shared map
     if initial_pose is not None:
         cmd += ["--initial-pose", " ".join(map(str, initial_pose))]
     subprocess.run(cmd, check=True, capture_output=True)
@@ -98,7 +99,8 @@ def test_example_script_writes_drl_localize_trajectory(jarvis_dataset, drl_local
     pose = " ".join(map(str, JARVIS_INITIAL_POSE))
     subprocess.run([drl_localize, "--dataset", str(jarvis_dataset), "--map", str(JARVIS_MAP),
                     "--scan-topic", JARVIS_SCAN_TOPIC, "--initial-pose", pose,
-                    "--trajectory", str(theirs), "--quiet"], check=True, capture_output=True)
+                    "--trajectory", str(theirs), "--quiet", "--map-cache", "none"], check=True,
+                   capture_output=True)
     out = subprocess.run([sys.executable, str(SOURCE_DIR / "examples/python/replay_dataset.py"),
                           str(jarvis_dataset), str(JARVIS_MAP), "--scan-topic", JARVIS_SCAN_TOPIC,
                           "--initial-pose", *pose.split(), "--trajectory", str(ours)],

@@ -167,7 +167,7 @@ def play_through_node(graph, name, command, topics, subs, play, before_play=None
     return summary[-1] if summary else "(no summary line)"
 
 
-def run_node(graph, name, node, map_file, initial_pose, rospy, msgs):
+def run_node(graph, name, node, map_file, map_cache, initial_pose, rospy, msgs):
     """One node run over the whole bag; returns (poses [(stamp, x, y, yaw)], map->odom stamps,
     the node's summary line)."""
     poses, map_to_odom = [], []
@@ -195,7 +195,8 @@ def run_node(graph, name, node, map_file, initial_pose, rospy, msgs):
                              queue_size=10000)]
     try:
         summary = play_through_node(
-            graph, name, [node, "scan:=" + SCAN_TOPIC, "_map_file:=" + map_file],
+            graph, name, [node, "scan:=" + SCAN_TOPIC, "_map_file:=" + map_file,
+                          "_map_cache:=" + map_cache],
             [SCAN_TOPIC, "/tf", "/initialpose"], subs,
             ["-d", "2", "-r", RATE, os.environ["DRL_TEST_BAG"], "--topics", "/tf", SCAN_TOPIC],
             send_initial_pose)
@@ -247,10 +248,15 @@ def main():
     subprocess.run([sys.executable, os.path.join(source, "tools/rosbag_to_dataset"), bag, dataset],
                    check=True, capture_output=True)
     references = {}
+    # The prepared map's cache, in the scratch directory (not next to the shared map): the
+    # first drl_localize run writes it, the second one and both nodes load it.
+    map_cache = os.path.join(scratch, "jarvis.drlcache")
+    if os.path.exists(map_cache):
+        os.remove(map_cache)
     for label, pose in (("initial pose", INITIAL_POSE), ("global start", None)):
         tum = os.path.join(scratch, label.replace(" ", "_") + ".tum")
         cmd = [localize, "--dataset", dataset, "--map", map_file, "--scan-topic", SCAN_TOPIC,
-               "--trajectory", tum, "--quiet"]
+               "--trajectory", tum, "--quiet", "--map-cache", map_cache]
         if pose:
             cmd += ["--initial-pose", " ".join(map(str, pose))]
         subprocess.run(cmd, check=True, capture_output=True)
@@ -266,8 +272,10 @@ def main():
         rospy.init_node("drl_ros_graph_test", anonymous=True, disable_signals=True)
         for label, pose in (("initial pose", INITIAL_POSE), ("global start", None)):
             name = "drl_node_" + label.replace(" ", "_")
-            poses, map_to_odom, summary = run_node(graph, name, node, map_file, pose, rospy, msgs)
+            poses, map_to_odom, summary = run_node(graph, name, node, map_file, map_cache, pose,
+                                                   rospy, msgs)
             print(label + ": " + summary)
+            assert "map cache loaded" in graph.log(name), "drl_node did not load the map cache"
             compare(label, poses, map_to_odom, references[label])
             latency = re.search(r"median ([0-9.]+) ms, p95 ([0-9.]+) ms", summary)
             assert latency, "no latency in the summary"

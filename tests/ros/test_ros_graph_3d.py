@@ -143,8 +143,14 @@ def main():
             initial = tuple(map(float, line.split()[1:7]))
     assert initial, "simulation.txt has no initial_pose"
     reference_tum = os.path.join(scratch, "reference.tum")
+    # The prepared map's cache, in the scratch directory (not next to the shared map):
+    # drl_localize_3d writes it, the first node loads it.
+    map_cache = os.path.join(scratch, "arena.drlcache")
+    if os.path.exists(map_cache):
+        os.remove(map_cache)
     subprocess.run([localize, "--dataset", dataset, "--map", map_file, "--initial-pose",
-                    " ".join("%r" % v for v in initial), "--trajectory", reference_tum, "--quiet"],
+                    " ".join("%r" % v for v in initial), "--trajectory", reference_tum, "--quiet",
+                    "--map-cache", map_cache],
                    check=True, capture_output=True)
     reference = read_tum(reference_tum)
     bag_path = os.path.join(scratch, "depth.bag")
@@ -164,8 +170,10 @@ def main():
         rospy.init_node("drl_ros_graph_3d_test", anonymous=True, disable_signals=True)
 
         poses, map_to_odom, maps, summary = run_node(graph, "drl_node_3d", node, map_file,
-                                                     initial, [], rospy, msgs)
+                                                     initial, ["_map_cache:=" + map_cache],
+                                                     rospy, msgs)
         print("6 DoF: " + summary)
+        assert "map cache loaded" in graph.log("drl_node_3d"), "drl_node did not load the cache"
         print("6 DoF: drl_node published %d poses, drl_localize_3d wrote %d" %
               (len(poses), len(reference)))
         assert len(reference) >= int(FRAMES) - 1, "drl_localize_3d accepted only %d" % len(reference)
@@ -188,7 +196,8 @@ def main():
         # With a map update on the parameter server: the updated map on map_updated.
         master.setParam("/drl_node/parameters", {"map_update": {"mode": "points-full"}})
         poses, _, maps, summary = run_node(graph, "drl_node_3d_map_update", node, map_file,
-                                           initial, ["_map_publish_period:=0.5"], rospy, msgs)
+                                           initial, ["_map_publish_period:=0.5",
+                                                     "_map_cache:=none"], rospy, msgs)
         print("6 DoF with a map update: " + summary)
         print("6 DoF with a map update: %d poses, %d maps on map_updated (points: %s)" %
               (len(poses), len(maps), [n for _, n in maps]))

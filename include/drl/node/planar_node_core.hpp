@@ -56,7 +56,7 @@ class PlanarNodeCore : public NodeCoreBase {
       : NodeCoreBase(node),
         pipeline_(pipeline),
         assembler_(assemblyConfig(pipeline, node)),
-        localizer_(std::make_unique<RuntimePlanarLocalizer>(map, pipeline)),
+        localizer_(std::make_unique<RuntimePlanarLocalizer>(map, pipeline, &map_cache_)),
         queue_(node.max_queued_scans),
         others_(lasers > 0 ? lasers - 1 : 0, RecentScans(node.kept_other_scans)),
         other_choice_(others_.size(), nullptr) {
@@ -66,7 +66,7 @@ class PlanarNodeCore : public NodeCoreBase {
   /// A new map (e.g. a latched /map message): the pipeline is rebuilt for it, the pose kept.
   void setMap(const OccupancyGrid& map) {
     const std::optional<Pose3> pose = this->pose();
-    auto next = std::make_unique<RuntimePlanarLocalizer>(map, pipeline_);
+    auto next = std::make_unique<RuntimePlanarLocalizer>(map, pipeline_, &map_cache_);
     localizer_ = std::move(next);
     if (pose && last_stamp_) localizer_->visit([&](auto& l) { l.setPose(*pose, *last_stamp_); });
   }
@@ -145,6 +145,8 @@ class PlanarNodeCore : public NodeCoreBase {
   }
   std::size_t queued() const { return queue_.size(); }
   RuntimePlanarLocalizer& localizer() { return *localizer_; }
+  /// What preparing the current map did with its cache (pipeline.map.cache).
+  const MapCacheReport& mapCache() const { return map_cache_; }
 
  private:
   struct Queued {
@@ -207,6 +209,7 @@ class PlanarNodeCore : public NodeCoreBase {
 
   PlanarPipelineConfig pipeline_;
   ScanAssembler assembler_;
+  MapCacheReport map_cache_;
   std::unique_ptr<RuntimePlanarLocalizer> localizer_;
   InputQueue<Queued> queue_;
   std::vector<RecentScans> others_;

@@ -50,12 +50,15 @@ class SpatialNodeCore : public NodeCoreBase {
   SpatialNodeCore(const PointCloud& map, const SpatialPipelineConfig& pipeline,
                   const NodeConfig& node)
       : NodeCoreBase(node),
-        localizer_(makeConfiguredSpatialLocalizer(map, checked(pipeline))),
+        localizer_(makeConfiguredSpatialLocalizer(map, checked(pipeline), &map_cache_)),
         queue_(node.max_queued_scans) {}
 
   /// A cloud measured at `stamp` in frame `frame_id` (points in that frame), copied into the
   /// node's reused buffers: no allocation once the largest cloud has been seen. Non-finite
   /// points (the holes of an organized depth cloud) are left out, as rosbag_to_dataset does.
+  /// What preparing the map did with its cache (pipeline.map.cache).
+  const MapCacheReport& mapCache() const { return map_cache_; }
+
   void addCloud(double stamp, const std::string& frame_id, std::span<const Eigen::Vector3f> points,
                 double arrival) {
     if (!std::isfinite(stamp)) {
@@ -145,6 +148,7 @@ class SpatialNodeCore : public NodeCoreBase {
     queue_.pop();
   }
 
+  MapCacheReport map_cache_;  // before localizer_: filled while it is made
   ConfiguredSpatialLocalizer localizer_;
   InputQueue<Queued> queue_;
   UpdateReport report_;

@@ -64,15 +64,18 @@ class RuntimePlanarLocalizer {
   using WithoutGlobal = ConfiguredPlanarLocalizer<NoStage>;
   using WithBranchAndBound = ConfiguredPlanarLocalizer<BranchAndBound2D>;
 
-  RuntimePlanarLocalizer(const OccupancyGrid& grid, const PlanarPipelineConfig& c) {
+  /// With c.map.cache a path the prepared map is cached there; `cache_report` gets the outcome.
+  RuntimePlanarLocalizer(const OccupancyGrid& grid, const PlanarPipelineConfig& c,
+                         MapCacheReport* cache_report = nullptr) {
     switch (c.global.method) {
       case PlanarGlobalMethod::None:
-        localizer_ =
-            std::make_unique<WithoutGlobal>(makeConfiguredPlanarLocalizer<NoStage>(grid, c));
+        localizer_ = std::make_unique<WithoutGlobal>(
+            makeConfiguredPlanarLocalizer<NoStage>(grid, c, NoStage{}, cache_report));
         return;
       case PlanarGlobalMethod::BranchAndBound:
-        localizer_ = std::make_unique<WithBranchAndBound>(
-            makeConfiguredPlanarLocalizer<BranchAndBound2D>(grid, c));
+        localizer_ =
+            std::make_unique<WithBranchAndBound>(makeConfiguredPlanarLocalizer<BranchAndBound2D>(
+                grid, c, makePlanarGlobal<BranchAndBound2D>(c), cache_report));
         return;
       case PlanarGlobalMethod::Features:
         break;

@@ -53,10 +53,10 @@ DRL_READY_MADE_TEMPLATE drl::UpdateReport drl::ReadyPlanarGlobalLocalizer::updat
 DRL_READY_MADE_TEMPLATE drl::UpdateReport drl::ReadySpatialLocalizer::update<drl::PointCloud>(
     const drl::PointCloud&, const drl::Pose3&, double);
 DRL_READY_MADE_TEMPLATE drl::PlanarMap<drl::LookupGrid2> drl::makePlanarMap<drl::LookupGrid2>(
-    const drl::OccupancyGrid&, const drl::PlanarPipelineConfig&);
+    const drl::OccupancyGrid&, const drl::PlanarPipelineConfig&, drl::MapCacheReport*);
 DRL_READY_MADE_TEMPLATE drl::SpatialMap<drl::VoxelHash3>
 drl::makeSpatialMap<drl::VoxelHash3, drl::PointCloud>(const drl::PointCloud&,
                                                       const drl::SpatialPipelineConfig&,
-                                                      const Eigen::Vector3d&);
+                                                      const Eigen::Vector3d&, drl::MapCacheReport*);
 
 #undef DRL_READY_MADE_TEMPLATE
