@@ -16,6 +16,7 @@
   <arg name="scan" default="scan" doc="the laser's topic"/>
   <arg name="cloud" default="cloud" doc="the PointCloud2 topic (with a .pcd / .ply map)"/>
   <arg name="map_publish_period" default="1.0" doc="s between updated maps on map_updated"/>
+  <arg name="map_cache" default="" doc="the prepared map's cache file ('' = next to map_file, none = off)"/>
   <arg name="global_frame_id" default="map"/>
   <arg name="odom_frame_id" default="odom"/>
   <arg name="base_frame_id" default="base_footprint"/>
@@ -35,6 +36,7 @@
     <param name="base_frame_id" value="$(arg base_frame_id)"/>
     <param name="transform_tolerance" value="$(arg transform_tolerance)"/>
     <param name="map_publish_period" value="$(arg map_publish_period)"/>
+    <param name="map_cache" value="$(arg map_cache)" if="$(eval map_cache != '')"/>
     <group if="$(arg use_initial_pose)">
       <param name="initial_pose_x" value="$(arg initial_pose_x)"/>
       <param name="initial_pose_y" value="$(arg initial_pose_y)"/>
