@@ -197,6 +197,9 @@ TEST_CASE("cache file: sections read back as written, damage, other keys and lie
 TEST_CASE("planar map cache: created, then loaded as the same map, stale and corrupt rebuilt") {
   const drl::OccupancyGrid grid = drl::sim::makeSyntheticRoom(0.05);
   drl::PlanarPipelineConfig cfg;
+  // A lookup grid as coarse as the map (instead of 1 cm): each section builds it three or four
+  // times, 25 times fewer cells keeps that cheap under the sanitizers.
+  cfg.map.lookup_resolution = 0.05f;
   const auto dir = drl::test::scratchDir("map_cache_planar");
   const std::string path = (dir / "room.drlcache").string();
   std::filesystem::remove(path);
@@ -230,10 +233,10 @@ TEST_CASE("planar map cache: created, then loaded as the same map, stale and cor
 
   SECTION("another parameter makes the cache stale") {
     drl::PlanarPipelineConfig finer = cfg;
-    finer.map.lookup_resolution = 0.02f;
+    finer.map.lookup_resolution = 0.04f;
     const auto rebuilt = planarMap(grid, finer, report);
     CHECK(report.status == MapCacheStatus::RebuiltStale);
-    CHECK(rebuilt.search.geometry().resolution == 0.02f);
+    CHECK(rebuilt.search.geometry().resolution == 0.04f);
     planarMap(grid, finer, report);
     CHECK(report.status == MapCacheStatus::Loaded);
   }

@@ -141,6 +141,14 @@ TEST_CASE("bad map files give errors naming the file") {
             "0.65\nfree_thresh: 0.2\n");
   CHECK_THROWS_WITH(drl::loadOccupancyGrid((dir / "trunc.yaml").string()),
                     Contains("trunc.pgm") && Contains("truncated"));
+  // A header claiming 60000 x 60000 pixels in a 20-byte file is refused before 3.6 GB are
+  // reserved for the pixels (it took 10 GB and a minute).
+  writeFile(dir / "huge.pgm", "P5\n60000 60000\n255\nabc");
+  writeFile(dir / "huge.yaml",
+            "image: huge.pgm\nresolution: 0.1\norigin: [0, 0, 0]\noccupied_thresh: "
+            "0.65\nfree_thresh: 0.2\n");
+  CHECK_THROWS_WITH(drl::loadOccupancyGrid((dir / "huge.yaml").string()),
+                    Contains("huge.pgm") && Contains("60000 x 60000") && Contains("holds only 4"));
   writeFile(dir / "notpgm.pgm", "GIF89a....");
   writeFile(dir / "notpgm.yaml",
             "image: notpgm.pgm\nresolution: 0.1\norigin: [0, 0, 0]\noccupied_thresh: "

@@ -386,10 +386,10 @@ TEST_CASE("feature global: the map feature cache") {
         f.write(&c, 1);
       } else if (how == 2) {  // not a cache at all
         std::ofstream(path, std::ios::trunc) << "hello";
-      } else {  // a header claiming an absurd number of keypoints
+      } else {  // a section claiming an absurd number of keypoints (the first one's count)
         std::fstream f(path, std::ios::in | std::ios::out | std::ios::binary);
         const std::uint64_t huge = 1ull << 60;
-        f.seekp(static_cast<std::streamoff>(offsetof(drl::feature_detail::CacheHeader, keypoints)));
+        f.seekp(static_cast<std::streamoff>(sizeof(drl::cache_detail::Header)));
         f.write(reinterpret_cast<const char*>(&huge), sizeof huge);
       }
     };

@@ -90,8 +90,9 @@ class FeatureGlobalEstimator {
 
   // Immutable once built: copies of the estimator share it.
   struct MapState {
-    feature_detail::CacheKey key;  // of the cache file (content of the map)
-    detail::MapKey map;            // O(1) identity of the map, checked by estimate()
+    std::uint64_t key = 0;             // of the cache file (descriptor, parameters, map content)
+    std::uint64_t parameter_hash = 0;  // of the feature parameters alone, checked by estimate()
+    detail::MapKey map;                // O(1) identity of the map, checked by estimate()
     FeatureSet features;
     DescriptorIndex<Descriptor> index;
   };
@@ -101,24 +102,22 @@ class FeatureGlobalEstimator {
     return Map::Vec::RowsAtCompileTime == 2 ? FeatureSpace::Planar : FeatureSpace::Spatial;
   }
 
+  /// The feature parameters' hash: estimate() compares it to see whether prepare() is due.
   template <class Map>
   std::uint64_t parameterHash() const {
-    feature_detail::Fnv1a h;
-    const std::string text =
-        feature_detail::featureParameterText(config.features, Descriptor::kName, spaceOf<Map>());
-    h.bytes(text.data(), text.size());
-    return h.h;
+    CacheHash h;
+    h.text(
+        feature_detail::featureParameterText(config.features, Descriptor::kName, spaceOf<Map>()));
+    return h.digest();
   }
 
   /// The cache file's key: O(map) for the content hash, so only prepare() computes it.
   template <class Map>
-  feature_detail::CacheKey cacheKeyOf(const Map& map) const {
-    feature_detail::CacheKey k;
-    k.descriptor = std::string(Descriptor::kName);
-    k.dimension = Descriptor::kDimension;
-    k.parameter_hash = parameterHash<Map>();
-    k.map = feature_detail::contentKey(map.points, map.hasNormals() ? &map.normals : nullptr);
-    return k;
+  std::uint64_t cacheKeyOf(const Map& map) const {
+    return feature_detail::featureCacheKey(
+        Descriptor::kName, Descriptor::kDimension,
+        feature_detail::featureParameterText(config.features, Descriptor::kName, spaceOf<Map>()),
+        map.points, map.hasNormals() ? &map.normals : nullptr);
   }
 
   template <class Vec>
@@ -178,6 +177,7 @@ void FeatureGlobalEstimator<Descriptor>::prepare(const Map& map) {
   const auto t0 = Clock::now();
   auto state = std::make_shared<MapState>();
   state->key = cacheKeyOf(map);
+  state->parameter_hash = parameterHash<Map>();
   state->map = detail::MapKey::of(map);
   FeatureCacheReport report;
   report.path = config.cache_path;
@@ -186,20 +186,21 @@ void FeatureGlobalEstimator<Descriptor>::prepare(const Map& map) {
     report.status = FeatureCacheStatus::MemoryOnly;
   } else {
     std::string why;
-    switch (feature_detail::readFeatureCache(config.cache_path, state->key, state->features, why)) {
-      case feature_detail::CacheRead::Ok:
+    switch (feature_detail::readFeatureCache(config.cache_path, state->key, Descriptor::kName,
+                                             Descriptor::kDimension, state->features, why)) {
+      case CacheRead::Ok:
         report.status = FeatureCacheStatus::Loaded;
         have = true;
         break;
-      case feature_detail::CacheRead::Missing:
+      case CacheRead::Missing:
         report.status = FeatureCacheStatus::Created;
         break;
-      case feature_detail::CacheRead::Stale:
+      case CacheRead::Stale:
         report.status = FeatureCacheStatus::RecomputedStale;
         report.message =
             "feature cache '" + config.cache_path + "' is stale (" + why + "): recomputed";
         break;
-      case feature_detail::CacheRead::Corrupt:
+      case CacheRead::Corrupt:
         if (config.corrupt_cache == CorruptCachePolicy::Throw) {
           throw Error("feature cache '" + config.cache_path + "' is corrupt (" + why +
                       "): delete it, or set corrupt_cache to recompute");
@@ -271,7 +272,7 @@ std::vector<PoseHypothesis> FeatureGlobalEstimator<Descriptor>::estimate(
   std::vector<PoseHypothesis> out;
   if (map.empty() || source.empty()) return out;
   // O(1) in the map: its revision and samples (detail::MapKey), not its content.
-  if (!state_ || parameterHash<Map>() != state_->key.parameter_hash || !state_->map.matches(map) ||
+  if (!state_ || parameterHash<Map>() != state_->parameter_hash || !state_->map.matches(map) ||
       prepared_cache_path_ != config.cache_path) {
     prepare(map);
   }

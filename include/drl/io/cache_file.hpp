@@ -234,7 +234,6 @@ class CacheWriter {
 class CacheReader {
  public:
   CacheRead open(const std::filesystem::path& path, std::string_view kind, std::uint64_t key) {
-    path_ = path;
     std::error_code ec;
     const auto status = std::filesystem::status(path, ec);
     if (ec || !std::filesystem::exists(status)) return result(CacheRead::Missing, "no cache file");
@@ -327,7 +326,6 @@ class CacheReader {
     return true;
   }
 
-  std::filesystem::path path_;
   std::ifstream in_;
   std::uint64_t remaining_ = 0;
   std::uint64_t expected_hash_ = 0;

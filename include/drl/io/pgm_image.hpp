@@ -3,8 +3,10 @@
 
 #include <cctype>
 #include <cstdint>
+#include <filesystem>
 #include <fstream>
 #include <string>
+#include <system_error>
 #include <vector>
 
 #include "drl/core/error.hpp"
@@ -53,8 +55,14 @@ inline int parsePgmInt(const std::string& token, const std::string& path, const 
 }  // namespace detail
 
 inline GrayImage readPgm(const std::string& path) {
+  // Only regular files: a FIFO or device named as the image could block or never end.
+  std::error_code ec;
+  const auto status = std::filesystem::status(path, ec);
+  if (!ec && std::filesystem::exists(status) && !std::filesystem::is_regular_file(status))
+    throw Error("PGM image '" + path + "' is not a regular file");
+  const auto file_size = std::filesystem::file_size(path, ec);
   std::ifstream in(path, std::ios::binary);
-  if (!in) throw Error("cannot open PGM image '" + path + "'");
+  if (ec || !in) throw Error("cannot open PGM image '" + path + "'");
   std::string magic, tw, th, tm;
   if (!detail::nextPgmToken(in, magic) || (magic != "P5" && magic != "P2")) {
     throw Error("'" + path + "' is not a PGM image (expected P5 or P2 header)");
@@ -72,6 +80,17 @@ inline GrayImage readPgm(const std::string& path) {
   }
   const std::size_t n = static_cast<std::size_t>(img.width) * static_cast<std::size_t>(img.height);
   if (n > (std::size_t{1} << 32)) throw Error("PGM image '" + path + "': image too large");
+  // The pixels must be in the file before memory is reserved for them: a 20-byte file whose
+  // header claims 60000 x 60000 pixels took 10 GB and a minute to reject (issue 11). Binary
+  // pixels take 1 or 2 bytes each, ASCII ones at least a digit and a separator.
+  const auto header_end = in.tellg();
+  const std::uint64_t remaining =
+      header_end < 0 ? 0 : file_size - static_cast<std::uint64_t>(header_end);
+  const std::uint64_t least = magic == "P5" ? 1 + n * (img.max_value > 255 ? 2 : 1) : 2 * n - 1;
+  if (remaining < least)
+    throw Error("PGM image '" + path + "': truncated pixel data (the header claims " +
+                std::to_string(img.width) + " x " + std::to_string(img.height) +
+                " pixels, the file holds only " + std::to_string(remaining) + " bytes after it)");
   img.pixels.resize(n);
   if (magic == "P5") {
     in.get();  // the single whitespace character after the header

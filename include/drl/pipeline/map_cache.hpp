@@ -64,6 +64,12 @@ inline std::string mapCachePath(const std::string& setting, const std::string& m
   return map_file.empty() ? std::string() : map_file + ".drlcache";
 }
 
+/// The cache file the library uses for map.cache `setting`: only a path caches ("" and
+/// "none" keep the map in memory; the programs resolve "" with mapCachePath first).
+inline std::string mapCacheFile(const std::string& setting) {
+  return setting == "none" ? std::string() : setting;
+}
+
 namespace map_cache_detail {
 
 // Bump the version in a kind whenever the structure's build algorithm or layout changes: a

@@ -53,7 +53,7 @@ PlanarMap<Search> makePlanarMap(const OccupancyGrid& grid, const PlanarPipelineC
                                         std::move(search));
   };
   if constexpr (std::is_same_v<Search, LookupGrid2>) {
-    const std::string path = c.map.cache == "none" ? std::string() : c.map.cache;
+    const std::string path = mapCacheFile(c.map.cache);
     return cachedMap<PlanarMap<Search>>(
         path, map_cache_detail::kPlanarLookupGridKind,
         path.empty() ? 0

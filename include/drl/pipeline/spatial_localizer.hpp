@@ -136,7 +136,7 @@ SpatialMap<Search> makeSpatialMap(const C& cloud, const SpatialPipelineConfig& c
   (void)normals;
   const auto prepare = [&] { return prepareSpatialMap<Search>(std::move(m), c, reach); };
   if constexpr (std::is_same_v<Search, VoxelHash3>) {
-    const std::string path = c.map.cache == "none" ? std::string() : c.map.cache;
+    const std::string path = mapCacheFile(c.map.cache);
     return cachedMap<SpatialMap<Search>>(
         path, map_cache_detail::kSpatialVoxelHashKind,
         path.empty() ? 0 : spatialMapCacheKey(m.points, m.normals, origin, c.map, reach), prepare,
