@@ -105,11 +105,17 @@ if(DRL_SANITIZE)
   # instruments it (e.g. std::function in Catch2's main); they are not ours to fix.
   # UBSan's vptr check (dynamic types of polymorphic objects, which drl hardly has) is left out:
   # it costs about 8 % of the compile time under both sanitizers.
+  # UBSan's object-size check is left out too: it looks for accesses outside an object, which
+  # ASan checks on every access anyway, and its checks kept Clang from inlining Eigen's small
+  # expression functions (measured on the 2-core VM: the tests' ctest -j2 533 s with it, 338 s
+  # without; drl_localize_3d's replay test 64 s, 36 s). Alignment, null and every arithmetic
+  # check stay.
   target_compile_options(drl_project_options INTERFACE -fsanitize=address,undefined
-                                                       -fno-sanitize=vptr
+                                                       -fno-sanitize=vptr,object-size
                                                        -fno-omit-frame-pointer -fno-sanitize-recover=all
                                                        $<$<CXX_COMPILER_ID:GNU>:-Wno-maybe-uninitialized>)
-  target_link_options(drl_project_options INTERFACE -fsanitize=address,undefined -fno-sanitize=vptr)
+  target_link_options(drl_project_options INTERFACE -fsanitize=address,undefined
+                      -fno-sanitize=vptr,object-size)
   # Under ASan, Eigen's aligned allocator and the plain malloc of Debian's PCL libraries must
   # agree, since PCL frees blocks drl allocated through Eigen. One setting for every
   # translation unit of an executable (it changes Eigen's inline allocation functions).

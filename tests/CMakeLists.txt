@@ -96,6 +96,7 @@ add_test(NAME drl_layers_catch_back_edge
                  -P ${CMAKE_CURRENT_SOURCE_DIR}/plant_back_edge.cmake)
 add_subdirectory(headers)
 add_subdirectory(compile_fail)
+add_subdirectory(fuzz)
 
 # The installed package must be usable from another project: install into a scratch prefix and
 # configure + build tests/consumer against it.

@@ -183,6 +183,61 @@ TEST_CASE("corrupt point cloud files give clear errors") {
   writeFile(dir / "map.xyz", "1 2 3\n");
   CHECK_THROWS_WITH(drl::loadPointCloudFile((dir / "map.xyz").string()), Contains("extension"));
 }
+
+TEST_CASE("point cloud headers whose counts PCL would trust are refused (found by fuzzing)") {
+  // Each of these crashed or exhausted memory inside PCL's readers before drl's checks
+  // (tests/fuzz/corpus/fuzz_point_cloud_file/regression_*).
+  const auto dir = drl::test::scratchDir("pcl_fuzzed");
+  using Catch::Contains;
+  const std::string pcd_fields = "VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\n";
+  // COUNT 2^62: SIZE x COUNT wrapped to a few bytes, and PCL's binary reader crashed.
+  writeFile(dir / "count.pcd", pcd_fields +
+                                   "COUNT 1 1 4611686018427387904\nWIDTH 2\nHEIGHT 1\n"
+                                   "POINTS 2\nDATA binary\n" +
+                                   std::string(24, '\0'));
+  CHECK_THROWS_WITH(drl::loadPointCloudFile((dir / "count.pcd").string()),
+                    Contains("count.pcd") && Contains("SIZE x COUNT"));
+  // COUNT 2^62 - 1: the product fits, the sum over the fields wrapped (found by fuzz.sh).
+  writeFile(dir / "sum.pcd", pcd_fields +
+                                 "COUNT 1 1 4611686018427387903\nWIDTH 2\nHEIGHT 1\n"
+                                 "POINTS 2\nDATA binary\n" +
+                                 std::string(24, '\0'));
+  CHECK_THROWS_WITH(drl::loadPointCloudFile((dir / "sum.pcd").string()),
+                    Contains("sum.pcd") && Contains("larger than 65536 bytes"));
+  // POINTS 2^62 of 12 bytes: the data size wrapped to 0.
+  writeFile(dir / "points.pcd", pcd_fields +
+                                    "WIDTH 4611686018427387904\nHEIGHT 1\n"
+                                    "POINTS 4611686018427387904\nDATA binary\n" +
+                                    std::string(24, '\0'));
+  CHECK_THROWS_WITH(drl::loadPointCloudFile((dir / "points.pcd").string()),
+                    Contains("points.pcd") && Contains("overflows"));
+  const std::string ply_vertex = "property float x\nproperty float y\nproperty float z\n";
+  // 4 000 000 000 ascii vertices in a 100-byte file: PCL allocated 48 GB.
+  writeFile(dir / "vertices.ply", "ply\nformat ascii 1.0\nelement vertex 4000000000\n" +
+                                      ply_vertex + "end_header\n0 0 0\n");
+  CHECK_THROWS_WITH(drl::loadPointCloudFile((dir / "vertices.ply").string()),
+                    Contains("vertices.ply") && Contains("truncated"));
+  // 2^62 binary vertices: the reader crashed.
+  writeFile(dir / "binary.ply",
+            "ply\nformat binary_little_endian 1.0\nelement vertex 4611686018427387904\n" +
+                ply_vertex + "end_header\n" + std::string(24, '\0'));
+  CHECK_THROWS_WITH(drl::loadPointCloudFile((dir / "binary.ply").string()),
+                    Contains("binary.ply") && Contains("element count"));
+  // A negative count, which PCL read as 2^32 - 5 vertices.
+  writeFile(dir / "negative.ply", "ply\nformat binary_little_endian 1.0\nelement vertex -5\n" +
+                                      ply_vertex + "end_header\n" + std::string(24, '\0'));
+  CHECK_THROWS_WITH(drl::loadPointCloudFile((dir / "negative.ply").string()),
+                    Contains("negative.ply") && Contains("line 3"));
+  // No vertex, but data lines: an empty cloud (PCL's conversion of no points was undefined
+  // behaviour).
+  writeFile(dir / "none.ply", "ply\nformat ascii 1.0\nelement vertex 0\n" + ply_vertex +
+                                  "end_header\nz 0 0\n1 0 0\n");
+  CHECK(drl::loadPointCloudFile((dir / "none.ply").string()).empty());
+  // A file that holds what its header says still loads.
+  writeFile(dir / "two.ply", "ply\nformat ascii 1.0\nelement vertex 2\n" + ply_vertex +
+                                 "end_header\n0 0 0\n1 2 3\n");
+  CHECK(drl::loadPointCloudFile((dir / "two.ply").string()).size() == 2u);
+}
 #endif
 
 }  // namespace test_maps

@@ -1,0 +1,13 @@
+// libFuzzer target: drl's binary cloud frame of a dataset's cloud stream (drl/io/cloud_file.hpp).
+#include "drl/io/cloud_file.hpp"
+#include "fuzz_support.hpp"
+
+extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
+  const std::filesystem::path path = drl::fuzz::scratchDir() / "000000.bin";
+  drl::fuzz::writeFile(path, drl::fuzz::asText(data, size));
+  drl::fuzz::expectOnlyDrlErrors("readCloudFile", [&] {
+    drl::PointCloud cloud;
+    (void)drl::readCloudFile(path.string(), cloud);
+  });
+  return 0;
+}
