@@ -204,6 +204,13 @@ TEST_CASE("point cloud headers whose counts PCL would trust are refused (found b
                                  std::string(24, '\0'));
   CHECK_THROWS_WITH(drl::loadPointCloudFile((dir / "sum.pcd").string()),
                     Contains("sum.pcd") && Contains("larger than 65536 bytes"));
+  // A control byte in the header sent PCL's reader into an allocation larger than memory.
+  writeFile(dir / "byte.pcd", pcd_fields +
+                                  "COUNT 1 1 1\nWIDTH 2\nHEIGHT 1\nVIEWPOINT 0 \x10 0 1 0 0 0\n"
+                                  "POINTS 2\nDATA binary\n" +
+                                  std::string(24, '\0'));
+  CHECK_THROWS_WITH(drl::loadPointCloudFile((dir / "byte.pcd").string()),
+                    Contains("byte.pcd' line 8") && Contains("printable ASCII"));
   // POINTS 2^62 of 12 bytes: the data size wrapped to 0.
   writeFile(dir / "points.pcd", pcd_fields +
                                     "WIDTH 4611686018427387904\nHEIGHT 1\n"

@@ -62,14 +62,15 @@ inline void checkPcdFile(const std::string& path) {
     ++line_number;
     if (!line.empty() && line.back() == '\r') line.pop_back();
     if (line.empty() || line[0] == '#') continue;
-    // PCL splits header lines on spaces, tabs and carriage returns only: a 0x10 byte in
-    // VIEWPOINT (with a 2-byte float field, refused below) sent its reader into an allocation
-    // larger than memory (found by scripts/fuzz.sh).
+    // A PCD header is printable ASCII. PCL splits its lines on spaces, tabs and carriage
+    // returns only: a 0x10 byte in VIEWPOINT (with a 2-byte float field, refused below) sent
+    // its reader into an allocation larger than memory, and bytes >= 0x80 in FIELDS (with a
+    // COUNT of 0) into a use after free (both found by scripts/fuzz.sh).
     for (const char c : line) {
       const auto b = static_cast<unsigned char>(c);
-      if ((b < 0x20 && b != '\t') || b == 0x7f) {
+      if ((b < 0x20 && b != '\t') || b >= 0x7f) {
         throw Error("point cloud file '" + path + "' line " + std::to_string(line_number) +
-                    ": control character " + std::to_string(b) + " in the PCD header");
+                    ": byte " + std::to_string(b) + " in the PCD header (printable ASCII only)");
       }
     }
     std::istringstream ss(line);
@@ -142,6 +143,14 @@ inline void checkPcdFile(const std::string& path) {
                   "' (F is 4 or 8 bytes, I and U 1, 2, 4 or 8)");
     }
     const std::size_t count = header.count("COUNT") ? toCount(header["COUNT"][f], "COUNT") : 1;
+    if (count == 0) {
+      throw Error("point cloud file '" + path + "': COUNT 0 for field '" + header["FIELDS"][f] +
+                  "'");
+    }
+    if (std::find(header["FIELDS"].begin(), header["FIELDS"].begin() + static_cast<long>(f),
+                  header["FIELDS"][f]) != header["FIELDS"].begin() + static_cast<long>(f)) {
+      throw Error("point cloud file '" + path + "': field '" + header["FIELDS"][f] + "' twice");
+    }
     // Each term is bounded before the sum (a COUNT of 2^62 - 1 passed the product and wrapped
     // the sum; found by scripts/fuzz.sh). 64 KiB a point is far beyond any PCL point type
     // (a VFH descriptor is 1.2 KiB), and PCL keeps offsets in 32-bit integers.
