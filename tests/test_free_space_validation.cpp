@@ -8,7 +8,9 @@
 #include <drl/search/spatial_map.hpp>
 #include <drl/search/voxel_hash.hpp>
 #include <drl/validation/euclidean_validator.hpp>
+#include <drl/validation/grid_map_sanity.hpp>
 #include <random>
+#include <string>
 
 #include "planar_scene.hpp"
 
@@ -191,10 +193,23 @@ TEST_CASE("no confident wrong pose: inverted, all-occupied and foreign maps, a m
                      drl::yawOf(truthAt(0.0)));
   const std::optional<drl::Pose2> starts[] = {std::nullopt, truthAt(0.0), wrong_start};
   const char* start_names[] = {"from the global stage", "given", "given 0.5 m wrong"};
+  // The inverted and the all-occupied map are refused when the localizer is made (the map
+  // check, drl/validation/grid_map_sanity.hpp); with that check off, the run-time validation
+  // must still reject every wrong pose.
+  drl::PlanarPipelineConfig unchecked = untimedConfig();
+  unchecked.map.max_occupied_fraction = 1.0;
   for (const Setup& s : setups) {
+    INFO(s.name);
+    const bool dense = std::string(s.name) != "map of another building";
+    if (dense) {
+      CHECK_THROWS_WITH(drl::makePlanarLocalizer<GlobalLocalizer>(s.map, untimedConfig()),
+                        Catch::Contains("map.max_occupied_fraction"));
+    } else {
+      CHECK_NOTHROW(drl::makePlanarLocalizer<GlobalLocalizer>(s.map, untimedConfig()));
+    }
     for (int i = 0; i < 3; ++i) {
-      INFO(s.name << ", initial pose " << start_names[i]);
-      const RunCounts n = run(s.map, s.mirrored, starts[i]);
+      INFO("initial pose " << start_names[i]);
+      const RunCounts n = run(s.map, s.mirrored, starts[i], unchecked);
       CHECK(n.wrong_accepted == 0);
     }
   }
@@ -210,6 +225,40 @@ TEST_CASE("no confident wrong pose: inverted, all-occupied and foreign maps, a m
     INFO("mirrored laser, static world, initial pose " << start_names[i]);
     CHECK(run(room, true, starts[i], staticWorldConfig()).wrong_accepted == 0);
   }
+}
+
+TEST_CASE("grid maps localization cannot trust are refused at load time") {
+  using Catch::Contains;
+  const drl::OccupancyGrid room = drl::test::rasterize(drl::test::roomSegments(), 0.02);
+  const drl::GridMapCensus census = drl::censusOf(room);
+  INFO("room: " << census.occupied << " occupied, " << census.free << " free, " << census.other
+                << " other cells");
+  REQUIRE(census.free > census.occupied);
+  CHECK_NOTHROW(drl::requireSaneGridMap(room, 0.5));
+  // Inverted: the walls free, the rest occupied.
+  CHECK_THROWS_WITH(
+      drl::requireSaneGridMap(inverted(room), 0.5),
+      Contains("known cells") && Contains("are occupied, more than") && Contains("negate"));
+  CHECK_THROWS_WITH(
+      drl::requireSaneGridMap(allOccupied(room), 0.5),
+      Contains("every one of its " + std::to_string(room.cells.size()) + " cells is occupied"));
+  // The threshold is the fraction of the known cells: just above and just below the room's own.
+  const double fraction =
+      static_cast<double>(census.occupied) / static_cast<double>(census.occupied + census.free);
+  CHECK_NOTHROW(drl::requireSaneGridMap(room, fraction * 1.01));
+  CHECK_THROWS(drl::requireSaneGridMap(room, fraction * 0.99));
+  // 1 is off, even for an all-occupied map.
+  CHECK_NOTHROW(drl::requireSaneGridMap(allOccupied(room), 1.0));
+  // Walls and unknown space only (a plan, or the first scan of a SLAM run): nothing to judge.
+  drl::OccupancyGrid walls = room;
+  for (auto& c : walls.cells)
+    if (c == drl::OccupancyGrid::kFree) c = drl::OccupancyGrid::kUnknown;
+  CHECK_NOTHROW(drl::requireSaneGridMap(walls, 0.5));
+  // The parameter file's key, checked for its range.
+  drl::PlanarPipelineConfig c;
+  c.map.max_occupied_fraction = 0.5;
+  CHECK_THROWS_WITH(drl::makePlanarLocalizer<GlobalLocalizer>(inverted(room), c),
+                    Contains("map.max_occupied_fraction = 0.5:"));
 }
 
 TEST_CASE("free-space check in 6 DoF: a filled voxel map and a shifted pose are seen") {

@@ -24,6 +24,7 @@ preprocessing:                  # sensor cloud (paper section 2.2)
 map:
   normal_radius: 0.05           # m, PCA neighbourhood of the grid map's line normals
   lookup_resolution: 0.01       # m, cell of the precomputed nearest-neighbour grid
+  max_occupied_fraction: 0.5    # refuse a map with more occupied than this of its known cells (inverted?); 1 = off
   cache: ""                     # prepared map's cache file: "" = next to the map (MAP.yaml.drlcache), none = no cache
 
 tracking:                       # stage 1 (paper section 2.4)

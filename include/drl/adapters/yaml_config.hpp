@@ -32,6 +32,7 @@ inline void readPlanarSections(YamlSection& top, PlanarPipelineConfig& config) {
   auto m = top.section("map");
   m.field("normal_radius", config.map.normal_radius)
       .field("lookup_resolution", config.map.lookup_resolution)
+      .field("max_occupied_fraction", config.map.max_occupied_fraction)
       .field("cache", config.map.cache);
   m.checkNoUnknownKeys();
 
@@ -82,6 +83,8 @@ inline void checkPlanarValues(const YamlSection& top, const PlanarPipelineConfig
   top.require(config.preprocessing.voxel_size > 0.0f, "preprocessing.voxel_size must be positive");
   top.validated([&] { config.localizer.time_budget.validate(); });
   top.require(config.map.lookup_resolution > 0.0f, "map.lookup_resolution must be positive");
+  top.require(config.map.max_occupied_fraction >= 0.0 && config.map.max_occupied_fraction <= 1.0,
+              "map.max_occupied_fraction must be within [0, 1]");
   const BranchAndBoundConfig& bc = config.global.branch_and_bound;
   top.require(bc.grid.resolution > 0.0f, "global.branch_and_bound.resolution must be positive");
   top.require(bc.levels >= 1 && bc.levels <= 16,

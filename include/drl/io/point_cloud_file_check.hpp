@@ -2,7 +2,8 @@
 // Checks of PCD and PLY map files before PCL reads them (drl/adapters/pcl_io.hpp). PCL's
 // readers trust their headers: a PCD COUNT of 2^62 wraps the size of a point to a few bytes
 // and crashes the binary reader, and a PLY "element vertex" count of 4 000 000 000 in a
-// 200-byte file makes the reader allocate 48 GB (both found by tests/fuzz). Every count here
+// 100-byte file makes the reader allocate 48 GB (both reproduced in tests/fuzz's harness;
+// docs/reliability.md lists what the fuzzers found). Every count here
 // is bounded, multiplied without overflow and compared with the bytes (binary) or lines
 // (ascii) the file really holds; a failure names the file and the header line. No PCL needed.
 
@@ -126,7 +127,7 @@ inline void checkPcdFile(const std::string& path) {
   const std::size_t points = toCount(header["POINTS"][0], "POINTS");
   // Sizes are products of the header's numbers: each one is bounded before it is multiplied,
   // since PCL computes the same products unchecked (a COUNT of 2^62 wrapped the size of a
-  // point to a few bytes, passed, and crashed PCL's binary reader; found by fuzz_point_cloud_file).
+  // point to a few bytes, passed, and crashed PCL's binary reader).
   const auto product = [&](std::size_t a, std::size_t b, const char* what) {
     return point_cloud_file_detail::checkedProduct(a, b, path, what);
   };

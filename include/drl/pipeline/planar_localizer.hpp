@@ -19,6 +19,7 @@
 #include "drl/registration/icp_2d.hpp"
 #include "drl/search/lookup_grid.hpp"
 #include "drl/search/planar_map.hpp"
+#include "drl/validation/grid_map_sanity.hpp"
 
 namespace drl {
 
@@ -37,10 +38,12 @@ using PlanarLocalizer =
 /// Builds the search map once for every distance any stage or validator will query. With
 /// c.map.cache a path (and the lookup grid as search), the prepared map is loaded from that
 /// cache file when it holds this map, and written to it otherwise (drl/pipeline/map_cache.hpp);
-/// what happened goes to `cache_report` when given.
+/// what happened goes to `cache_report` when given. A grid that fails requireSaneGridMap
+/// (c.map.max_occupied_fraction) is refused with drl::Error.
 template <class Search = LookupGrid2>
 PlanarMap<Search> makePlanarMap(const OccupancyGrid& grid, const PlanarPipelineConfig& c,
                                 MapCacheReport* cache_report = nullptr) {
+  requireSaneGridMap(grid, c.map.max_occupied_fraction);
   const LocalizerConfig& l = c.localizer;
   const float reach =
       std::max({c.tracking.icp.max_correspondence_distance,

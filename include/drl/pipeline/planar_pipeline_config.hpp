@@ -27,6 +27,9 @@ struct PlanarPreprocessConfig {
 struct PlanarMapConfig {
   double normal_radius = 0.05;      // m, PCA neighbourhood for the grid map's line normals
   float lookup_resolution = 0.01f;  // m, cell of the precomputed nearest-neighbour grid
+  /// A map whose occupied cells are more than this fraction of its known cells is refused
+  /// (an inverted map; drl/validation/grid_map_sanity.hpp); 1 = no check.
+  double max_occupied_fraction = 0.5;
   /// The prepared map (normals, lookup grid) is cached in this file (drl/pipeline/map_cache.hpp).
   /// The library caches only at a path; "" and "none" keep it in memory. The programs resolve
   /// it against their map file first (mapCachePath): "" = next to the map, "none" = no cache.
