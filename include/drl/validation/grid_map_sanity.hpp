@@ -6,6 +6,7 @@
 // time, with the reason, before any pose is reported.
 
 #include <cstddef>
+#include <cstdint>
 #include <cstdio>
 #include <string>
 
