@@ -35,6 +35,7 @@
 #include "drl/adapters/yaml_config.hpp"
 #include "drl/adapters/yaml_occupancy_grid.hpp"
 #include "drl/pipeline/map_cache.hpp"
+#include "drl/validation/grid_map_sanity.hpp"
 #include "pcl_parts_loader.hpp"
 #include "program_options.hpp"
 #include "program_report.hpp"
@@ -150,6 +151,15 @@ int runLocalize(int argc, char** argv) {
       throw drl::cli::BadInput("--odometry-only does not update the map");
     drl::cli::requireOutputDirectory(o.save_map);
     const drl::OccupancyGrid grid = o.slam ? drl::OccupancyGrid{} : drl::loadOccupancyGrid(o.map);
+    // Refused here, naming the file, before the dataset is read (the localizer checks again
+    // when it is made, without the name).
+    if (!o.slam) {
+      try {
+        drl::requireSaneGridMap(grid, cfg.map.max_occupied_fraction);
+      } catch (const drl::Error& e) {
+        throw drl::Error("'" + o.map + "': " + e.what());
+      }
+    }
     // Only the lasers to replay are read (all when --scan-topic is not given).
     const drl::Dataset data = drl::readDataset(o.dataset, {o.scan_topics});
     if (o.scan_topics.empty()) {

@@ -75,4 +75,28 @@ TEST_CASE("drl_localize: a trajectory, diagnostics or summary lost to a full dis
   CHECK_THAT(summary.stderr_text, Catch::Contains("standard output"));
 }
 
+TEST_CASE("drl_localize refuses an inverted map before replaying and names the file") {
+  const drl::test::CirclingRoomRun room = drl::test::circlingRoomRun("program_outputs_inverted_map");
+  drl::OccupancyGrid inverted = room.world;
+  for (auto& c : inverted.cells)
+    c = c == drl::OccupancyGrid::kOccupied ? drl::OccupancyGrid::kFree
+                                           : drl::OccupancyGrid::kOccupied;
+  const std::filesystem::path map = room.dir / "inverted.yaml";
+  drl::writeOccupancyGrid(inverted, map.string());
+  const std::filesystem::path err = room.dir / "inverted_stderr.txt";
+  const std::string exe = std::string(DRL_BINARY_DIR) + "/examples/drl_localize";
+  const std::string command = "'" + exe + "' --dataset '" + (room.dir / "dataset").string() +
+                              "' --map '" + map.string() + "' --initial-pose '" + room.start_pose +
+                              "' --map-cache none > /dev/null 2> '" + err.string() + "'";
+  const int status = std::system(command.c_str());
+  std::ifstream in(err);
+  std::stringstream text;
+  text << in.rdbuf();
+  INFO(command << "\n" << text.str());
+  CHECK((WIFEXITED(status) && WEXITSTATUS(status) == 2));
+  CHECK_THAT(text.str(), Catch::Contains(map.string()) &&
+                             Catch::Contains("map.max_occupied_fraction") &&
+                             Catch::Contains("negate"));
+}
+
 }  // namespace test_program_outputs
