@@ -11,6 +11,10 @@
 
 namespace drl::examples {
 
+/// Which replay writes: the 3 DoF one (x, y, yaw; angular coverage, normals and global-stage
+/// columns) or the 6 DoF one (x, y, z, roll, pitch, yaw).
+enum class Diagnostics { Planar, Spatial };
+
 namespace diagnostics_detail {
 
 /// stamp,status,stage,input_flags,reject_reasons,
@@ -30,30 +34,44 @@ inline void writeRegistration(std::FILE* f, const UpdateReport& r) {
 
 constexpr const char* kHead = "stamp,status,stage,input_flags,reject_reasons,";
 constexpr const char* kMapUpdate = "map_update_ms,map_updated";
+/// The pose covariance's upper triangle (drl/pipeline/covariance.hpp: the base's pose in the
+/// map frame, x y z in metres, roll pitch yaw as rotations about the map's axes in radians):
+/// x, y and yaw for the 3 DoF replay, all six for the 6 DoF one.
+constexpr const char* kAxisNames[6] = {"x", "y", "z", "roll", "pitch", "yaw"};
+constexpr int kPlanarAxes[3] = {0, 1, 5};
+
+template <class Visit>
+void forEachCovarianceEntry(Diagnostics kind, Visit&& visit) {
+  const int n = kind == Diagnostics::Planar ? 3 : 6;
+  for (int a = 0; a < n; ++a)
+    for (int b = a; b < n; ++b) {
+      const int i = kind == Diagnostics::Planar ? kPlanarAxes[a] : a;
+      const int j = kind == Diagnostics::Planar ? kPlanarAxes[b] : b;
+      visit(i, j);
+    }
+}
 constexpr const char* kRegistration =
     "points_in,points_filtered,iterations,termination,correspondences,rmse,inlier_ratio,"
     "inlier_rmse,";
 
 }  // namespace diagnostics_detail
 
-/// Which replay writes: the 3 DoF one (x, y, yaw; angular coverage, normals and global-stage
-/// columns) or the 6 DoF one (x, y, z, roll, pitch, yaw).
-enum class Diagnostics { Planar, Spatial };
-
 inline void writeDiagnosticsHeader(std::FILE* f, Diagnostics kind) {
   using namespace diagnostics_detail;
   const bool planar = kind == Diagnostics::Planar;
-  std::fprintf(
-      f, "%s%s%s%s%s\n", kHead, planar ? "x,y,yaw," : "x,y,z,roll,pitch,yaw,", kRegistration,
-      planar ? "inlier_angular_coverage,outlier_angular_dominance,free_space_violation_ratio,"
-               "free_space_crossing_ratio,correction_translation,"
-               "correction_rotation_deg,assembly_ms,filtering_ms,normals_ms,"
-               "registration_ms,validation_ms,total_ms,update_with_assembly_ms,global_ms,"
-               "global_hypotheses,global_validated,ambiguous,best_over_rival,"
-             : "free_space_violation_ratio,free_space_crossing_ratio,"
-               "correction_translation,correction_rotation_deg,load_ms,filtering_ms,"
-               "registration_ms,validation_ms,global_ms,total_ms,cloud_to_pose_ms,",
-      diagnostics_detail::kMapUpdate);
+  std::fprintf(f, "%s%s%s%s", kHead, planar ? "x,y,yaw," : "x,y,z,roll,pitch,yaw,", kRegistration,
+               planar
+                   ? "inlier_angular_coverage,outlier_angular_dominance,free_space_violation_ratio,"
+                     "free_space_crossing_ratio,correction_translation,"
+                     "correction_rotation_deg,assembly_ms,filtering_ms,normals_ms,"
+                     "registration_ms,validation_ms,total_ms,update_with_assembly_ms,global_ms,"
+                     "global_hypotheses,global_validated,ambiguous,best_over_rival,"
+                   : "free_space_violation_ratio,free_space_crossing_ratio,"
+                     "correction_translation,correction_rotation_deg,load_ms,filtering_ms,"
+                     "registration_ms,validation_ms,global_ms,total_ms,cloud_to_pose_ms,");
+  forEachCovarianceEntry(
+      kind, [&](int i, int j) { std::fprintf(f, "cov_%s_%s,", kAxisNames[i], kAxisNames[j]); });
+  std::fprintf(f, "%s\n", kMapUpdate);
 }
 
 /// One update. `input_ms`: scan assembly (3 DoF) or cloud file read (6 DoF); `full_ms`: from
@@ -88,6 +106,7 @@ inline void writeDiagnosticsRow(std::FILE* f, Diagnostics kind, double stamp, co
                  t.filtering * 1e3, t.registration * 1e3, t.validation * 1e3, t.global * 1e3,
                  t.total * 1e3, full_ms);
   }
+  forEachCovarianceEntry(kind, [&](int i, int j) { std::fprintf(f, "%.6g,", r.covariance(i, j)); });
   // map_update_ms,map_updated (the MapUpdater's time; 1 when it changed the map)
   std::fprintf(f, "%.4f,%d\n", t.map_update * 1e3, r.map_updated ? 1 : 0);
 }

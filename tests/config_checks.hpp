@@ -19,6 +19,10 @@ Config checkSharedDefaults(const std::string& file, Config loaded, Load load) {
   loaded.localizer.tracking_validation.max_free_space_violation_ratio = 0.5;
   loaded.localizer.tracking_validation.max_free_space_crossing_ratio = 0.5;
   loaded.localizer.tracking_validation.free_space_beams = 1;
+  loaded.localizer.covariance_inflation = 100.0;
+  loaded.localizer.escalation.max_time_backwards = 99.0;
+  loaded.localizer.escalation.max_odometry_speed = 99.0;
+  loaded.localizer.escalation.max_odometry_angular_speed = 99.0;
   load(file, loaded);
   const Config d;
   CHECK(loaded.tracking.icp.max_correspondence_distance ==
@@ -47,6 +51,11 @@ Config checkSharedDefaults(const std::string& file, Config loaded, Load load) {
         d.localizer.recovery_validation.min_inlier_ratio);
   CHECK(loaded.localizer.escalation.lost_after_failures ==
         d.localizer.escalation.lost_after_failures);
+  CHECK(loaded.localizer.covariance_inflation == d.localizer.covariance_inflation);
+  const auto& le = loaded.localizer.escalation;
+  CHECK(le.max_time_backwards == d.localizer.escalation.max_time_backwards);
+  CHECK(le.max_odometry_speed == d.localizer.escalation.max_odometry_speed);
+  CHECK(le.max_odometry_angular_speed == Approx(d.localizer.escalation.max_odometry_angular_speed));
   return loaded;
 }
 

@@ -24,12 +24,15 @@
 
 #include "drl/core/occupancy_grid.hpp"
 #include "drl/core/pose.hpp"
+#include "drl/eval/covariance_csv.hpp"
 #include "drl/eval/evaluation_plot.hpp"
 #include "drl/eval/png_writer.hpp"
+#include "drl/eval/pose_consistency.hpp"
 #include "drl/eval/rigid_alignment.hpp"
 #include "drl/eval/statistics.hpp"
 #include "drl/eval/trajectory_evaluation.hpp"
 #include "drl/io/map_server_writer.hpp"
+#include "drl/pipeline/covariance.hpp"
 #include "drl/replay/tum_trajectory.hpp"
 #include "test_support.hpp"
 
@@ -137,6 +140,72 @@ int runTool(const std::string& args) {
 }
 
 }  // namespace
+
+TEST_CASE("covariance: moved from the map origin to the base's position, then NEES") {
+  // A registration whose information is about the map origin: sigma 1 cm for the
+  // translation, 0.01 rad for the rotation, uncorrelated there; the base is 10 m out on x.
+  drl::RegistrationResult r;
+  r.rmse = 1.0;
+  r.pose = drl::toPose3(drl::makePose2(10.0, 0.0, 0.3));
+  r.information.setZero();
+  r.information(0, 0) = r.information(1, 1) = 1e4;
+  r.information(2, 2) = 1e4;
+  const Eigen::Matrix<double, 6, 6> c = drl::poseCovariance<2>(r);
+  // Turning the map by theta about the origin moves the base by 10 m * theta along y.
+  CHECK(c(0, 0) == Approx(1e-4));
+  CHECK(c(1, 1) == Approx(1e-4 + 100.0 * 1e-4));
+  CHECK(c(1, 5) == Approx(10.0 * 1e-4));
+  CHECK(c(5, 5) == Approx(1e-4));
+  CHECK(c(0, 5) == Approx(0.0).margin(1e-15));
+  CHECK(drl::poseCovariance<2>(r, 4.0)(5, 5) == Approx(4e-4));
+  // A singular information (nothing observed) gives no covariance, never a made-up one.
+  r.information.setZero();
+  CHECK(drl::poseCovariance<2>(r).isZero());
+
+  // NEES: an error of one sigma along one axis is 1, whatever the axis.
+  const Eigen::Matrix<double, 6, 6> p = Eigen::Matrix<double, 6, 6>::Identity() * 1e-4;
+  constexpr int kPlanar[3] = {0, 1, 5};
+  constexpr int kAll[6] = {0, 1, 2, 3, 4, 5};
+  const drl::Pose3 estimate = drl::makePose3(1.0, 2.0, 0.0, 0.0, 0.0, 0.5);
+  CHECK(*drl::eval::nees(estimate, p, drl::makePose3(1.01, 2.0, 0.0, 0.0, 0.0, 0.5), kPlanar) ==
+        Approx(1.0));
+  CHECK(*drl::eval::nees(estimate, p, drl::makePose3(1.0, 2.0, 0.0, 0.0, 0.0, 0.51), kPlanar) ==
+        Approx(1.0).epsilon(1e-6));
+  CHECK(*drl::eval::nees(estimate, p, drl::makePose3(1.0, 2.0, 0.01, 0.01, 0.0, 0.5), kAll) ==
+        Approx(2.0).epsilon(1e-3));
+  CHECK_FALSE(drl::eval::nees(estimate, Eigen::Matrix<double, 6, 6>::Zero(), estimate, kPlanar));
+  // The 95 % bounds of the mean over 100 planar estimates (chi-square, 300 degrees of freedom:
+  // 253.9 and 349.9).
+  drl::eval::NeesSummary s{.dimension = 3};
+  for (int k = 0; k < 100; ++k) s.add(3.0);
+  CHECK(s.lowerBound() == Approx(2.539).epsilon(2e-3));
+  CHECK(s.upperBound() == Approx(3.499).epsilon(2e-3));
+  CHECK(s.overconfidence() == Approx(1.0));
+}
+
+TEST_CASE("covariance CSV: drl_localize's diagnostics read back, bad rows named by line") {
+  const std::string good = drl::test::writeScratchFile(
+      "covariance_csv", "diag.csv",
+      "stamp,status,cov_x_x,cov_x_y,cov_x_yaw,cov_y_y,cov_y_yaw,cov_yaw_yaw,map_updated\n"
+      "1.5,tracking,4e-6,1e-6,0,9e-6,0,1e-8,0\n"
+      "2.0,rejected,0,0,0,0,0,0,0\n");
+  const auto rows = drl::eval::readCovarianceCsv(good);
+  REQUIRE(rows.size() == 2);
+  CHECK(rows[0].covariance(0, 1) == 1e-6);
+  CHECK(rows[0].covariance(1, 0) == 1e-6);
+  CHECK(rows[0].covariance(5, 5) == 1e-8);
+  CHECK(drl::eval::covarianceAt(rows, 1.5) == &rows[0]);
+  CHECK(drl::eval::covarianceAt(rows, 1.7) == nullptr);
+  const std::string bad = drl::test::writeScratchFile("covariance_csv", "bad.csv",
+                                                      "stamp,cov_x_x\n1.0,2e-6\n2.0,nan\n");
+  CHECK_THROWS_WITH(drl::eval::readCovarianceCsv(bad),
+                    Catch::Contains("bad.csv', line 3: column 'cov_x_x'"));
+  const std::string short_row =
+      drl::test::writeScratchFile("covariance_csv", "short.csv", "stamp,cov_x_x\n1.0\n");
+  CHECK_THROWS_WITH(drl::eval::readCovarianceCsv(short_row), Catch::Contains("line 2: 1 fields"));
+  const std::string none = drl::test::writeScratchFile("covariance_csv", "none.csv", "stamp,x\n");
+  CHECK_THROWS_WITH(drl::eval::readCovarianceCsv(none), Catch::Contains("no stamp or no cov_*"));
+}
 
 TEST_CASE("statistics: mean, sample std, median, p95 (linear interpolation), max, rmse") {
   const auto s = drl::eval::statistics({4.0, 1.0, 3.0, 2.0});

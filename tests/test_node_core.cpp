@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <catch2/catch.hpp>
 #include <cmath>
+#include <drl/eval/trajectory_evaluation.hpp>
 #include <drl/node/planar_node_core.hpp>
 #include <drl/pipeline/configured_planar_localizer.hpp>
 #include <drl/replay/dataset.hpp>
@@ -332,6 +333,56 @@ TEST_CASE("node core: the transform history stays bounded on a long run") {
   CHECK(last == Approx(39.98));
   CHECK(first >= last - 2.0 - 0.02 - 1e-9);
   CHECK(first <= last - 2.0 + 1e-9);  // the sample just before the window is kept
+}
+
+TEST_CASE("node core: a clock reset (time jumps back 100 s) while the robot drives on") {
+  const SimulatedRoom room = simulatedRoom(6.0);
+  const drl::Dataset& data = room.data;
+  drl::PlanarNodeCore core(room.grid, withoutGlobalStage(), drl::NodeConfig{});
+  core.setInitialPose(drl::toPose3(room.start));
+  const drl::Trajectory truth = drl::eval::sortedByStamp(data.ground_truth);
+  int accepted_before = 0, accepted_after = 0, scans_after = 0, wrong = 0;
+  bool after = false;
+  const auto sink = [&](const drl::NodeUpdate& u) {
+    if (!u.report.accepted()) return;
+    (after ? accepted_after : accepted_before) += 1;
+    const double t = u.report.stamp + (after ? 0.0 : -100.0);  // the data's own time
+    const auto gt = drl::eval::interpolateAt(truth, t, 1.0);
+    REQUIRE(gt);
+    wrong += (gt->translation() - u.report.pose.translation()).norm() > 0.05;
+  };
+  // The first 3 s of the run stamped 100 s later than recorded, then the rest as recorded:
+  // the same motion, continuous, with the clock set back by 100 s at 3 s.
+  const auto play = [&](double from, double to, double offset) {
+    std::size_t next_scan = 0;
+    const auto& scans = data.scans.at("/scan");
+    for (const drl::TransformSample& s : data.transforms) {
+      if (!s.is_static && (s.stamp < from || s.stamp >= to)) continue;
+      while (next_scan < scans.size() && scans[next_scan].endTime() <= s.stamp) {
+        drl::LaserScan scan = scans[next_scan++];
+        if (scan.stamp < from || scan.stamp >= to) continue;
+        scan.stamp += offset;
+        scans_after += after;
+        core.addScan(0, scan, scan.endTime());
+        core.process(sink);
+      }
+      core.addTransform(s.parent, s.child, s.stamp + (s.is_static ? 0.0 : offset), s.transform,
+                        s.is_static);
+      core.process(sink);
+    }
+  };
+  const double start = data.scans.at("/scan").front().stamp;
+  play(-1e9, start + 3.0, 100.0);
+  after = true;
+  play(start + 3.0, 1e9, 0.0);
+  INFO("accepted " << accepted_before << " before, " << accepted_after << " / " << scans_after
+                   << " after the reset; " << core.counters().last_problem);
+  CHECK(accepted_before >= 20);
+  CHECK(core.counters().clock_resets == 1);
+  // Before, every scan after the reset was dropped (its transforms were forgotten as older than
+  // the history kept); now all but the first scans of the new timeline are localized.
+  CHECK(accepted_after >= scans_after - 3);
+  CHECK(wrong == 0);
 }
 
 }  // namespace test_node_core

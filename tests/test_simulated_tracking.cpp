@@ -2,6 +2,7 @@
 // (1440 beams, 8 Hz, each beam cast at its own time, 1 cm range noise), noisy wheel odometry,
 // de-skewed assembly, tracking, validation; scored against the exact trajectory.
 #include <catch2/catch.hpp>
+#include <drl/eval/pose_consistency.hpp>
 #include <drl/eval/trajectory_evaluation.hpp>
 #include <drl/pipeline/planar_localizer.hpp>
 #include <drl/replay/scan_replay.hpp>
@@ -18,6 +19,7 @@ using Localizer = drl::PlanarLocalizer<drl::PointToLine, drl::PointToPoint>;
 struct Outcome {
   drl::eval::EvaluationResult evaluation;
   std::size_t scans = 0, accepted = 0, lost = 0;
+  drl::eval::NeesSummary nees{.dimension = 3};  // x, y, yaw
 };
 
 Outcome simulateAndTrack(const drl::sim::PlanarCurve& curve, std::uint64_t seed, bool second_laser,
@@ -43,6 +45,8 @@ Outcome simulateAndTrack(const drl::sim::PlanarCurve& curve, std::uint64_t seed,
   Outcome out;
   out.scans = replay.size();
   drl::Trajectory estimate;
+  const drl::Trajectory truth = drl::eval::sortedByStamp(data.ground_truth);
+  constexpr int kPlanarAxes[3] = {0, 1, 5};
   for (std::size_t k = 0; k < replay.size(); ++k) {
     const drl::ReplayInput in = replay.input(k);
     const drl::UpdateReport r = loc.update(*in.cloud, in.odometry, in.stamp);
@@ -51,6 +55,8 @@ Outcome simulateAndTrack(const drl::sim::PlanarCurve& curve, std::uint64_t seed,
     if (r.accepted()) {
       ++out.accepted;
       estimate.push_back({in.stamp, r.pose});
+      if (const auto t = drl::eval::interpolateAt(truth, in.stamp, 1.0))
+        if (const auto v = drl::eval::nees(r.pose, r.covariance, *t, kPlanarAxes)) out.nees.add(*v);
     }
   }
   out.evaluation = drl::eval::evaluate(estimate, data.ground_truth, drl::eval::EvaluationOptions{});
@@ -65,6 +71,15 @@ void checkAccuracy(const Outcome& o) {
   CHECK(drl::degrees(o.evaluation.rotation.mean) <= 0.2);
   CHECK(o.accepted == o.scans);
   CHECK(o.lost == 0);
+  // The reported covariance is the size of the actual error: the mean NEES over the run lies
+  // within its 95 % chi-square bounds (with the pipeline's default covariance.inflation, which
+  // was measured on these runs; without the conversion to the base's position, or without the
+  // inflation, the mean is several times the upper bound).
+  INFO("NEES mean " << o.nees.mean() << " over " << o.nees.count << ", 95 % bounds ["
+                    << o.nees.lowerBound() << ", " << o.nees.upperBound() << "]");
+  CHECK(o.nees.count == o.accepted);
+  CHECK(o.nees.mean() >= o.nees.lowerBound());
+  CHECK(o.nees.mean() <= o.nees.upperBound());
 }
 
 }  // namespace

@@ -10,6 +10,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <drl/core/address_sanitizer.hpp>
+#include <drl/eval/pose_consistency.hpp>
 #include <drl/eval/trajectory_evaluation.hpp>
 #include <drl/pipeline/spatial_localizer.hpp>
 #include <drl/sim/camera_trajectory.hpp>
@@ -40,6 +41,7 @@ struct PathRun {
   int in_view = 0, in_view_accepted = 0, out_of_view = 0, out_of_view_accepted = 0;
   int resumed = 0;  // out-of-view episodes after which a pose was accepted again
   double seconds = 0.0;
+  drl::eval::NeesSummary nees{.dimension = 6};
 };
 
 drl::sim::DepthCameraModel cameraModel() {
@@ -113,6 +115,8 @@ PathRun runPath(const drl::SpatialMap<drl::VoxelHash3>& map, const drl::sim::Sur
       was_out = false;
     }
     estimate.push_back({t0 + t, rep.pose});
+    constexpr int kAllAxes[6] = {0, 1, 2, 3, 4, 5};
+    if (const auto v = drl::eval::nees(rep.pose, rep.covariance, gt, kAllAxes)) r.nees.add(*v);
     const drl::eval::PoseError e =
         drl::eval::poseError(t0 + t, rep.pose, gt, drl::eval::ErrorMode::Full6Dof);
     r.max_accepted_translation = std::max(r.max_accepted_translation, e.translation);
@@ -132,8 +136,21 @@ PathRun runPath(const drl::SpatialMap<drl::VoxelHash3>& map, const drl::sim::Sur
        << drl::degrees(r.max_accepted_rotation) << "); in view " << r.in_view_accepted << "/"
        << r.in_view << ", out of view " << r.out_of_view_accepted << "/" << r.out_of_view
        << ", resumed " << r.resumed << "; update median " << drl::eval::statistics(update_ms).median
-       << " ms; " << r.seconds << " s incl. rendering");
+       << " ms; " << r.seconds << " s incl. rendering; NEES mean " << r.nees.mean() << " over "
+       << r.nees.count << ", 95 % bounds [" << r.nees.lowerBound() << ", " << r.nees.upperBound()
+       << "]");
   return r;
+}
+
+/// The reported covariance is the size of the actual error on a path that keeps the map in
+/// view: the mean NEES lies within its 95 % chi-square bounds (6 DoF; with the pipeline's
+/// default covariance.inflation, measured on these paths).
+void checkConsistentCovariance(const PathRun& r) {
+  INFO("NEES mean " << r.nees.mean() << " over " << r.nees.count << ", 95 % bounds ["
+                    << r.nees.lowerBound() << ", " << r.nees.upperBound() << "]");
+  CHECK(r.nees.count == static_cast<std::size_t>(r.accepted));
+  CHECK(r.nees.mean() >= r.nees.lowerBound());
+  CHECK(r.nees.mean() <= r.nees.upperBound());
 }
 
 }  // namespace
@@ -169,15 +186,17 @@ TEST_CASE("6 DoF tracking, simulated Kinect in the ASL arena: free-fly path") {
   const Arena* a = arena();
   if (!a) return;
   REQUIRE(a->cloud.hasNormals());
-  drl::test::checkTrackedThroughout(
-      runPath(a->map, a->surfels, a->cfg, drl::sim::CameraMotion::FreeFly));
+  const PathRun r = runPath(a->map, a->surfels, a->cfg, drl::sim::CameraMotion::FreeFly);
+  drl::test::checkTrackedThroughout(r);
+  checkConsistentCovariance(r);
 }
 
 TEST_CASE("6 DoF tracking, simulated Kinect in the ASL arena: translation path") {
   const Arena* a = arena();
   if (!a) return;
-  drl::test::checkTrackedThroughout(
-      runPath(a->map, a->surfels, a->cfg, drl::sim::CameraMotion::Translation));
+  const PathRun r = runPath(a->map, a->surfels, a->cfg, drl::sim::CameraMotion::Translation);
+  drl::test::checkTrackedThroughout(r);
+  checkConsistentCovariance(r);
 }
 
 TEST_CASE("6 DoF tracking, simulated Kinect in the ASL arena: rotation path, away and back") {

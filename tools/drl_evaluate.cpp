@@ -21,7 +21,9 @@
 #include "drl/adapters/yaml_occupancy_grid.hpp"
 #include "drl/core/error.hpp"
 #include "drl/core/pose.hpp"
+#include "drl/eval/covariance_csv.hpp"
 #include "drl/eval/evaluation_plot.hpp"
+#include "drl/eval/pose_consistency.hpp"
 #include "drl/eval/trajectory_evaluation.hpp"
 #include "drl/replay/tum_trajectory.hpp"
 #include "program_options.hpp"
@@ -44,6 +46,16 @@ struct Arguments {
   std::string plot_file;
   std::string map_file;
   std::string title;
+  std::string covariance_file;
+};
+
+/// The reported covariances against the actual errors (--covariances).
+struct Consistency {
+  drl::eval::NeesSummary nees;
+  std::size_t without_covariance = 0;  // scored estimates with no row or a singular covariance
+  // Per axis (x y z roll pitch yaw): sums of the squared error and of the reported variance.
+  double squared_error[6] = {};
+  double variance[6] = {};
 };
 
 /// Accepts a finite number; with `positive`, only one above zero.
@@ -113,6 +125,65 @@ void defineOptions(CLI::App& app, Arguments& a) {
       ->type_name("FILE.yaml");
   app.add_option("--title", a.title, "figure title (default: the two file names)")
       ->type_name("TEXT");
+  app.add_option("--covariances", a.covariance_file,
+                 "drl_localize's --diagnostics CSV of the same run: checks its pose covariances\n"
+                 "against the errors (NEES, and the factor the covariance is too small by)")
+      ->type_name("FILE.csv");
+}
+
+/// NEES of every scored estimate that has a covariance row (matched by stamp).
+Consistency checkConsistency(const Arguments& a, const drl::eval::EvaluationResult& r) {
+  std::vector<drl::eval::StampedCovariance> rows = drl::eval::readCovarianceCsv(a.covariance_file);
+  std::stable_sort(rows.begin(), rows.end(),
+                   [](const auto& x, const auto& y) { return x.stamp < y.stamp; });
+  const bool planar = a.options.mode == drl::eval::ErrorMode::Planar3Dof;
+  constexpr int kPlanarAxes[3] = {0, 1, 5};
+  constexpr int kAllAxes[6] = {0, 1, 2, 3, 4, 5};
+  Consistency c;
+  c.nees.dimension = planar ? 3 : 6;
+  for (const drl::eval::PoseError& e : r.errors) {
+    const drl::eval::StampedCovariance* row = drl::eval::covarianceAt(rows, e.stamp);
+    const std::optional<double> v =
+        !row     ? std::nullopt
+        : planar ? drl::eval::nees(e.estimate, row->covariance, e.ground_truth, kPlanarAxes)
+                 : drl::eval::nees(e.estimate, row->covariance, e.ground_truth, kAllAxes);
+    if (!v) {
+      ++c.without_covariance;
+      continue;
+    }
+    c.nees.add(*v);
+    const Eigen::Matrix<double, 6, 1> error = drl::eval::leftError(e.estimate, e.ground_truth);
+    for (int i = 0; i < 6; ++i) {
+      c.squared_error[i] += error(i) * error(i);
+      c.variance[i] += row->covariance(i, i);
+    }
+  }
+  if (c.nees.count == 0)
+    throw drl::Error("'" + a.covariance_file + "' has no usable covariance for any of the " +
+                     std::to_string(r.scored) + " scored estimates (not the same run?)");
+  return c;
+}
+
+void printConsistency(const Consistency& c) {
+  static const char* const kAxes[6] = {"x (mm)",     "y (mm)",      "z (mm)",
+                                       "roll (deg)", "pitch (deg)", "yaw (deg)"};
+  const bool planar = c.nees.dimension == 3;
+  std::printf("\n  %-18s %14s %14s\n", "axis", "error rms", "reported sigma");
+  for (int i = 0; i < 6; ++i) {
+    if (planar && (i == 2 || i == 3 || i == 4)) continue;
+    const double unit = i < 3 ? 1000.0 : 180.0 / std::numbers::pi;
+    const double n = static_cast<double>(c.nees.count);
+    std::printf("  %-18s %14.4f %14.4f\n", kAxes[i], std::sqrt(c.squared_error[i] / n) * unit,
+                std::sqrt(c.variance[i] / n) * unit);
+  }
+  std::printf(
+      "\ncovariance:    NEES mean %.3f over %zu estimates (%zu without a covariance); a\n"
+      "               consistent covariance gives [%.3f, %.3f] (95 %%, chi-square, %d DoF):\n"
+      "               the covariance is %.2f times too %s\n",
+      c.nees.mean(), c.nees.count, c.without_covariance, c.nees.lowerBound(), c.nees.upperBound(),
+      c.nees.dimension,
+      c.nees.overconfidence() >= 1.0 ? c.nees.overconfidence() : 1.0 / c.nees.overconfidence(),
+      c.nees.overconfidence() >= 1.0 ? "small" : "large");
 }
 
 drl::Trajectory readTrajectory(const std::string& path, const char* what) {
@@ -213,7 +284,8 @@ std::string jsonStats(const drl::eval::ErrorStatistics& s, double unit) {
          "}";
 }
 
-void writeJson(const std::string& path, const Arguments& a, const drl::eval::EvaluationResult& r) {
+void writeJson(const std::string& path, const Arguments& a, const drl::eval::EvaluationResult& r,
+               const std::optional<Consistency>& consistency) {
   std::ofstream f(path);
   if (!f) throw drl::Error("cannot write JSON file '" + path + "'");
   const bool planar = a.options.mode == drl::eval::ErrorMode::Planar3Dof;
@@ -237,8 +309,17 @@ void writeJson(const std::string& path, const Arguments& a, const drl::eval::Eva
     << "  \"aligned\": " << (a.options.align ? "true" : "false") << ",\n"
     << "  \"alignment\": " << jsonPose(r.alignment) << ",\n"
     << "  \"translation_error_mm\": " << jsonStats(r.translation, 1000.0) << ",\n"
-    << "  \"rotation_error_deg\": " << jsonStats(r.rotation, 180.0 / std::numbers::pi) << ",\n"
-    << "  \"std_definition\": \"sample standard deviation (divides by n - 1)\",\n"
+    << "  \"rotation_error_deg\": " << jsonStats(r.rotation, 180.0 / std::numbers::pi) << ",\n";
+  if (consistency) {
+    const drl::eval::NeesSummary& n = consistency->nees;
+    f << "  \"nees\": {\"count\": " << n.count << ", \"mean\": " << jsonNumber(n.mean())
+      << ", \"lower_bound_95\": " << jsonNumber(n.lowerBound())
+      << ", \"upper_bound_95\": " << jsonNumber(n.upperBound())
+      << ", \"dimension\": " << n.dimension
+      << ", \"overconfidence\": " << jsonNumber(n.overconfidence())
+      << ", \"without_covariance\": " << consistency->without_covariance << "},\n";
+  }
+  f << "  \"std_definition\": \"sample standard deviation (divides by n - 1)\",\n"
     << "  \"p95_definition\": \"linear interpolation between closest ranks\"\n"
     << "}\n";
   f.close();  // the buffered rest is written here: a full disk shows only now
@@ -346,7 +427,16 @@ int main(int argc, char** argv) {
                        "': " + e.what());
     }
     printSummary(a, r);
-    if (!a.json_file.empty()) writeJson(a.json_file, a, r);
+    std::optional<Consistency> consistency;
+    if (!a.covariance_file.empty()) {
+      if (a.options.align)
+        throw drl::Error(
+            "--covariances needs the ground truth in the map frame the covariances are in: "
+            "not with --align (give --gt-correction instead)");
+      consistency = checkConsistency(a, r);
+      printConsistency(*consistency);
+    }
+    if (!a.json_file.empty()) writeJson(a.json_file, a, r, consistency);
     if (!a.csv_file.empty()) drl::eval::writeErrorsCsv(a.csv_file, r);
     if (!a.plot_file.empty()) writePlot(a, estimate, ground_truth, r);
     return 0;

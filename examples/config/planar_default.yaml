@@ -80,6 +80,12 @@ escalation:
   lost_after_time: 2.0                 # s
   max_odometry_translation: 1.0        # m per update; more is an odometry jump
   max_odometry_rotation_deg: 90.0
+  max_odometry_speed: 3.0              # m/s: after a gap in the scans, a longer delta is a jump only if faster
+  max_odometry_angular_speed_deg: 180.0
+  max_time_backwards: 1.0              # s: an older stamp is ignored; older still, the clock was reset
+
+covariance:                     # UpdateReport::covariance, the amcl_pose covariance of the node
+  inflation: 4.0                # x rmse^2 * information^-1, measured against ground truth (docs/reliability.md)
 
 global_validation:              # the global stage's refined hypotheses (no prior to compare with)
   min_inlier_ratio: 0.6

@@ -124,6 +124,12 @@ escalation:
   lost_after_time: 2.0
   max_odometry_translation: 1.0
   max_odometry_rotation_deg: 90.0
+  max_odometry_speed: 3.0
+  max_odometry_angular_speed_deg: 180.0
+  max_time_backwards: 1.0
+
+covariance:                     # UpdateReport::covariance, the amcl_pose covariance of the node
+  inflation: 2.5                # x rmse^2 * information^-1, measured against ground truth (docs/reliability.md)
 
 map_update:                     # paper section 2.6, docs/map_update.md: the map follows the world
   mode: none                    # none | points-full | points-inliers | points-outliers | occupancy

@@ -19,8 +19,8 @@
 //   ~map_file; AMCL's ~global_frame_id, ~odom_frame_id, ~base_frame_id, ~transform_tolerance,
 //   ~tf_broadcast, ~initial_pose_x / _y / _a; drl's ~initial_pose_z / _roll / _pitch (6 DoF),
 //   ~max_transform_wait, ~transform_history, ~merge_window, ~max_queued_scans,
-//   ~extra_scan_topics, ~map_publish_period. Unknown private parameters and unknown keys are
-//   errors.
+//   ~extra_scan_topics, ~map_publish_period, ~max_time_backwards. Unknown private parameters and
+//   unknown keys are errors.
 //
 // The logic (queueing, transforms, initial pose, map -> odom) is drl::PlanarNodeCore or
 // drl::SpatialNodeCore, which have no ROS type. This file is C++17 (ROS 1's message headers do not
@@ -226,6 +226,7 @@ class DrlNode {
     if (queued < 1) throw std::runtime_error("~max_queued_scans must be at least 1");
     s.node.max_queued_scans = static_cast<std::size_t>(queued);
     pnh_.param("map_publish_period", s.node.map_publish_period, s.node.map_publish_period);
+    pnh_.param("max_time_backwards", s.node.max_time_backwards, s.node.max_time_backwards);
     pnh_.param("tf_broadcast", tf_broadcast_, true);
     std::vector<std::string> extra;
     pnh_.param("extra_scan_topics", extra, extra);
@@ -330,7 +331,8 @@ class DrlNode {
         "merge_window",        "max_queued_scans",   "tf_broadcast",
         "extra_scan_topics",   "initial_pose_x",     "initial_pose_y",
         "initial_pose_a",      "initial_pose_z",     "initial_pose_roll",
-        "initial_pose_pitch",  "map_publish_period", "map_cache"};
+        "initial_pose_pitch",  "map_publish_period", "map_cache",
+        "max_time_backwards"};
     std::vector<std::string> names;
     if (!ros::param::getParamNames(names)) return;
     const std::string prefix = pnh_.getNamespace() + "/";

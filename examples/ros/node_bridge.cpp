@@ -233,6 +233,8 @@ void Bridge::process(const std::function<void(const Update&)>& publish) {
         {"scans dropped", std::to_string(c.scans_dropped_uncovered + c.scans_dropped_queue_full)},
         {"scans queued", std::to_string(im.queued())},
         {"maps published", std::to_string(c.maps_published)},
+        {"clock resets", std::to_string(c.clock_resets)},
+        {"inputs dropped at clock resets", std::to_string(c.inputs_dropped_clock_reset)},
         {"last problem", c.last_problem}};
     publish(out);
   };

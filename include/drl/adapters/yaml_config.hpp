@@ -41,6 +41,7 @@ inline void readPlanarSections(YamlSection& top, PlanarPipelineConfig& config) {
       {"point_to_point", PlanarObjective::PointToPoint}};
   readTrackingAndRecovery(top, config, objectives, [](YamlSection&, Icp2Config&) {});
   readEscalation(top.section("escalation"), config.localizer.escalation);
+  readCovariance(top.section("covariance"), config.localizer);
   readValidation(top.section("global_validation"), config.localizer.global_validation);
 
   auto g = top.section("global");

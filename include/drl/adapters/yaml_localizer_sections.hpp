@@ -98,8 +98,26 @@ inline void readEscalation(YamlSection s, EscalationConfig& ec) {
       .field("lost_after_failures", ec.lost_after_failures)
       .field("lost_after_time", ec.lost_after_time)
       .field("max_odometry_translation", ec.max_odometry_translation)
-      .degreesField("max_odometry_rotation_deg", ec.max_odometry_rotation);
+      .degreesField("max_odometry_rotation_deg", ec.max_odometry_rotation)
+      .field("max_odometry_speed", ec.max_odometry_speed)
+      .degreesField("max_odometry_angular_speed_deg", ec.max_odometry_angular_speed)
+      .field("max_time_backwards", ec.max_time_backwards);
   s.checkNoUnknownKeys();
+  s.require(ec.recovery_min_time_without_pose >= 0.0 && ec.lost_after_time >= 0.0 &&
+                ec.max_time_backwards >= 0.0,
+            "escalation: recovery_min_time_without_pose, lost_after_time and max_time_backwards "
+            "must not be negative");
+  s.require(ec.max_odometry_translation > 0.0 && ec.max_odometry_rotation > 0.0 &&
+                ec.max_odometry_speed > 0.0 && ec.max_odometry_angular_speed > 0.0,
+            "escalation: max_odometry_translation, max_odometry_rotation_deg, max_odometry_speed "
+            "and max_odometry_angular_speed_deg must be positive");
+}
+
+/// How the reported covariance is scaled (LocalizerConfig::covariance_inflation).
+inline void readCovariance(YamlSection s, LocalizerConfig& lc) {
+  s.field("inflation", lc.covariance_inflation);
+  s.checkNoUnknownKeys();
+  s.require(lc.covariance_inflation > 0.0, "covariance.inflation must be positive");
 }
 
 /// The map update (paper section 2.6) of a `dimension` (2 or 3) pipeline: mode, point

@@ -70,6 +70,7 @@ inline void readSpatialSections(YamlSection& top, SpatialPipelineConfig& config)
   readValidation(top.section("reacquisition_validation"), config.localizer.global_validation);
 
   readEscalation(top.section("escalation"), config.localizer.escalation);
+  readCovariance(top.section("covariance"), config.localizer);
   readMapUpdate(top.section("map_update"), config.map_update, config.localizer.map_update,
                 /*dimension=*/3);
 }

@@ -67,6 +67,12 @@ class TransformBuffer {
   /// sample at or before `time` (the left end of an interpolation) and everything after it.
   /// A long-running node calls this so its history stays bounded (drl/node/).
   void forgetBefore(double time);
+  /// Forgets every sample of the non-static edges (the clock was reset: the old timeline's
+  /// samples would be interpolated with the new one's); static edges are kept.
+  void forgetDynamic() noexcept {
+    for (Frame& f : frames_)
+      if (!f.is_static) f.samples.clear();
+  }
 
   /// Frames are compared without a leading '/', as ROS 1 bags mix both spellings.
   static std::string normalize(const std::string& name) {

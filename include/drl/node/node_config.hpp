@@ -37,6 +37,11 @@ struct NodeConfig {
   /// updated_cloud) while the map update changes it; 0: never. Converting the map costs about
   /// as much as a copy of it, so it is not done per scan.
   double map_publish_period = 1.0;
+  /// s: a transform older than the newest one by more than this means the clock was reset
+  /// (a bag played again with --clock, a simulator restarted): the transforms and the queued
+  /// scans of the old timeline are dropped (counted in clock_resets) and the node goes on in
+  /// the new one. Before, it dropped every scan until the clock came round to the old time.
+  double max_time_backwards = 3.0;
 
   void validate() const {
     if (global_frame_id.empty() || odom_frame_id.empty() || base_frame_id.empty())
@@ -46,10 +51,12 @@ struct NodeConfig {
       throw Error("node: global_frame_id, odom_frame_id and base_frame_id must differ");
     if (!(transform_tolerance >= 0.0) || !(max_transform_wait > 0.0) ||
         !(transform_history > max_transform_wait) || !(merge_window >= 0.0) ||
-        !(map_publish_period >= 0.0) || !std::isfinite(map_publish_period))
+        !(map_publish_period >= 0.0) || !std::isfinite(map_publish_period) ||
+        !(max_time_backwards > 0.0))
       throw Error(
           "node: transform_tolerance must be >= 0, max_transform_wait > 0, transform_history > "
-          "max_transform_wait, merge_window >= 0 and map_publish_period finite and >= 0");
+          "max_transform_wait, merge_window >= 0, map_publish_period finite and >= 0 and "
+          "max_time_backwards > 0");
     if (max_queued_scans == 0 || kept_other_scans == 0)
       throw Error("node: max_queued_scans and kept_other_scans must be at least 1");
   }

@@ -6,6 +6,7 @@
 
 #include <Eigen/Geometry>
 #include <cmath>
+#include <optional>
 #include <string>
 #include <string_view>
 
@@ -39,6 +40,16 @@ class NodeTransforms {
       if (is_static) {
         buffer_.setStatic(parent, child, parent_from_child);
       } else {
+        if (std::isfinite(stamp) && stamp < newest_ - config_.max_time_backwards) {
+          ++counters.clock_resets;
+          counters.last_problem = "the clock jumped back from " + std::to_string(newest_) +
+                                  " s to " + std::to_string(stamp) +
+                                  " s: the transforms and queued inputs of the old time are "
+                                  "dropped (a bag played again? a simulator reset?)";
+          buffer_.forgetDynamic();
+          newest_ = -INFINITY;
+          reset_stamp_ = stamp;
+        }
         buffer_.add(parent, child, stamp, parent_from_child);
         if (!(stamp <= newest_)) newest_ = stamp;
       }
@@ -51,6 +62,15 @@ class NodeTransforms {
   }
 
   const TransformBuffer& buffer() const { return buffer_; }
+
+  /// After a clock reset, once: the inputs stamped after this are of the old timeline, and the
+  /// core drops them from its queue.
+  std::optional<double> takeClockReset() {
+    if (!reset_stamp_) return std::nullopt;
+    const double old_after = *reset_stamp_ + config_.max_time_backwards;
+    reset_stamp_.reset();
+    return old_after;
+  }
 
   /// The base in the odometry frame at `stamp` (throws TransformError when not covered).
   Pose3 odometry(double stamp) const {
@@ -88,6 +108,7 @@ class NodeTransforms {
   NodeConfig config_;
   TransformBuffer buffer_;
   double newest_ = -INFINITY;
+  std::optional<double> reset_stamp_;
 };
 
 }  // namespace drl

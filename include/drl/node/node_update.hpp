@@ -39,7 +39,9 @@ struct NodeCounters {
   std::size_t transforms_invalid = 0;  // non-finite, or a loop in the tree
   std::size_t initial_poses = 0;
   std::size_t maps_published = 0;  // updated maps handed out (NodeUpdate::updated_*)
-  std::string last_problem;        // the last drop, invalid input or ignored edge, in words
+  std::size_t clock_resets = 0;    // the clock jumped back (NodeConfig::max_time_backwards)
+  std::size_t inputs_dropped_clock_reset = 0;  // queued inputs of the old timeline
+  std::string last_problem;  // the last drop, invalid input or ignored edge, in words
 };
 
 }  // namespace drl

@@ -95,6 +95,11 @@ class PlanarNodeCore : public NodeCoreBase {
   template <class Sink>
   std::size_t process(Sink&& sink) {
     std::size_t done = 0;
+    if (const std::optional<double> old_after = tf_.takeClockReset())
+      while (!queue_.empty() && queue_.front().scan.stamp > *old_after) {
+        ++counters_.inputs_dropped_clock_reset;
+        queue_.pop();
+      }
     while (!queue_.empty()) {
       Queued& q = queue_.front();
       Pose3 odometry;

@@ -217,8 +217,9 @@ class Localizer {
           "to adapt (setMaxPoints)");
     }
   }
-  static void fillCovariance(UpdateReport& r) {
-    r.covariance = poseCovariance<Vec::RowsAtCompileTime>(r.registration);
+  void fillCovariance(UpdateReport& r) const {
+    r.covariance =
+        poseCovariance<Vec::RowsAtCompileTime>(r.registration, config.covariance_inflation);
   }
 
   MapType map_;
@@ -309,6 +310,14 @@ UpdateReport Localizer<P>::update(const Cloud& cloud, const Pose3& odometry, dou
     return report;
   };
 
+  // A clock reset: the timeline restarts at this stamp with the pose kept (the odometry's
+  // continuity is judged by the jump check below, as at any update).
+  const auto& esc = config.escalation;
+  if (std::isfinite(stamp) && stamp < last_stamp_ - esc.max_time_backwards) {
+    report.input_flags |= kInputClockReset;
+    last_stamp_ = stamp;
+    last_valid_stamp_ = stamp;
+  }
   // Bad input is reported and ignored: the state does not change.
   const std::uint32_t bad = !std::isfinite(stamp) ? kInputNonFiniteStamp
                             : stamp < last_stamp_ ? kInputTimeWentBackwards
@@ -335,8 +344,10 @@ UpdateReport Localizer<P>::update(const Cloud& cloud, const Pose3& odometry, dou
   // accepted pose: after a run of rejected updates the latter is long without being a jump.
   if (prev_odometry_) {
     const Pose3 step = prev_odometry_->inverse(Eigen::Isometry) * odometry;
-    if (step.translation().norm() > config.escalation.max_odometry_translation ||
-        rotationAngle(step.linear()) > config.escalation.max_odometry_rotation) {
+    const double elapsed = std::isfinite(last_stamp_) ? stamp - last_stamp_ : 0.0;
+    const double moved = step.translation().norm(), turned = rotationAngle(step.linear());
+    if ((moved > esc.max_odometry_translation && moved > esc.max_odometry_speed * elapsed) ||
+        (turned > esc.max_odometry_rotation && turned > esc.max_odometry_angular_speed * elapsed)) {
       report.input_flags |= kInputOdometryJump;
       // The jump is not believed: the anchor moves with it, so the guess keeps the motion
       // before the jump and drops the jump (anchor' = odom * prev^-1 * anchor).

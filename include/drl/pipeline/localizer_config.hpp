@@ -25,9 +25,18 @@ struct EscalationConfig {
   std::uint32_t lost_after_failures = 10;
   double lost_after_time = 2.0;  // s
   /// An odometry delta beyond these (per update) is treated as a jump and not trusted: the
-  /// stages then start from the last pose instead.
+  /// stages then start from the last pose instead. After a gap in the input (a sensor that
+  /// dropped out for seconds) the robot may have driven further: a delta is a jump only when it
+  /// is also faster than the speeds below over the time since the previous update.
   double max_odometry_translation = 1.0;  // m
   double max_odometry_rotation = radians(90.0);
+  double max_odometry_speed = 3.0;                     // m/s
+  double max_odometry_angular_speed = radians(180.0);  // rad/s
+  /// An update older than the previous one by up to this is out of order and ignored
+  /// (kInputTimeWentBackwards); by more, the clock was reset (kInputClockReset: a bag played
+  /// again, a simulator restarted, a time source switched): the pose is kept and the clock
+  /// restarts there, instead of ignoring every update until the old time comes round again.
+  double max_time_backwards = 1.0;  // s
 };
 
 struct LocalizerConfig {
@@ -54,6 +63,11 @@ struct LocalizerConfig {
   MapUpdateThrottle map_update;
   /// A time per update the sample size adapts to (preprocessing.max_update_time).
   UpdateTimeBudgetConfig time_budget;
+  /// The reported covariance is rmse^2 * information^-1 times this factor (covariance.inflation,
+  /// drl/pipeline/covariance.hpp): the registration's residuals are not independent, so the
+  /// plain Gauss-Newton covariance is too small. The defaults of the 3 DoF and 6 DoF pipelines
+  /// are measured against ground truth (docs/reliability.md, "Covariance").
+  double covariance_inflation = 1.0;
 };
 
 }  // namespace drl

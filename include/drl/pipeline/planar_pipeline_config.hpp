@@ -63,6 +63,9 @@ inline LocalizerConfig planarLocalizerDefaults() {
   LocalizerConfig c;
   for (ValidationConfig* v : {&c.tracking_validation, &c.recovery_validation, &c.global_validation})
     v->max_free_space_violation_ratio = 0.15;
+  // Measured on the simulated laser runs (test_simulated_tracking.cpp): the plain covariance
+  // was 3.8 - 4.2 times too small (mean NEES 11.5 - 12.5 where 3 is consistent).
+  c.covariance_inflation = 4.0;
   return c;
 }
 

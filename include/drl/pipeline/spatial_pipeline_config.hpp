@@ -85,7 +85,10 @@ struct SpatialPipelineConfig {
       .global_refinement = Stage::Recovery,
       .global_ranking = {},
       .map_update = {},
-      .time_budget = {}};
+      .time_budget = {},
+      // Measured on the simulated Kinect runs (test_spatial_tracking.cpp): the plain
+      // covariance was 2.4 - 2.6 times too small on the free-fly and translation paths.
+      .covariance_inflation = 2.5};
   /// Which map update a SpatialMapUpdater runs (none or point integration; paper section
   /// 2.6); how often: localizer.map_update.
   MapUpdateConfig map_update;

@@ -40,6 +40,9 @@ enum InputFlag : std::uint32_t {
   kInputOdometryJump = 1u << 2,       // odometry moved implausibly far: its delta was dropped
   kInputEmptyCloud = 1u << 3,         // no valid point after preprocessing
   kInputNonFiniteStamp = 1u << 4,
+  // stamp older than the previous update by more than escalation.max_time_backwards: the clock
+  // was reset (a bag played again, a simulator restarted); the pose is kept, the clock restarts
+  kInputClockReset = 1u << 5,
 };
 
 struct StageTimings {  // seconds
