@@ -218,7 +218,25 @@ TEST_CASE("point cloud headers whose counts PCL would trust are refused (found b
                                     std::string(24, '\0'));
   CHECK_THROWS_WITH(drl::loadPointCloudFile((dir / "points.pcd").string()),
                     Contains("points.pcd") && Contains("overflows"));
+  // binary_compressed whose sizes claim 1.17 GB uncompressed: PCL allocated it twice (found by
+  // fuzz.sh); and one whose compressed size runs past the end of the file.
+  const std::string two_points =
+      pcd_fields + "COUNT 1 1 1\nWIDTH 2\nHEIGHT 1\nPOINTS 2\nDATA binary_compressed\n";
+  writeFile(dir / "claim.pcd",
+            two_points + std::string("\x3c\0\0\0\x18\0\0\x46", 8) + std::string(60, 'a'));
+  CHECK_THROWS_WITH(drl::loadPointCloudFile((dir / "claim.pcd").string()),
+                    Contains("claim.pcd") && Contains("1174405144 bytes uncompressed") &&
+                        Contains("the header 24"));
+  writeFile(dir / "short.pcd",
+            two_points + std::string("\xff\0\0\0\x18\0\0\0", 8) + std::string(20, 'a'));
+  CHECK_THROWS_WITH(drl::loadPointCloudFile((dir / "short.pcd").string()),
+                    Contains("short.pcd") && Contains("compressed data of 255 bytes"));
   const std::string ply_vertex = "property float x\nproperty float y\nproperty float z\n";
+  // A list property in the vertex element: PCL's reader aborted on an assertion (fuzz.sh).
+  writeFile(dir / "list.ply", "ply\nformat ascii 1.0\nelement vertex 1\n" + ply_vertex +
+                                  "property list uchar int indices\nend_header\n0 0 0 1 7\n");
+  CHECK_THROWS_WITH(drl::loadPointCloudFile((dir / "list.ply").string()),
+                    Contains("list.ply") && Contains("list property in the vertex element"));
   // 4 000 000 000 ascii vertices in a 100-byte file: PCL allocated 48 GB.
   writeFile(dir / "vertices.ply", "ply\nformat ascii 1.0\nelement vertex 4000000000\n" +
                                       ply_vertex + "end_header\n0 0 0\n");

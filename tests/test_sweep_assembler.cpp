@@ -247,10 +247,6 @@ TEST_CASE("a stalled tilt mount still yields clouds when a window bounds the swe
 }
 
 TEST_CASE("the steady state does not allocate") {
-  if (!drl::test::kCountsAllocations) {
-    WARN("skipped: allocations are not counted under AddressSanitizer");
-    return;
-  }
   const drl::TransformBuffer tf = makeTf();
   const auto scans = makeScans(0.013, kEnd);
   drl::SweepAssembler a(config());

@@ -7,6 +7,7 @@
 #include <cstddef>
 #include <vector>
 
+#include "drl/core/buffer_growth.hpp"
 #include "drl/core/error.hpp"
 
 namespace drl {
@@ -24,7 +25,7 @@ class StrideSample {
   void filter(const std::vector<Vec>& in, std::vector<Vec>& out) const {
     out.clear();
     if (offset_ >= in.size()) return;
-    out.reserve((in.size() - offset_ + step_ - 1) / step_);
+    reserveGrowing(out, (in.size() - offset_ + step_ - 1) / step_);
     for (std::size_t i = offset_; i < in.size(); i += step_) out.push_back(in[i]);
   }
 

@@ -46,7 +46,8 @@ class VoxelGrid {
         ++counts_[index];
       }
     }
-    out.reserve(sums_.size());
+    // No out.reserve(sums_.size()): an exact reserve reallocates whenever a scan has a few more
+    // voxels than any before (test_steady_state.cpp found it); push_back grows geometrically.
     for (std::size_t i = 0; i < sums_.size(); ++i) {
       out.push_back((sums_[i] / static_cast<double>(counts_[i])).template cast<float>());
     }

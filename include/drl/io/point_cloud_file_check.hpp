@@ -182,7 +182,35 @@ inline void checkPcdFile(const std::string& path) {
       throw Error("point cloud file '" + path + "' is truncated (" + std::to_string(rows) + " of " +
                   std::to_string(points) + " points)");
     }
-  } else if (data_kind != "binary_compressed") {
+  } else if (data_kind == "binary_compressed") {
+    // Two 4-byte sizes (little-endian, as PCL writes them on the x86 and ARM targets) open the
+    // data: PCL resized its buffer to the uncompressed size the file claims (1.17 GB from a
+    // 300-byte file, found by scripts/fuzz.sh) and decompressed as many bytes as the
+    // compressed size claims. Both are checked against the header and the file.
+    const auto data_start = static_cast<std::size_t>(in.tellg());
+    const auto file_size = static_cast<std::size_t>(std::filesystem::file_size(path));
+    unsigned char sizes[8] = {};
+    if (file_size < data_start || file_size - data_start < 8 ||
+        !in.read(reinterpret_cast<char*>(sizes), 8)) {
+      throw Error("point cloud file '" + path + "' is truncated (no compressed data sizes)");
+    }
+    auto u32 = [&](int at) {
+      return static_cast<std::size_t>(sizes[at]) | static_cast<std::size_t>(sizes[at + 1]) << 8 |
+             static_cast<std::size_t>(sizes[at + 2]) << 16 |
+             static_cast<std::size_t>(sizes[at + 3]) << 24;
+    };
+    const std::size_t compressed = u32(0), uncompressed = u32(4);
+    if (uncompressed != data_bytes) {
+      throw Error("point cloud file '" + path + "': compressed data claims " +
+                  std::to_string(uncompressed) + " bytes uncompressed, the header " +
+                  std::to_string(data_bytes) + " (POINTS x point size)");
+    }
+    if (compressed > file_size - data_start - 8) {
+      throw Error("point cloud file '" + path + "' is truncated (compressed data of " +
+                  std::to_string(compressed) + " bytes announced, " +
+                  std::to_string(file_size - data_start - 8) + " in the file)");
+    }
+  } else {
     throw Error("point cloud file '" + path + "': unknown DATA kind '" + data_kind + "'");
   }
 }
@@ -206,6 +234,7 @@ inline void checkPlyFile(const std::string& path) {
   };
   std::string format;
   std::size_t min_bytes = 0, elements = 0, current_count = 0;
+  std::string current_element;
   bool in_element = false, ended = false;
   std::size_t element_min_bytes = 0;  // of the element being read: its fixed-size properties
   const auto finishElement = [&] {
@@ -240,6 +269,7 @@ inline void checkPlyFile(const std::string& path) {
           n > std::numeric_limits<std::uint32_t>::max())
         fail("bad element count '" + count + "'");
       current_count = static_cast<std::size_t>(n);
+      current_element = name;
       element_min_bytes = 0;
       in_element = true;
     } else if (key == "property") {
@@ -247,6 +277,11 @@ inline void checkPlyFile(const std::string& path) {
       std::string type;
       ss >> type;
       if (type == "list") {
+        // PCL's reader aborts (an assertion) on list properties of the vertex element whose
+        // lengths differ from vertex to vertex (found by scripts/fuzz.sh); drl reads a vertex's
+        // scalar x y z and normals only.
+        if (current_element == "vertex")
+          fail("a list property in the vertex element (only scalar properties are read)");
         std::string count_type, item_type;
         ss >> count_type >> item_type;
         const std::size_t length_bytes = d::plyTypeBytes(count_type);

@@ -10,6 +10,7 @@
 #include <type_traits>
 #include <vector>
 
+#include "drl/core/buffer_growth.hpp"
 #include "drl/core/cloud_traits.hpp"
 #include "drl/filters/filter_chain.hpp"
 #include "drl/filters/random_sample.hpp"
@@ -79,7 +80,7 @@ class PlanarPreprocessor {
   void apply(const C& in, std::vector<Vec>& out) {
     const std::size_t n = cloudSize(in);
     projected_.clear();
-    projected_.reserve(n);
+    reserveGrowing(projected_, n);
     for (std::size_t i = 0; i < n; ++i) {
       const Eigen::Vector3f p = cloudPoint(in, i);
       if (p.allFinite()) projected_.emplace_back(p.x(), p.y());
