@@ -76,7 +76,8 @@ TEST_CASE("drl_localize: a trajectory, diagnostics or summary lost to a full dis
 }
 
 TEST_CASE("drl_localize refuses an inverted map before replaying and names the file") {
-  const drl::test::CirclingRoomRun room = drl::test::circlingRoomRun("program_outputs_inverted_map");
+  const drl::test::CirclingRoomRun room =
+      drl::test::circlingRoomRun("program_outputs_inverted_map");
   drl::OccupancyGrid inverted = room.world;
   for (auto& c : inverted.cells)
     c = c == drl::OccupancyGrid::kOccupied ? drl::OccupancyGrid::kFree
@@ -97,6 +98,35 @@ TEST_CASE("drl_localize refuses an inverted map before replaying and names the f
   CHECK_THAT(text.str(), Catch::Contains(map.string()) &&
                              Catch::Contains("map.max_occupied_fraction") &&
                              Catch::Contains("negate"));
+}
+
+TEST_CASE("the tools' summaries lost to a full disk are an error") {
+  if (!std::filesystem::exists("/dev/full")) {
+    WARN("skipped: this system has no /dev/full to fail writes with");
+    return;
+  }
+  const auto dir = drl::test::scratchDir("program_outputs_tools");
+  const std::string tools = drl::test::toolsDir() + "/";
+  // Before, drl_simulate wrote its dataset and exited 0 with its summary lost; drl_evaluate's
+  // summary (its result) was lost the same way.
+  for (const std::string& command :
+       {tools + "drl_simulate --synthetic-map --duration 1 '" + (dir / "sim").string() + "'",
+        tools + "drl_evaluate --help", tools + "drl_traj_to_tum --help",
+        tools + "drl_simulate_depth --help", tools + "drl_compare_3d --help",
+        tools + "drl_track_tilting_laser --help"}) {
+    if (!std::filesystem::exists(command.substr(0, command.find(' ')))) {
+      WARN("skipped (not built): " << command);
+      continue;
+    }
+    const std::filesystem::path err = dir / "stderr.txt";
+    const int status = std::system((command + " > /dev/full 2> '" + err.string() + "'").c_str());
+    std::ifstream in(err);
+    std::stringstream text;
+    text << in.rdbuf();
+    INFO(command << "\n" << text.str());
+    CHECK((WIFEXITED(status) && WEXITSTATUS(status) != 0));
+    CHECK_THAT(text.str(), Catch::Contains("error writing standard output"));
+  }
 }
 
 }  // namespace test_program_outputs

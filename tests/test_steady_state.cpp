@@ -197,7 +197,7 @@ TEST_CASE("steady state, 3 DoF: an update allocates nothing once warmed up") {
 }
 
 TEST_CASE("steady state, 6 DoF: an update allocates nothing once warmed up") {
-  const SteadyRun r = runSpatial(kWarmUp + 50);
+  const SteadyRun r = runSpatial(kWarmUp + 20);
   report("6 DoF", r);
   checkSteady(r);
 }

@@ -44,6 +44,7 @@
 #include "drl/sim/surfel_map.hpp"
 #include "pcl_baseline_config.hpp"
 #include "program_options.hpp"
+#include "program_report.hpp"
 
 namespace {
 
@@ -111,7 +112,7 @@ void addOptions(CLI::App& app, Options& o) {
 
 }  // namespace
 
-int main(int argc, char** argv) {
+static int run(int argc, char** argv) {
   Options o;
   CLI::App app{
       "drl's 6 DoF tracking against PCL's registration on the same simulated depth "
@@ -221,4 +222,10 @@ int main(int argc, char** argv) {
     return drl::cli::reportBadInput(kProgram, e.what());
   }
   return 0;
+}
+
+// The summary on standard output is part of the result: a failed write (a full disk, a closed
+// pipe) is an error, never exit 0 with the output lost.
+int main(int argc, char** argv) {
+  return drl::cli::finishStdout("drl_compare_3d", run(argc, argv));
 }

@@ -27,6 +27,7 @@
 #include "drl/eval/trajectory_evaluation.hpp"
 #include "drl/replay/tum_trajectory.hpp"
 #include "program_options.hpp"
+#include "program_report.hpp"
 
 namespace {
 
@@ -400,7 +401,7 @@ void writePlot(const Arguments& a, const drl::Trajectory& estimate,
 
 }  // namespace
 
-int main(int argc, char** argv) {
+static int run(int argc, char** argv) {
   Arguments a;
   CLI::App app(kDescription, "drl_evaluate");
   defineOptions(app, a);
@@ -448,3 +449,7 @@ int main(int argc, char** argv) {
     return 1;
   }
 }
+
+// The summary on standard output is part of the result: a failed write (a full disk, a closed
+// pipe) is an error, never exit 0 with the output lost.
+int main(int argc, char** argv) { return drl::cli::finishStdout("drl_evaluate", run(argc, argv)); }

@@ -145,7 +145,7 @@ double defaultRadius(const std::string& path) { return path == "figure8" ? 1.5 :
 
 }  // namespace
 
-int main(int argc, char** argv) {
+static int run(int argc, char** argv) {
   Options opt;
   CLI::App app{
       "Writes a simulated drl dataset into OUTDIR: /tf (odom -> base_footprint at the odometry "
@@ -310,3 +310,7 @@ int main(int argc, char** argv) {
             << sim_seconds << " s)\n";
   return 0;
 }
+
+// The summary on standard output is part of the result: a failed write (a full disk, a closed
+// pipe) is an error, never exit 0 with the output lost.
+int main(int argc, char** argv) { return drl::cli::finishStdout("drl_simulate", run(argc, argv)); }

@@ -135,7 +135,7 @@ void checkOptions(Options& o) {
 
 }  // namespace
 
-int main(int argc, char** argv) {
+static int run(int argc, char** argv) {
   Options opt;
   CLI::App app{
       "Writes a simulated depth-camera dataset into OUTDIR: the cloud stream "
@@ -240,4 +240,10 @@ int main(int argc, char** argv) {
             << " ms/frame, map " << load_seconds << " s\n  wrote " << opt.outdir << " in " << total
             << " s\n";
   return 0;
+}
+
+// The summary on standard output is part of the result: a failed write (a full disk, a closed
+// pipe) is an error, never exit 0 with the output lost.
+int main(int argc, char** argv) {
+  return drl::cli::finishStdout("drl_simulate_depth", run(argc, argv));
 }

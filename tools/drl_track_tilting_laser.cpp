@@ -106,7 +106,7 @@ void printErrors(const char* label, const drl::eval::ErrorStatistics& t,
 
 }  // namespace
 
-int main(int argc, char** argv) {
+static int run(int argc, char** argv) {
   Args a;
   CLI::App app{
       "Replays a dataset's tilting-laser scans against a 3D map in 6 DoF: sweeps "
@@ -213,4 +213,10 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "%s: %s\n", kProgram, e.what());
     return 1;
   }
+}
+
+// The summary on standard output is part of the result: a failed write (a full disk, a closed
+// pipe) is an error, never exit 0 with the output lost.
+int main(int argc, char** argv) {
+  return drl::cli::finishStdout("drl_track_tilting_laser", run(argc, argv));
 }

@@ -15,6 +15,7 @@
 #include <string>
 
 #include "program_options.hpp"
+#include "program_report.hpp"
 
 namespace {
 
@@ -46,7 +47,7 @@ void addOptions(CLI::App& app, Options& o) {
 
 }  // namespace
 
-int main(int argc, char** argv) {
+static int run(int argc, char** argv) {
   Options o;
   CLI::App app{"Converts an external tracker's .traj ground truth into a TUM trajectory.",
                kProgram};
@@ -74,4 +75,10 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "%s: %s\n", kProgram, e.what());
     return 1;
   }
+}
+
+// The summary on standard output is part of the result: a failed write (a full disk, a closed
+// pipe) is an error, never exit 0 with the output lost.
+int main(int argc, char** argv) {
+  return drl::cli::finishStdout("drl_traj_to_tum", run(argc, argv));
 }
