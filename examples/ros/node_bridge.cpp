@@ -95,7 +95,14 @@ Bridge::Bridge(const Settings& s) : impl_(std::make_unique<Impl>()) {
         "'branch_and_bound' or 'none'");
   if (s.map_cache) impl_->pipeline.map.cache = *s.map_cache;
   impl_->pipeline.map.cache = drl::mapCachePath(impl_->pipeline.map.cache, s.map_file);
-  if (!s.map_file.empty()) impl_->create(drl::loadOccupancyGrid(s.map_file));
+  if (!s.map_file.empty()) {
+    const drl::OccupancyGrid grid = drl::loadOccupancyGrid(s.map_file);
+    try {
+      impl_->create(grid);
+    } catch (const drl::Error& e) {  // a map the pipeline refuses (an inverted one): which file
+      throw drl::Error("~map_file '" + s.map_file + "': " + e.what());
+    }
+  }
 }
 
 std::string Bridge::mapCacheSummary(bool& warn) const {
@@ -132,7 +139,11 @@ void Bridge::setMap(const Grid& g, const std::string& source) {
   grid.cells = g.cells;
   for (const std::int8_t c : grid.cells)
     if (c < -1 || c > 100) throw drl::Error(source + ": cell values must be -1 or 0..100");
-  impl_->create(grid);
+  try {
+    impl_->create(grid);
+  } catch (const drl::Error& e) {  // a map the pipeline refuses (an inverted one): from where
+    throw drl::Error(source + ": " + e.what());
+  }
 }
 
 bool Bridge::addTransform(const std::string& parent, const std::string& child, double stamp,
