@@ -85,4 +85,18 @@ inline std::vector<Eigen::Vector3f> scanFrom(const std::vector<Segment>& segs, c
   return out;
 }
 
+/// The room of roomSegments() and its 1 cm grid, built once per test process.
+struct RoomWorld {
+  std::vector<Segment> segs = roomSegments();
+  OccupancyGrid grid = rasterize(segs);
+};
+
+inline const RoomWorld& roomWorld() {
+  static const RoomWorld w;
+  return w;
+}
+
+/// A gentle arc through the room at time t: 0.41 m/s, 2.9 deg/s.
+inline Pose2 arcPose(double t) { return makePose2(3.5 + 0.4 * t, 3.0 + 0.1 * t, 0.2 + 0.05 * t); }
+
 }  // namespace drl::test

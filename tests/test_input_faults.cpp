@@ -13,20 +13,10 @@ namespace {
 
 using Localizer = drl::PlanarLocalizer<drl::PointToLine, drl::PointToPoint>;
 
-struct World {
-  std::vector<drl::test::Segment> segs = drl::test::roomSegments();
-  drl::OccupancyGrid grid = drl::test::rasterize(segs);
-};
-
-const World& world() {
-  static const World w;
-  return w;
-}
+const drl::test::RoomWorld& world() { return drl::test::roomWorld(); }
 
 // The robot drives a gentle arc through the room: 0.41 m/s, 2.9 deg/s.
-drl::Pose2 truthAt(double t) {
-  return drl::makePose2(3.5 + 0.4 * t, 3.0 + 0.1 * t, 0.2 + 0.05 * t);
-}
+drl::Pose2 truthAt(double t) { return drl::test::arcPose(t); }
 
 double error(const drl::Pose3& p, double t) {
   return (drl::toPose2(p).translation() - truthAt(t).translation()).norm();

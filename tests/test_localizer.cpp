@@ -11,20 +11,10 @@ namespace {
 
 using Localizer = drl::PlanarLocalizer<drl::PointToLine, drl::PointToPoint>;
 
-struct World {
-  std::vector<drl::test::Segment> segs = drl::test::roomSegments();
-  drl::OccupancyGrid grid = drl::test::rasterize(segs);
-};
-
-const World& world() {
-  static const World w;
-  return w;
-}
+const drl::test::RoomWorld& world() { return drl::test::roomWorld(); }
 
 // Robot pose along a gentle arc inside the room at time t.
-drl::Pose2 truthAt(double t) {
-  return drl::makePose2(3.5 + 0.4 * t, 3.0 + 0.1 * t, 0.2 + 0.05 * t);
-}
+drl::Pose2 truthAt(double t) { return drl::test::arcPose(t); }
 
 double err(const drl::Pose3& p, const drl::Pose2& truth) {
   return (drl::toPose2(p).translation() - truth.translation()).norm();

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "config_checks.hpp"
+#include "spatial_room.hpp"
 #include "test_support.hpp"
 
 namespace test_spatial_pipeline {
@@ -23,34 +24,8 @@ std::string writeYaml(const std::string& name, const std::string& text) {
   return drl::test::writeScratchFile("spatial_config", name, text);
 }
 
-/// A closed 4 x 3 x 2.5 m room (floor, ceiling, four walls) with a box, 1 cm grid with jitter,
-/// normals pointing inwards.
-drl::PointCloud room() {
-  drl::PointCloud c;
-  std::mt19937 rng(5);
-  std::uniform_real_distribution<float> j(-0.004f, 0.004f);
-  auto rect = [&](Eigen::Vector3f o, Eigen::Vector3f u, Eigen::Vector3f v, Eigen::Vector3f n) {
-    const int nu = static_cast<int>(u.norm() / 0.02f), nv = static_cast<int>(v.norm() / 0.02f);
-    for (int a = 0; a <= nu; ++a)
-      for (int b = 0; b <= nv; ++b) {
-        const Eigen::Vector3f p =
-            o + u * (static_cast<float>(a) / nu) + v * (static_cast<float>(b) / nv);
-        c.points.push_back(p + (u.normalized() * j(rng)) + (v.normalized() * j(rng)));
-        c.normals.push_back(n);
-      }
-  };
-  const Eigen::Vector3f X = Eigen::Vector3f::UnitX(), Y = Eigen::Vector3f::UnitY(),
-                        Z = Eigen::Vector3f::UnitZ();
-  rect({0, 0, 0}, 4 * X, 3 * Y, Z);
-  rect({0, 0, 2.5f}, 4 * X, 3 * Y, -Z);
-  rect({0, 0, 0}, 4 * X, 2.5f * Z, Y);
-  rect({0, 3, 0}, 4 * X, 2.5f * Z, -Y);
-  rect({0, 0, 0}, 3 * Y, 2.5f * Z, X);
-  rect({4, 0, 0}, 3 * Y, 2.5f * Z, -X);
-  rect({2.5f, 1, 0}, 0.5f * Y, 0.8f * Z, -X);  // a box face
-  rect({2.5f, 1, 0.8f}, 0.5f * X, 0.5f * Y, Z);
-  return c;
-}
+/// The closed room with 4 mm of jitter (spatial_room.hpp).
+drl::PointCloud room() { return drl::test::closedRoomCloud(0.004f); }
 
 /// What a sensor at `sensor` (base frame = sensor frame) sees of the map, in its own frame.
 std::vector<Eigen::Vector3f> scanFrom(const drl::PointCloud& map, const drl::Pose3& sensor) {

@@ -17,6 +17,7 @@
 
 #include "allocation_counter.hpp"
 #include "planar_scene.hpp"
+#include "spatial_room.hpp"
 
 namespace test_steady_state {
 
@@ -94,31 +95,6 @@ SteadyRun runPlanar(long updates) {
 
 using SpatialLoc = drl::SpatialLocalizer<>;
 
-/// Floor, ceiling and walls at 2 cm, with normals pointing inwards.
-drl::PointCloud roomCloud() {
-  drl::PointCloud c;
-  auto rect = [&](Eigen::Vector3f o, Eigen::Vector3f u, Eigen::Vector3f v, Eigen::Vector3f n) {
-    const int nu = static_cast<int>(u.norm() / 0.02f), nv = static_cast<int>(v.norm() / 0.02f);
-    for (int a = 0; a <= nu; ++a)
-      for (int b = 0; b <= nv; ++b) {
-        c.points.push_back(o + u * (static_cast<float>(a) / static_cast<float>(nu)) +
-                           v * (static_cast<float>(b) / static_cast<float>(nv)));
-        c.normals.push_back(n);
-      }
-  };
-  const Eigen::Vector3f X = Eigen::Vector3f::UnitX(), Y = Eigen::Vector3f::UnitY(),
-                        Z = Eigen::Vector3f::UnitZ();
-  rect({0, 0, 0}, 4 * X, 3 * Y, Z);
-  rect({0, 0, 2.5f}, 4 * X, 3 * Y, -Z);
-  rect({0, 0, 0}, 4 * X, 2.5f * Z, Y);
-  rect({0, 3, 0}, 4 * X, 2.5f * Z, -Y);
-  rect({0, 0, 0}, 3 * Y, 2.5f * Z, X);
-  rect({4, 0, 0}, 3 * Y, 2.5f * Z, -X);
-  rect({2.5f, 1, 0}, 0.5f * Y, 0.8f * Z, -X);  // a box, so that no motion is unobserved
-  rect({2.5f, 1, 0.8f}, 0.5f * X, 0.5f * Y, Z);
-  return c;
-}
-
 drl::Pose3 spatialTruth(double t) {
   const double w = 2.0 * std::numbers::pi / 40.0;
   return drl::makePose3(2.0 + 0.6 * std::cos(w * t), 1.5 + 0.5 * std::sin(w * t),
@@ -127,7 +103,7 @@ drl::Pose3 spatialTruth(double t) {
 }
 
 SteadyRun runSpatial(long updates) {
-  const drl::PointCloud map = roomCloud();
+  const drl::PointCloud map = drl::test::closedRoomCloud(0.0f);  // exact surfaces
   drl::SpatialPipelineConfig c;
   c.map.search_resolution = 0.04f;
   c.tracking.icp.max_time = 1e9;

@@ -381,9 +381,8 @@ UpdateReport Localizer<P>::update(const Cloud& cloud, const Pose3& odometry, dou
       accept(report, odometry, stamp);
     }
     if constexpr (kHasRecovery) {
-      const auto& e = config.escalation;
-      if (!accepted && !(lost_ && kHasGlobal) && failures_ + 1 >= e.recovery_min_failures &&
-          stamp - last_valid_stamp_ >= e.recovery_min_time_without_pose) {
+      if (!accepted && !(lost_ && kHasGlobal) && failures_ + 1 >= esc.recovery_min_failures &&
+          stamp - last_valid_stamp_ >= esc.recovery_min_time_without_pose) {
         UpdateReport trial = report;
         if (runStage(Stage::Recovery, recovery, config.recovery_validation, guess, cloud, trial)) {
           report = trial;
@@ -405,8 +404,7 @@ UpdateReport Localizer<P>::update(const Cloud& cloud, const Pose3& odometry, dou
   // Failure bookkeeping and the lost rule.
   if (pose_) {
     ++failures_;
-    const auto& e = config.escalation;
-    if (failures_ >= e.lost_after_failures || stamp - last_valid_stamp_ > e.lost_after_time)
+    if (failures_ >= esc.lost_after_failures || stamp - last_valid_stamp_ > esc.lost_after_time)
       lost_ = true;
   }
   if constexpr (kHasGlobal) {
