@@ -185,10 +185,22 @@ drl::OccupancyModel occupancyModel3D() {
   return m;
 }
 
+/// A map with one far point: nothing for the updater to keep in step or snap returns to, as
+/// for plain OctoMap (a SLAM run's start).
+drl::ReferenceMap<3, drl::VoxelHash3> nothingMap() {
+  drl::ReferenceMap<3, drl::VoxelHash3> nothing;
+  nothing.points.emplace_back(1.0e3f, 1.0e3f, 1.0e3f);
+  nothing.normals.emplace_back(0.0f, 0.0f, 1.0f);
+  nothing.search.resolution = 0.02f;
+  nothing.build(0.1f);
+  return nothing;
+}
+
 template <class Store>
-void occupancyVoxelUpdates(benchmark::State& state, Store store) {
-  auto map = floorMap(state.range(0));
-  drl::OccupancyVoxelUpdater<Store> updater(std::move(store), occupancyModel3D());
+void occupancyVoxelUpdates(benchmark::State& state, Store store,
+                           drl::OccupancyModel model = occupancyModel3D()) {
+  auto map = state.range(0) > 0 ? floorMap(state.range(0)) : nothingMap();
+  drl::OccupancyVoxelUpdater<Store> updater(std::move(store), model);
   updateEachIteration(state, updater, map, [] {});
   state.counters["voxels"] = static_cast<double>(updater.store().size());
   state.counters["points_per_s"] = benchmark::Counter(
@@ -199,7 +211,56 @@ void BM_OccupancyVoxels3D_Hashed(benchmark::State& state) {
 }
 BENCHMARK(BM_OccupancyVoxels3D_Hashed)->Apply(mapSizes)->Unit(benchmark::kMillisecond);
 
+/// The same store with ray_rules octomap (OcTree::insertPointCloud's map), with no map (0), as
+/// plain OctoMap below, and on the floor maps.
+void BM_OccupancyVoxels3D_Hashed_OctoMapRules(benchmark::State& state) {
+  drl::OccupancyModel m = occupancyModel3D();
+  m.ray_rules = drl::RayRules::OctoMap;
+  occupancyVoxelUpdates(state, drl::HashedOccupancyVoxels(m), m);
+}
+BENCHMARK(BM_OccupancyVoxels3D_Hashed_OctoMapRules)
+    ->Arg(0)
+    ->Apply(mapSizes)
+    ->Unit(benchmark::kMillisecond);
+
+/// The voxel map on its own (OccupancyVoxelUpdater::integrate: no localization map to keep in
+/// step), the same clouds: what plain OctoMap's insertPointCloud below does.
+template <class Store>
+void voxelIntegrations(benchmark::State& state, drl::RayRules rules) {
+  drl::OccupancyModel m = occupancyModel3D();
+  m.ray_rules = rules;
+  drl::OccupancyVoxelUpdater<Store> updater(Store(m), m);
+  const auto clouds = depthClouds();
+  drl::MapUpdate<Eigen::Vector3f> u;
+  u.sensor_origin = kDepthSensorOrigin;
+  std::size_t k = 0;
+  for (auto _ : state) {
+    u.cloud = clouds[k++ % clouds.size()];
+    benchmark::DoNotOptimize(updater.integrate(u));
+  }
+  state.counters["voxels"] = static_cast<double>(updater.store().size());
+  state.counters["points_per_s"] = benchmark::Counter(
+      static_cast<double>(state.iterations()) * 30'000.0, benchmark::Counter::kIsRate);
+}
+void BM_VoxelIntegrate_Hashed(benchmark::State& state) {
+  voxelIntegrations<drl::HashedOccupancyVoxels>(state, static_cast<drl::RayRules>(state.range(0)));
+}
+BENCHMARK(BM_VoxelIntegrate_Hashed)
+    ->ArgName("octomap_rules")
+    ->Arg(0)
+    ->Arg(1)
+    ->Unit(benchmark::kMillisecond);
+
 #ifdef DRL_HAVE_OCTOMAP
+void BM_VoxelIntegrate_OctoMap(benchmark::State& state) {
+  voxelIntegrations<drl::OctoMapOccupancyVoxels>(state, static_cast<drl::RayRules>(state.range(0)));
+}
+BENCHMARK(BM_VoxelIntegrate_OctoMap)
+    ->ArgName("octomap_rules")
+    ->Arg(0)
+    ->Arg(1)
+    ->Unit(benchmark::kMillisecond);
+
 void BM_OccupancyVoxels3D_OctoMap(benchmark::State& state) {
   occupancyVoxelUpdates(state, drl::OctoMapOccupancyVoxels(occupancyModel3D()));
 }
@@ -245,13 +306,10 @@ BENCHMARK(BM_OctoMapInsertPointCloud)
 /// drl's rays clear only voxels they pass within clear_width of the centre, and its returns
 /// near a map point score that point's voxel: where OctoMap marks a ray's edge voxel free,
 /// drl may leave it unknown (docs/map_update.md).
-void printOctoMapAgreement() {
-  const drl::OccupancyModel m = occupancyModel3D();
-  drl::ReferenceMap<3, drl::VoxelHash3> nothing;  // one far point: nothing to snap to
-  nothing.points.emplace_back(1.0e3f, 1.0e3f, 1.0e3f);
-  nothing.normals.emplace_back(0.0f, 0.0f, 1.0f);
-  nothing.search.resolution = 0.02f;
-  nothing.build(0.1f);
+void printOctoMapAgreement(drl::RayRules rules) {
+  drl::OccupancyModel m = occupancyModel3D();
+  m.ray_rules = rules;
+  auto nothing = nothingMap();
   drl::OccupancyVoxelUpdater<drl::HashedOccupancyVoxels> updater(drl::HashedOccupancyVoxels(m), m);
   octomap::OcTree tree(m.resolution);
   useSensorModel(tree, m);
@@ -291,12 +349,13 @@ void printOctoMapAgreement() {
   const std::size_t either = octomap_known + unknown_to_octomap;
   const auto percent = [](std::size_t a, std::size_t b) { return b ? 100.0 * a / b : 0.0; };
   std::printf(
-      "voxel states after the 16 clouds, drl's hashed voxels vs OcTree::insertPointCloud "
-      "(discretize), no map:\n  drl knows %zu voxels, OctoMap %zu; of drl's %.2f %% in "
+      "voxel states after the 16 clouds, drl's hashed voxels (ray_rules %s) vs "
+      "OcTree::insertPointCloud (discretize), no map:\n  drl knows %zu voxels, OctoMap %zu; of "
+      "drl's %.2f %% in "
       "OctoMap's state; of OctoMap's %zu occupied %.2f %% occupied in drl; of the %zu "
       "either knows %.2f %% in the same state\n",
-      known, octomap_known, percent(same, known), octomap_occupied,
-      percent(occupied_in_both, octomap_occupied), either, percent(same, either));
+      drl::enumName(rules, drl::kRayRulesNames, "?"), known, octomap_known, percent(same, known),
+      octomap_occupied, percent(occupied_in_both, octomap_occupied), either, percent(same, either));
 }
 #endif
 
@@ -306,7 +365,8 @@ int main(int argc, char** argv) {
   benchmark::Initialize(&argc, argv);
   if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
 #ifdef DRL_HAVE_OCTOMAP
-  printOctoMapAgreement();
+  printOctoMapAgreement(drl::RayRules::Drl);
+  printOctoMapAgreement(drl::RayRules::OctoMap);
 #endif
   benchmark::RunSpecifiedBenchmarks();
   benchmark::Shutdown();

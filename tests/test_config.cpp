@@ -151,13 +151,23 @@ TEST_CASE("the map update's parameters override the defaults, bad ones are error
   CHECK(sc.map_update.mode == drl::MapUpdateMode::Occupancy);
   CHECK(sc.map_update.occupancy.resolution == Approx(0.1));
   CHECK(sc.map_update.occupancy.hit == Approx(0.7));
+  CHECK(sc.map_update.occupancy.ray_rules == drl::RayRules::Drl);
+  drl::loadSpatialConfig(writeYaml("smq.yaml", "map_update:\n  ray_rules: octomap\n"), sc);
+  CHECK(sc.map_update.occupancy.ray_rules == drl::RayRules::OctoMap);
+  CHECK_THROWS_WITH(
+      drl::loadSpatialConfig(writeYaml("smrr.yaml", "map_update:\n  ray_rules: octree\n"), sc),
+      MentionsAll({"smrr.yaml", "ray_rules", "octree", "drl, octomap"}));
   CHECK_THROWS_WITH(
       drl::loadSpatialConfig(writeYaml("smr.yaml", "map_update:\n  resolution: 0\n"), sc),
       MentionsAll({"smr.yaml", "resolution"}));
-  // 3 DoF occupancy lives in the grid's cells: no voxel size there.
+  // 3 DoF occupancy lives in the grid's cells: no voxel size there, and its rays keep drl's
+  // rules (ray_rules is a 6 DoF key).
   CHECK_THROWS_WITH(
       drl::loadPlanarConfig(writeYaml("pmr.yaml", "map_update:\n  resolution: 0.1\n"), c),
       MentionsAll({"map_update.", "resolution"}));
+  CHECK_THROWS_WITH(
+      drl::loadPlanarConfig(writeYaml("pmq.yaml", "map_update:\n  ray_rules: octomap\n"), c),
+      MentionsAll({"map_update.", "ray_rules"}));
 }
 
 TEST_CASE("parameter files override only the keys present") {

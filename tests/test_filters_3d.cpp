@@ -2,6 +2,7 @@
 #include <catch2/catch.hpp>
 #include <chrono>
 #include <cmath>
+#include <drl/core/voxel_mark_set.hpp>
 #include <drl/core/voxel_table.hpp>
 #include <drl/filters/crop_box.hpp>
 #include <drl/filters/neighbour_grid.hpp>
@@ -14,6 +15,7 @@
 #include <limits>
 #include <map>
 #include <random>
+#include <set>
 #include <vector>
 #ifdef DRL_HAVE_PCL
 #include "../examples/shared/map_smoothing.hpp"
@@ -134,6 +136,53 @@ TEST_CASE("voxel table: insert, find, erase in place and O(1) clear, against std
   CHECK(packed.erase(5u << 21));
   CHECK(packed.find(5u << 21) == drl::VoxelTable<std::uint64_t>::kNone);
   CHECK(packed.find(6u << 21) == 6u);
+}
+
+TEST_CASE("voxel mark set: dense and block representations against std::set") {
+  using Key = drl::VoxelMarkSet::Key;
+  const auto less = [](const Key& a, const Key& b) {
+    return std::lexicographical_compare(a.data(), a.data() + 3, b.data(), b.data() + 3);
+  };
+  const Key lo(-9, -3, -17), hi(6, 11, -2);  // negative keys: floor division into blocks
+  std::uniform_int_distribution<int> x(lo[0], hi[0]), y(lo[1], hi[1]), z(lo[2], hi[2]);
+  for (const bool dense : {true, false}) {
+    drl::VoxelMarkSet marks;
+    std::mt19937 rng(3);
+    for (int round = 0; round < 3; ++round) {  // reused: emptied each round
+      marks.reset(lo, hi, dense ? 1000 : 1);   // the box has 16 * 15 * 16 voxels, 60 words
+      CHECK(marks.dense() == dense);
+      std::set<Key, decltype(less)> ref(less);
+      std::size_t mismatches = 0;
+      Key walk(0, 4, -9);  // a random walk, as a ray's voxels, and random jumps
+      for (int step = 0; step < 4000; ++step) {
+        if (step % 50 == 0) walk = Key(x(rng), y(rng), z(rng));
+        const int axis = static_cast<int>(rng() % 3);
+        walk[axis] = std::clamp(walk[axis] + (rng() % 2 ? 1 : -1), lo[axis], hi[axis]);
+        const Key k = step % 3 == 0 ? Key(x(rng), y(rng), z(rng)) : walk;
+        if (step % 7 == 0) {
+          if (marks.erase(k) != (ref.erase(k) == 1)) ++mismatches;
+        } else if (marks.insert(k) != ref.insert(k).second) {
+          ++mismatches;
+        }
+      }
+      for (int i = lo[0]; i <= hi[0]; ++i)
+        for (int j = lo[1]; j <= hi[1]; ++j)
+          for (int k = lo[2]; k <= hi[2]; ++k)
+            mismatches += marks.contains(Key(i, j, k)) != (ref.count(Key(i, j, k)) == 1);
+      CHECK(mismatches == 0);
+      CHECK(marks.size() == ref.size());
+    }
+  }
+  drl::VoxelMarkSet marks;
+  marks.reset(Key(0, 0, 0), Key(1000, 1000, 1000), 1000);  // too large for 1000 words: blocks
+  CHECK_FALSE(marks.dense());
+  CHECK(marks.insert(Key(1000, 0, 5)));
+  CHECK(marks.contains(Key(1000, 0, 5)));
+  CHECK_FALSE(marks.contains(Key(1000, 0, 4)));
+  marks.reset(Key(2, 2, 2), Key(1, 5, 5), 1000);  // an empty box: blocks, keys anywhere
+  CHECK_FALSE(marks.dense());
+  CHECK(marks.size() == 0);
+  CHECK_FALSE(marks.contains(Key(1000, 0, 5)));
 }
 
 TEST_CASE("PCA normals in 2D and 3D: the direction of least spread") {

@@ -145,6 +145,135 @@ TEST_CASE("occupancy voxels: the hashed store and OctoMap's agree, and bad input
   CHECK_THROWS_WITH(drl::HashedOccupancyVoxels(bad), Catch::Contains("hit"));
 }
 
+#ifdef DRL_HAVE_OCTOMAP
+namespace {
+
+/// Where a ray from o along unit d first meets the room [0, 4] x [0, 3] x [0, 2.5] from
+/// inside (its walls, floor and ceiling) or the cabinet [2.2, 2.8] x [1.0, 1.6] x [0, 1.2]
+/// in it: slab tests.
+Eigen::Vector3f roomReturn(const Eigen::Vector3f& o, const Eigen::Vector3f& d) {
+  const Eigen::Vector3f room(4.0f, 3.0f, 2.5f), lo(2.2f, 1.0f, 0.0f), hi(2.8f, 1.6f, 1.2f);
+  float exit = INFINITY, enter = 0.0f, leave = INFINITY;
+  for (int a = 0; a < 3; ++a) {
+    if (d[a] != 0.0f) exit = std::min(exit, ((d[a] > 0.0f ? room[a] : 0.0f) - o[a]) / d[a]);
+    const float t1 = (lo[a] - o[a]) / d[a], t2 = (hi[a] - o[a]) / d[a];
+    enter = std::max(enter, std::min(t1, t2));
+    leave = std::min(leave, std::max(t1, t2));
+  }
+  return o + d * (enter <= leave ? std::min(enter, exit) : exit);
+}
+
+/// A depth frame of the room: 120 x 90 rays over a 70 x 55 degree view from o, looking along
+/// `yaw`, 15 degrees down.
+std::vector<Eigen::Vector3f> roomFrame(const Eigen::Vector3f& o, float yaw) {
+  std::vector<Eigen::Vector3f> cloud;
+  for (int r = 0; r < 90; ++r)
+    for (int c = 0; c < 120; ++c) {
+      const float az = yaw + (c / 119.0f - 0.5f) * 1.22f;
+      const float el = -0.26f + (r / 89.0f - 0.5f) * 0.96f;
+      const Eigen::Vector3f d(std::cos(el) * std::cos(az), std::cos(el) * std::sin(az),
+                              std::sin(el));
+      cloud.push_back(roomReturn(o, d));
+    }
+  return cloud;
+}
+
+}  // namespace
+
+TEST_CASE("occupancy voxels: ray_rules octomap builds OcTree::insertPointCloud's map") {
+  // Eight frames of a furnished room from four places, into drl's hashed voxels (integrate:
+  // the voxel map alone) and into a plain OcTree with insertPointCloud and discretize, the
+  // same sensor model and a 3 m range (the room's far walls are beyond it from most places).
+  drl::OccupancyModel model;
+  model.max_range = 3.0;
+  model.ray_rules = drl::RayRules::OctoMap;
+  drl::OccupancyVoxelUpdater<drl::HashedOccupancyVoxels> updater(drl::HashedOccupancyVoxels(model),
+                                                                 model);
+  octomap::OcTree tree(model.resolution);
+  tree.setProbHit(model.hit);
+  tree.setProbMiss(model.miss);
+  tree.setClampingThresMin(model.clamp_min);
+  tree.setClampingThresMax(model.clamp_max);
+  tree.setOccupancyThres(model.occupied_threshold);
+  const std::array<std::pair<Eigen::Vector3f, float>, 8> views = {{
+      {{0.5f, 0.5f, 1.2f}, 0.6f},
+      {{0.5f, 0.5f, 1.2f}, 1.2f},
+      {{3.5f, 0.6f, 1.4f}, 2.4f},
+      {{3.5f, 0.6f, 1.4f}, 1.8f},
+      {{3.4f, 2.5f, 1.0f}, -2.4f},
+      {{1.0f, 2.6f, 1.6f}, -0.7f},
+      {{1.0f, 2.6f, 1.6f}, -1.3f},
+      {{1.7f, 1.3f, 0.8f}, 0.0f},
+  }};
+  drl::MapUpdate<Eigen::Vector3f> u;
+  for (const auto& [origin, yaw] : views) {
+    const std::vector<Eigen::Vector3f> frame = roomFrame(origin, yaw);
+    u.cloud = frame;  // a view of the frame
+    u.sensor_origin = origin.cast<double>();
+    updater.integrate(u);
+    octomap::Pointcloud points;
+    for (const Eigen::Vector3f& p : frame) points.push_back(p.x(), p.y(), p.z());
+    tree.insertPointCloud(points, octomap::point3d(origin.x(), origin.y(), origin.z()),
+                          model.max_range, false, true);
+  }
+  constexpr int kHalf = 1 << 15;  // drl's key k is OctoMap's k + 2^15
+  const drl::HashedOccupancyVoxels& voxels = updater.store();
+  std::size_t drl_known = 0, same = 0, only_drl = 0;
+  voxels.forEach([&](const drl::VoxelKey& k, float) {
+    ++drl_known;
+    const octomap::OcTreeNode* n = tree.search(octomap::OcTreeKey(
+        static_cast<octomap::key_type>(k[0] + kHalf), static_cast<octomap::key_type>(k[1] + kHalf),
+        static_cast<octomap::key_type>(k[2] + kHalf)));
+    const drl::VoxelState theirs = n == nullptr             ? drl::VoxelState::Unknown
+                                   : tree.isNodeOccupied(n) ? drl::VoxelState::Occupied
+                                                            : drl::VoxelState::Free;
+    same += theirs == voxels.state(k);
+    only_drl += theirs == drl::VoxelState::Unknown;
+  });
+  std::size_t octomap_known = 0, octomap_occupied = 0, occupied_in_drl = 0;
+  for (auto it = tree.begin_leafs(); it != tree.end_leafs(); ++it) {
+    const unsigned below = tree.getTreeDepth() - it.getDepth();  // pruned: 8^below voxels
+    octomap_known += std::size_t{1} << (3 * below);
+    if (!tree.isNodeOccupied(*it) || below != 0) continue;
+    ++octomap_occupied;
+    const octomap::OcTreeKey k = it.getKey();
+    occupied_in_drl += voxels.state(drl::VoxelKey(k[0] - kHalf, k[1] - kHalf, k[2] - kHalf)) ==
+                       drl::VoxelState::Occupied;
+  }
+  const std::size_t either = octomap_known + only_drl;
+  INFO("drl knows " << drl_known << " voxels, OctoMap " << octomap_known << ", " << same
+                    << " in the same state; OctoMap's occupied " << octomap_occupied << ", "
+                    << occupied_in_drl << " occupied in drl");
+  CHECK(octomap_occupied > 1000);
+  CHECK(either > 20000);
+  CHECK(static_cast<double>(same) >= 0.99 * static_cast<double>(either));
+  CHECK(static_cast<double>(occupied_in_drl) >= 0.99 * static_cast<double>(octomap_occupied));
+  CHECK(updater.voxelsAdded() > 0);
+
+  // The same frames through update() with a map to keep in step: the voxels are those of
+  // integrate(), and the occupied ones the map did not hold became map points.
+  drl::SpatialMap<drl::VoxelHash3> map;
+  map.points.emplace_back(50.0f, 50.0f, 50.0f);
+  map.normals.emplace_back(0.0f, 0.0f, 1.0f);
+  map.search.resolution = 0.04f;
+  map.build(0.2f);
+  drl::OccupancyVoxelUpdater<drl::HashedOccupancyVoxels> with_map(drl::HashedOccupancyVoxels(model),
+                                                                  model);
+  for (const auto& [origin, yaw] : views) {
+    const std::vector<Eigen::Vector3f> frame = roomFrame(origin, yaw);
+    u.cloud = frame;  // a view of the frame
+    u.sensor_origin = origin.cast<double>();
+    with_map.update(map, u);
+  }
+  std::size_t differ = 0;
+  voxels.forEach([&](const drl::VoxelKey& k, float) {
+    differ += with_map.store().state(k) != voxels.state(k);
+  });
+  CHECK(differ == 0);
+  CHECK(with_map.pointsAdded() > 1000);
+}
+#endif
+
 namespace {
 
 // A .bt file by hand: `levels` inner nodes down child 0 of each level, then a node whose child

@@ -152,3 +152,4 @@ map_update:                     # paper section 2.6, docs/map_update.md: the map
   max_range: 0.0                # m, returns beyond this only clear their ray (0: no limit)
   clear_margin: 0.0             # m kept before each return (0: one voxel)
   clear_width: 0.5              # voxels: a ray clears voxels it passes this close to the centre
+  ray_rules: drl                # drl | octomap (OcTree::insertPointCloud's map; no clear_width, clear_margin)

@@ -57,6 +57,10 @@ class OctoMapOccupancyVoxels {
     const octomap::OcTreeNode* node = tree_->updateNode(key, delta);
     return tree_->isNodeOccupied(node) ? VoxelState::Occupied : VoxelState::Free;
   }
+  VoxelTransition score(const VoxelKey& k, float delta) {
+    const VoxelState before = state(k);
+    return {before, add(k, delta)};
+  }
   void seedOccupied(const VoxelKey& k) { setLogOdds(k, log_odds_.map_occupied); }
   /// Sets one voxel's log-odds (clamped by the tree), e.g. to copy another store.
   void setLogOdds(const VoxelKey& k, float log_odds) {

@@ -146,7 +146,11 @@ inline void readMapUpdate(YamlSection s, MapUpdateConfig& mc, MapUpdateThrottle&
       .field("clear_margin", o.clear_margin)
       .field("clear_width", o.clear_width);
   // 3 DoF occupancy lives in the map's own grid cells; 6 DoF in voxels of this size.
-  if (dimension == 3) s.field("resolution", o.resolution);
+  if (dimension == 3) {
+    std::map<std::string, RayRules> rules;
+    for (const auto& entry : kRayRulesNames) rules.emplace(entry.name, entry.value);
+    s.field("resolution", o.resolution).enumField("ray_rules", o.ray_rules, rules);
+  }
   if (dimension == 2)
     s.field("grow", o.grow)
         .field("slam_resolution", mc.slam_resolution)

@@ -59,6 +59,24 @@ struct PointIntegrationConfig {
   }
 };
 
+/// How a 6 DoF occupancy update scores the voxels of a ray (OccupancyVoxelUpdater).
+///  - Drl (default): the rules that keep static geometry during localization
+///    (docs/map_update.md): a return near a map point scores that point's voxel, a ray clears
+///    voxels only within clear_width of their centre and clear_margin short of its return,
+///    occupied voxels only in runs of at most two and not where it grazes their surface.
+///  - OctoMap: exactly OcTree::insertPointCloud with discretize (OctoMap 1.9,
+///    OccupancyOcTreeBase::computeUpdate): one ray to the centre of each voxel holding returns,
+///    every voxel it crosses before that voxel scored a miss, a hit wins over a miss, returns
+///    beyond max_range clear their ray up to max_range; clear_width and clear_margin do not
+///    apply. The map it builds is OctoMap's (bench_map_update and test_octomap_agreement
+///    compare them voxel by voxel), for users who want octomap_server's map from drl's store.
+enum class RayRules { Drl, OctoMap };
+
+inline constexpr EnumName<RayRules> kRayRulesNames[] = {
+    {RayRules::Drl, "drl"},
+    {RayRules::OctoMap, "octomap"},
+};
+
 /// The occupancy sensor model of OctoMap (Hornung et al. 2013, section 3.1): each return
 /// raises its cell's log-odds by logit(hit), each cell its ray crosses lowers it by
 /// logit(miss), clamped to [logit(clamp_min), logit(clamp_max)]; occupied at and above
@@ -76,7 +94,8 @@ struct OccupancyModel {
   double clear_margin = 0.0;   // m, cells this close to the return are not cleared (0: one cell)
   double clear_width = 0.5;    // cells: a ray clears a cell it passes this close to the centre
   double resolution = 0.05;    // m, 6 DoF occupancy voxels (3 DoF uses the map's grid cells)
-  bool grow = false;           // 3 DoF: extend the grid where rays leave it (SLAM: always)
+  RayRules ray_rules = RayRules::Drl;  // 6 DoF: how rays score their voxels (see RayRules)
+  bool grow = false;                   // 3 DoF: extend the grid where rays leave it (SLAM: always)
   // 3 DoF: a beam with no return clears its ray this far (m; capped by max_range); 0 = they
   // clear nothing. Off by default: a laser also returns nothing from black or mirroring
   // surfaces, and a short range here keeps such a miss from clearing far-away walls.

@@ -27,9 +27,12 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <limits>
+#include <span>
 #include <vector>
 
 #include "drl/core/error.hpp"
+#include "drl/core/voxel_mark_set.hpp"
 #include "drl/core/voxel_table.hpp"
 #include "drl/mapping/map_update_config.hpp"
 #include "drl/mapping/map_updater.hpp"
@@ -66,16 +69,103 @@ class OccupancyVoxelUpdater {
     return keyOfScaled(p.cast<double>() * inv_res_, key);
   }
 
+  /// Scores one cloud into the store alone, with no localization map to keep in step (a voxel
+  /// map built for its own sake, as with OcTree::insertPointCloud): u.cloud in the store's
+  /// frame, from u.sensor_origin. RayRules::Drl's rules that look at the map (a return near a
+  /// map point, a ray grazing a map surface) have none to look at. Returns the number of
+  /// voxels whose occupied / not-occupied state changed.
+  std::size_t integrate(const MapUpdate<Vec>& u) {
+    if (inv_res_ == 0.0) throw Error("occupancy voxel updater: constructed without a store");
+    const NoMap none;
+    if (!scoreCloud(none, u)) return 0;
+    for (const Change& c : changed_)
+      ++(store_.state(c.key) == VoxelState::Occupied ? voxels_added_ : voxels_cleared_);
+    return changed_.size();
+  }
+
+  /// Scores one accepted cloud (u.cloud in the map frame) and changes the map's points where
+  /// voxels crossed the occupancy threshold; true when the map's points changed.
   template <class Map>
   bool update(Map& map, const MapUpdate<Vec>& u) {
     if (inv_res_ == 0.0) throw Error("occupancy voxel updater: constructed without a store");
     bind(map);
-    scored_.clear();
-    cast_.clear();
+    if (!scoreCloud(map, u)) return false;
+    const std::size_t before_added = points_added_, before_removed = points_removed_;
+    for (const Change& c : changed_) apply(map, u, c);
+    revision_ = map.search.revision();
+    return points_added_ != before_added || points_removed_ != before_removed;
+  }
+
+ private:
+  struct Change {
+    VoxelKey key;
+    std::uint32_t return_index;  // a return in the voxel (hits), or kNone (misses)
+  };
+  static constexpr std::uint32_t kNone = VoxelTable<VoxelKey>::kNone;
+  /// keys_ of a point with no voxel (never a voxel: keyOfScaled stays within +-1e9).
+  inline static const VoxelKey kNoKey =
+      VoxelKey::Constant(std::numeric_limits<std::int32_t>::min());
+
+  /// The map of integrate(): no points, no normals, nothing near any return.
+  struct NoMap {
+    struct Search {
+      Nearest nearest(const Vec&) const { return {}; }
+    } search;
+    std::vector<Vec> points, normals;
+    bool hasNormals() const { return false; }
+  };
+
+  /// Scores the voxels of one cloud (each at most once) and collects those whose state
+  /// changed in changed_; false when the sensor origin is not finite or nothing changed.
+  template <class Map>
+  bool scoreCloud(const Map& map, const MapUpdate<Vec>& u) {
     changed_.clear();
     const Eigen::Vector3d o = u.sensor_origin * inv_res_;
     if (!o.allFinite()) return false;
+    resetMarks(u, o);
     const double max_range = model_.max_range > 0.0 ? model_.max_range * inv_res_ : INFINITY;
+    if (model_.ray_rules == RayRules::OctoMap)
+      scoreOctoMapRules(u, o, max_range);
+    else
+      scoreDrlRules(map, u, o, max_range);
+    return !changed_.empty();
+  }
+
+  /// Computes the voxel of each return (keys_) and empties the voxel marks of this cloud for
+  /// the box of the sensor origin and the returns, one voxel wider on each side (drl's rules
+  /// score a return near a map point in that point's voxel, at most one voxel away): every
+  /// voxel a ray crosses or ends in lies in it. Dense bits when clearing the box costs at most
+  /// two words per return (VoxelMarkSet), hashed blocks otherwise.
+  void resetMarks(const MapUpdate<Vec>& u, const Eigen::Vector3d& o) {
+    VoxelKey key;
+    const bool boxed = keyOfScaled(o, key);  // false only for a sensor ~1e9 voxels out: no box
+    VoxelKey lo = key, hi = key;
+    keys_.resize(u.cloud.size());  // grows to the largest cloud, then reused
+    for (std::size_t i = 0; i < u.cloud.size(); ++i) {
+      if (!keyOf(u.cloud[i], key)) {
+        keys_[i] = kNoKey;
+        continue;
+      }
+      keys_[i] = key;
+      lo = lo.cwiseMin(key);
+      hi = hi.cwiseMax(key);
+    }
+    // (Keys stay within +-1e9, so the box one voxel wider does not overflow.)
+    const std::size_t words = 4096 + 2 * u.cloud.size();
+    VoxelMarkSet* marks[] = {&scored_, &cast_, &classified_, &occupied_};
+    // classified_ and occupied_ serve drl's rules only.
+    for (VoxelMarkSet* m : std::span(marks, model_.ray_rules == RayRules::OctoMap ? 2 : 4)) {
+      if (boxed)
+        m->reset(lo.array() - 1, hi.array() + 1, words);
+      else
+        m->clear();
+    }
+  }
+
+  /// RayRules::Drl (the rules in the header comment). `o` and `max_range` in voxel units.
+  template <class Map>
+  void scoreDrlRules(const Map& map, const MapUpdate<Vec>& u, const Eigen::Vector3d& o,
+                     double max_range) {
     const double margin = std::max(1.0, model_.clear_margin * inv_res_);
     const float snap2 = static_cast<float>(1.0 / (inv_res_ * inv_res_));
     // Hits first, so a voxel holding a return this cloud is not also cleared by another ray.
@@ -91,10 +181,10 @@ class OccupancyVoxelUpdater {
     // One ray per voxel holding returns (OctoMap's discretize): the rays of a dense cloud
     // share their end voxels, and a ray's misses do not depend on where in its end voxel the
     // return lies, to within the clear_width test.
-    for (const Vec& p : u.cloud) {
-      Eigen::Vector3d e = p.cast<double>() * inv_res_;
-      VoxelKey end;
-      if (!keyOfScaled(e, end) || !cast_.insert(end, 0u).second) continue;
+    for (std::size_t i = 0; i < u.cloud.size(); ++i) {
+      const VoxelKey& end = keys_[i];
+      if (end == kNoKey || !cast_.insert(end)) continue;
+      Eigen::Vector3d e = u.cloud[i].cast<double>() * inv_res_;
       const double range = (e - o).norm();
       if (!(range > 0.0)) continue;
       const bool beyond = range > max_range;
@@ -105,27 +195,39 @@ class OccupancyVoxelUpdater {
       detail::scoreRayMisses<3>(
           o, o + dir * stop, run_,
           [&](const VoxelKey& c) {
-            return store_.state(c) == VoxelState::Occupied ? detail::RayCell::Occupied
-                                                           : detail::RayCell::Other;
+            return occupiedNow(c) ? detail::RayCell::Occupied : detail::RayCell::Other;
           },
           [&](const VoxelKey& c) { missNearCentre(c, o, dir); },
           [&](const VoxelKey& c) {
             if (!grazes(map, c, dir)) missNearCentre(c, o, dir);
           });
     }
-    if (changed_.empty()) return false;
-    const std::size_t before_added = points_added_, before_removed = points_removed_;
-    for (const Change& c : changed_) apply(map, u, c);
-    revision_ = map.search.revision();
-    return points_added_ != before_added || points_removed_ != before_removed;
   }
 
- private:
-  struct Change {
-    VoxelKey key;
-    std::uint32_t return_index;  // a return in the voxel (hits), or kNone (misses)
-  };
-  static constexpr std::uint32_t kNone = VoxelTable<VoxelKey>::kNone;
+  /// RayRules::OctoMap: OcTree::insertPointCloud with discretize, step for step
+  /// (OccupancyOcTreeBase::computeDiscreteUpdate and computeUpdate, OcTreeBaseImpl::
+  /// computeRayKeys): the returns are replaced by the centres of their voxels, each centre
+  /// within max_range is a hit, the ray to it (cut at max_range beyond) misses every voxel
+  /// it crosses from the origin's up to, not including, the one it ends in; hits win.
+  void scoreOctoMapRules(const MapUpdate<Vec>& u, const Eigen::Vector3d& o, double max_range) {
+    ends_.clear();
+    for (std::size_t i = 0; i < u.cloud.size(); ++i) {
+      const VoxelKey& end = keys_[i];
+      if (end == kNoKey || !cast_.insert(end)) continue;
+      ends_.push_back(end);
+      if ((end.cast<double>().array() + 0.5 - o.array()).matrix().norm() <= max_range)
+        score(end, log_odds_.hit, static_cast<std::uint32_t>(i));
+    }
+    for (const VoxelKey& end : ends_) {
+      Eigen::Vector3d e = end.cast<double>().array() + 0.5;
+      const double range = (e - o).norm();
+      if (range > max_range) e = o + (e - o) * (max_range / range);
+      detail::traverseRay<3>(o, e, [&](const VoxelKey& c) {
+        score(c, log_odds_.miss, kNone);
+        return true;
+      });
+    }
+  }
 
   static bool keyOfScaled(const Eigen::Vector3d& v, VoxelKey& key) {
     for (int a = 0; a < 3; ++a) {
@@ -150,19 +252,42 @@ class OccupancyVoxelUpdater {
   }
 
   /// A miss for voxel c when the ray (from o along unit dir, in voxels) passes within
-  /// clear_width of its centre.
-  void missNearCentre(const VoxelKey& c, const Eigen::Vector3d& o, const Eigen::Vector3d& dir) {
+  /// clear_width of its centre. Inlined, and a voxel scored already this cloud is passed over
+  /// before the distance is computed: most voxels a ray crosses were scored by earlier rays.
+  [[gnu::always_inline]] void missNearCentre(const VoxelKey& c, const Eigen::Vector3d& o,
+                                             const Eigen::Vector3d& dir) {
+    if (scored_.contains(c)) return;
     const Eigen::Vector3d to_centre = c.cast<double>().array() + 0.5 - o.array();
-    if (dir.cross(to_centre).norm() <= model_.clear_width) score(c, log_odds_.miss, kNone);
+    if (dir.cross(to_centre).squaredNorm() <= model_.clear_width * model_.clear_width)
+      score(c, log_odds_.miss, kNone);
   }
 
-  /// One score per voxel per cloud; a voxel whose state flips is queued for apply().
-  void score(const VoxelKey& key, float delta, std::uint32_t return_index) {
-    if (!scored_.insert(key, 0u).second) return;
-    const VoxelState before = store_.state(key);
-    const VoxelState after = store_.add(key, delta);
-    const bool was = before == VoxelState::Occupied, is = after == VoxelState::Occupied;
-    if (was != is) changed_.push_back({key, return_index});
+  /// Whether voxel c is occupied in the store now. The rays of a cloud ask this for every
+  /// voxel they cross, most voxels many times: the store is asked once per voxel and cloud,
+  /// the answer kept in classified_ / occupied_, which score() keeps in step.
+  bool occupiedNow(const VoxelKey& c) {
+    if (!classified_.insert(c)) return occupied_.contains(c);
+    const bool occupied = store_.state(c) == VoxelState::Occupied;
+    if (occupied) occupied_.insert(c);
+    return occupied;
+  }
+
+  /// One score per voxel per cloud; a voxel whose state flips is queued for apply(). Inlined
+  /// (it runs for every voxel a ray crosses, and most were scored already), the first score
+  /// of a voxel out of line.
+  [[gnu::always_inline]] void score(const VoxelKey& key, float delta, std::uint32_t return_index) {
+    if (scored_.insert(key)) scoreFirst(key, delta, return_index);
+  }
+  void scoreFirst(const VoxelKey& key, float delta, std::uint32_t return_index) {
+    const VoxelTransition t = store_.score(key, delta);
+    if (classified_.contains(key)) {
+      if (t.after == VoxelState::Occupied)
+        occupied_.insert(key);
+      else
+        occupied_.erase(key);
+    }
+    if ((t.before == VoxelState::Occupied) != (t.after == VoxelState::Occupied))
+      changed_.push_back({key, return_index});
   }
 
   /// The map points of every voxel (lists threaded through next_), and the voxels of the map
@@ -246,10 +371,13 @@ class OccupancyVoxelUpdater {
   LogOddsModel log_odds_;
   float normal_radius_ = 0.1f;
   double inv_res_ = 0.0;
-  VoxelTable<VoxelKey> scored_;                // voxels scored this cloud (cleared in O(1))
-  VoxelTable<VoxelKey> cast_;                  // end voxels whose ray was cast this cloud
+  VoxelMarkSet scored_;                        // voxels scored this cloud (cleared in O(1))
+  VoxelMarkSet cast_;                          // end voxels whose ray was cast this cloud
+  VoxelMarkSet classified_, occupied_;         // Drl rules: voxels whose state was asked, occupied
   std::vector<Change> changed_;                // voxels that crossed the threshold this cloud
   std::vector<VoxelKey> run_;                  // occupied voxels in a row along the current ray
+  std::vector<VoxelKey> ends_;                 // end voxels of this cloud's rays (OctoMap rules)
+  std::vector<VoxelKey> keys_;                 // the voxel of each point of the cloud, or kNoKey
   VoxelTable<VoxelKey> voxel_of_key_;          // voxel with map points -> index into heads_
   std::vector<std::int32_t> heads_;            // first map point of each voxel, or -1
   std::vector<std::int32_t> next_;             // per map point: the next point of its voxel, or -1

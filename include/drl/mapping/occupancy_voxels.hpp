@@ -10,6 +10,7 @@
 //   double resolution() const;
 //   VoxelState state(const VoxelKey&) const;
 //   VoxelState add(const VoxelKey&, float log_odds_delta);  clamped; the state after
+//   VoxelTransition score(const VoxelKey&, float delta);     the same, the states before and after
 //   void seedOccupied(const VoxelKey&);   a loaded map's occupied voxel
 //   std::size_t size() const;             voxels known (free or occupied)
 
@@ -31,11 +32,17 @@ using VoxelKey = Eigen::Matrix<std::int32_t, 3, 1>;
 
 enum class VoxelState : std::uint8_t { Unknown, Free, Occupied };
 
+/// A voxel's state before and after one score.
+struct VoxelTransition {
+  VoxelState before, after;
+};
+
 template <class S>
 concept OccupancyVoxelStore = requires(S& s, const S& cs, const VoxelKey& k) {
   { cs.resolution() } -> std::convertible_to<double>;
   { cs.state(k) } -> std::same_as<VoxelState>;
   { s.add(k, 0.0f) } -> std::same_as<VoxelState>;
+  { s.score(k, 0.0f) } -> std::same_as<VoxelTransition>;
   s.seedOccupied(k);
   { cs.size() } -> std::convertible_to<std::size_t>;
 };
@@ -84,6 +91,15 @@ class HashedOccupancyVoxels {
     float& l = slot(k);
     l = std::clamp(l + delta, model_.clamp_min, model_.clamp_max);
     return model_.stateOf(l);
+  }
+  /// add() that also says the state before, in one probe (the occupancy updater's step).
+  VoxelTransition score(const VoxelKey& k, float delta) {
+    const auto [i, inserted] = index_.insert(k, static_cast<std::uint32_t>(log_odds_.size()));
+    if (inserted) log_odds_.push_back(0.0f);  // unknown: p = 0.5
+    float& l = log_odds_[i];
+    const VoxelState before = inserted ? VoxelState::Unknown : model_.stateOf(l);
+    l = std::clamp(l + delta, model_.clamp_min, model_.clamp_max);
+    return {before, model_.stateOf(l)};
   }
   void seedOccupied(const VoxelKey& k) { slot(k) = model_.map_occupied; }
 
