@@ -10,7 +10,8 @@
 // the map has normals). The cost follows the voxels the rays cross and the voxels that
 // changed, never the map.
 //
-// The rules of the 2D updater carry over, for the same reasons (docs/map_update.md):
+// With ray_rules drl (the default) the rules of the 2D updater carry over, for the same
+// reasons (docs/map_update.md):
 //  - a return within one voxel of a map point is that point seen again and scores the map
 //    point's voxel (a surface on a voxel boundary would otherwise put half its returns in the
 //    free voxels in front of it);
@@ -20,6 +21,9 @@
 //    surface of their map points (a slanted view of a floor crosses the floor's voxels);
 //  - rays stop clear_margin (at least one voxel) short of their return; returns beyond
 //    max_range clear their ray up to max_range.
+// With ray_rules octomap none of these apply: the voxels are scored exactly as OctoMap's
+// insertPointCloud with discretize scores them (scoreOctoMapRules), for the map octomap_server
+// would build. integrate() scores a cloud into the store alone, with no point map.
 // The loaded map's voxels start occupied at logit(map_occupied); space the map says nothing
 // about starts unknown.
 
