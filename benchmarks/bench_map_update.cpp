@@ -27,6 +27,7 @@
 #include <octomap/OcTree.h>
 
 #include "drl/adapters/octomap_occupancy.hpp"
+#include "drl/eval/octomap_agreement.hpp"
 #endif
 
 namespace {
@@ -266,21 +267,12 @@ void BM_OccupancyVoxels3D_OctoMap(benchmark::State& state) {
 }
 BENCHMARK(BM_OccupancyVoxels3D_OctoMap)->Apply(mapSizes)->Unit(benchmark::kMillisecond);
 
-/// A plain OcTree with the updaters' sensor model (hit, miss, clamping, threshold).
-void useSensorModel(octomap::OcTree& tree, const drl::OccupancyModel& m) {
-  tree.setProbHit(m.hit);
-  tree.setProbMiss(m.miss);
-  tree.setClampingThresMin(m.clamp_min);
-  tree.setClampingThresMax(m.clamp_max);
-  tree.setOccupancyThres(m.occupied_threshold);
-}
-
 /// Plain OctoMap on the same clouds: OcTree::insertPointCloud (which has no map to keep in
 /// step), without and with discretize (one ray per end voxel), with the same sensor model.
 void BM_OctoMapInsertPointCloud(benchmark::State& state) {
   const drl::OccupancyModel m = occupancyModel3D();
   octomap::OcTree tree(m.resolution);
-  useSensorModel(tree, m);
+  drl::configureOcTree(tree, m);
   std::vector<octomap::Pointcloud> clouds(16);
   for (int s = 0; s < 16; ++s)
     for (const Eigen::Vector3f& p : depthCloud(s)) clouds[s].push_back(p.x(), p.y(), p.z());
@@ -312,7 +304,7 @@ void printOctoMapAgreement(drl::RayRules rules) {
   auto nothing = nothingMap();
   drl::OccupancyVoxelUpdater<drl::HashedOccupancyVoxels> updater(drl::HashedOccupancyVoxels(m), m);
   octomap::OcTree tree(m.resolution);
-  useSensorModel(tree, m);
+  drl::configureOcTree(tree, m);
   drl::MapUpdate<Eigen::Vector3f> u;
   u.sensor_origin = kDepthSensorOrigin;
   const Eigen::Vector3f o = kDepthSensorOrigin.cast<float>();
@@ -323,39 +315,19 @@ void printOctoMapAgreement(drl::RayRules rules) {
     for (const Eigen::Vector3f& p : cloud) points.push_back(p.x(), p.y(), p.z());
     tree.insertPointCloud(points, octomap::point3d(o.x(), o.y(), o.z()), m.max_range, false, true);
   }
-  constexpr int kHalf = 1 << 15;  // drl's key k is OctoMap's k + 2^15 (octomap_occupancy.hpp)
-  std::size_t known = 0, same = 0, unknown_to_octomap = 0;
-  updater.store().forEach([&](const drl::VoxelKey& k, float) {
-    ++known;
-    const octomap::OcTreeNode* n = tree.search(octomap::OcTreeKey(
-        static_cast<octomap::key_type>(k[0] + kHalf), static_cast<octomap::key_type>(k[1] + kHalf),
-        static_cast<octomap::key_type>(k[2] + kHalf)));
-    const drl::VoxelState theirs = n == nullptr             ? drl::VoxelState::Unknown
-                                   : tree.isNodeOccupied(n) ? drl::VoxelState::Occupied
-                                                            : drl::VoxelState::Free;
-    same += theirs == updater.store().state(k);
-    unknown_to_octomap += theirs == drl::VoxelState::Unknown;
-  });
-  std::size_t octomap_known = 0, octomap_occupied = 0, occupied_in_both = 0;
-  for (auto it = tree.begin_leafs(); it != tree.end_leafs(); ++it) {
-    const unsigned below = tree.getTreeDepth() - it.getDepth();
-    octomap_known += std::size_t{1} << (3 * below);
-    if (!tree.isNodeOccupied(*it) || below != 0) continue;
-    ++octomap_occupied;
-    const octomap::OcTreeKey k = it.getKey();
-    occupied_in_both += updater.store().state(drl::VoxelKey(
-                            k[0] - kHalf, k[1] - kHalf, k[2] - kHalf)) == drl::VoxelState::Occupied;
-  }
-  const std::size_t either = octomap_known + unknown_to_octomap;
-  const auto percent = [](std::size_t a, std::size_t b) { return b ? 100.0 * a / b : 0.0; };
+  const drl::eval::OctoMapAgreement a = drl::eval::compareWithOctoMap(updater.store(), tree);
+  const auto percent = [](std::size_t part, std::size_t whole) {
+    return whole ? 100.0 * part / whole : 0.0;
+  };
   std::printf(
       "voxel states after the 16 clouds, drl's hashed voxels (ray_rules %s) vs "
       "OcTree::insertPointCloud (discretize), no map:\n  drl knows %zu voxels, OctoMap %zu; of "
       "drl's %.2f %% in "
       "OctoMap's state; of OctoMap's %zu occupied %.2f %% occupied in drl; of the %zu "
       "either knows %.2f %% in the same state\n",
-      drl::enumName(rules, drl::kRayRulesNames, "?"), known, octomap_known, percent(same, known),
-      octomap_occupied, percent(occupied_in_both, octomap_occupied), either, percent(same, either));
+      drl::enumName(rules, drl::kRayRulesNames, "?"), a.drl_known, a.octomap_known,
+      percent(a.same, a.drl_known), a.octomap_occupied,
+      percent(a.occupied_in_drl, a.octomap_occupied), a.either(), percent(a.same, a.either()));
 }
 #endif
 

@@ -23,6 +23,7 @@
 #ifdef DRL_HAVE_OCTOMAP
 #include <drl/adapters/octomap_map_file.hpp>
 #include <drl/adapters/octomap_occupancy.hpp>
+#include <drl/eval/octomap_agreement.hpp>
 #endif
 
 namespace test_map_update_3d {
@@ -190,11 +191,7 @@ TEST_CASE("occupancy voxels: ray_rules octomap builds OcTree::insertPointCloud's
   drl::OccupancyVoxelUpdater<drl::HashedOccupancyVoxels> updater(drl::HashedOccupancyVoxels(model),
                                                                  model);
   octomap::OcTree tree(model.resolution);
-  tree.setProbHit(model.hit);
-  tree.setProbMiss(model.miss);
-  tree.setClampingThresMin(model.clamp_min);
-  tree.setClampingThresMax(model.clamp_max);
-  tree.setOccupancyThres(model.occupied_threshold);
+  drl::configureOcTree(tree, model);
   const std::array<std::pair<Eigen::Vector3f, float>, 8> views = {{
       {{0.5f, 0.5f, 1.2f}, 0.6f},
       {{0.5f, 0.5f, 1.2f}, 1.2f},
@@ -216,38 +213,15 @@ TEST_CASE("occupancy voxels: ray_rules octomap builds OcTree::insertPointCloud's
     tree.insertPointCloud(points, octomap::point3d(origin.x(), origin.y(), origin.z()),
                           model.max_range, false, true);
   }
-  constexpr int kHalf = 1 << 15;  // drl's key k is OctoMap's k + 2^15
   const drl::HashedOccupancyVoxels& voxels = updater.store();
-  std::size_t drl_known = 0, same = 0, only_drl = 0;
-  voxels.forEach([&](const drl::VoxelKey& k, float) {
-    ++drl_known;
-    const octomap::OcTreeNode* n = tree.search(octomap::OcTreeKey(
-        static_cast<octomap::key_type>(k[0] + kHalf), static_cast<octomap::key_type>(k[1] + kHalf),
-        static_cast<octomap::key_type>(k[2] + kHalf)));
-    const drl::VoxelState theirs = n == nullptr             ? drl::VoxelState::Unknown
-                                   : tree.isNodeOccupied(n) ? drl::VoxelState::Occupied
-                                                            : drl::VoxelState::Free;
-    same += theirs == voxels.state(k);
-    only_drl += theirs == drl::VoxelState::Unknown;
-  });
-  std::size_t octomap_known = 0, octomap_occupied = 0, occupied_in_drl = 0;
-  for (auto it = tree.begin_leafs(); it != tree.end_leafs(); ++it) {
-    const unsigned below = tree.getTreeDepth() - it.getDepth();  // pruned: 8^below voxels
-    octomap_known += std::size_t{1} << (3 * below);
-    if (!tree.isNodeOccupied(*it) || below != 0) continue;
-    ++octomap_occupied;
-    const octomap::OcTreeKey k = it.getKey();
-    occupied_in_drl += voxels.state(drl::VoxelKey(k[0] - kHalf, k[1] - kHalf, k[2] - kHalf)) ==
-                       drl::VoxelState::Occupied;
-  }
-  const std::size_t either = octomap_known + only_drl;
-  INFO("drl knows " << drl_known << " voxels, OctoMap " << octomap_known << ", " << same
-                    << " in the same state; OctoMap's occupied " << octomap_occupied << ", "
-                    << occupied_in_drl << " occupied in drl");
-  CHECK(octomap_occupied > 1000);
-  CHECK(either > 20000);
-  CHECK(static_cast<double>(same) >= 0.99 * static_cast<double>(either));
-  CHECK(static_cast<double>(occupied_in_drl) >= 0.99 * static_cast<double>(octomap_occupied));
+  const drl::eval::OctoMapAgreement a = drl::eval::compareWithOctoMap(voxels, tree);
+  INFO("drl knows " << a.drl_known << " voxels, OctoMap " << a.octomap_known << ", " << a.same
+                    << " in the same state; OctoMap's occupied " << a.octomap_occupied << ", "
+                    << a.occupied_in_drl << " occupied in drl");
+  CHECK(a.octomap_occupied > 1000);
+  CHECK(a.either() > 20000);
+  CHECK(static_cast<double>(a.same) >= 0.99 * static_cast<double>(a.either()));
+  CHECK(static_cast<double>(a.occupied_in_drl) >= 0.99 * static_cast<double>(a.octomap_occupied));
   CHECK(updater.voxelsAdded() > 0);
 
   // The same frames through update() with a map to keep in step: the voxels are those of

@@ -25,6 +25,33 @@
 
 namespace drl {
 
+/// An OcTree's sensor model set from the map_update parameters: hit / miss, clamping and the
+/// occupancy threshold (the resolution is the tree's constructor's).
+inline void configureOcTree(octomap::OcTree& tree, const OccupancyModel& model) {
+  tree.setProbHit(model.hit);
+  tree.setProbMiss(model.miss);
+  tree.setClampingThresMin(model.clamp_min);
+  tree.setClampingThresMax(model.clamp_max);
+  tree.setOccupancyThres(model.occupied_threshold);
+}
+
+/// drl's voxel key as OctoMap's finest-level key (k + 2^15 per axis); false beyond OctoMap's
+/// 16-bit range.
+inline bool toOctoMapKey(const VoxelKey& k, octomap::OcTreeKey& key) {
+  constexpr std::int32_t kHalf = 1 << 15;  // OcTree's tree_max_val at 16 levels
+  for (int a = 0; a < 3; ++a) {
+    if (k[a] < -kHalf || k[a] >= kHalf) return false;
+    key[static_cast<unsigned>(a)] = static_cast<octomap::key_type>(k[a] + kHalf);
+  }
+  return true;
+}
+
+/// OctoMap's finest-level key as drl's voxel key.
+inline VoxelKey fromOctoMapKey(const octomap::OcTreeKey& key) {
+  constexpr std::int32_t kHalf = 1 << 15;
+  return VoxelKey(key[0] - kHalf, key[1] - kHalf, key[2] - kHalf);
+}
+
 class OctoMapOccupancyVoxels {
  public:
   /// Voxels of model.resolution; throws drl::Error naming the parameter of an invalid model.
@@ -32,11 +59,7 @@ class OctoMapOccupancyVoxels {
   explicit OctoMapOccupancyVoxels(const OccupancyModel& model = {})
       : tree_(std::make_unique<octomap::OcTree>((model.validate(), model.resolution))),
         log_odds_(model) {
-    tree_->setProbHit(model.hit);
-    tree_->setProbMiss(model.miss);
-    tree_->setClampingThresMin(model.clamp_min);
-    tree_->setClampingThresMax(model.clamp_max);
-    tree_->setOccupancyThres(model.occupied_threshold);
+    configureOcTree(*tree_, model);
   }
 
   double resolution() const { return tree_->getResolution(); }
@@ -89,15 +112,6 @@ class OctoMapOccupancyVoxels {
   }
 
  private:
-  static bool toOctoMapKey(const VoxelKey& k, octomap::OcTreeKey& key) {
-    constexpr std::int32_t kHalf = 1 << 15;  // OcTree's tree_max_val at 16 levels
-    for (int a = 0; a < 3; ++a) {
-      if (k[a] < -kHalf || k[a] >= kHalf) return false;
-      key[static_cast<unsigned>(a)] = static_cast<octomap::key_type>(k[a] + kHalf);
-    }
-    return true;
-  }
-
   std::unique_ptr<octomap::OcTree> tree_;
   LogOddsModel log_odds_;
 };
