@@ -173,6 +173,19 @@ void pointIntegrations(benchmark::State& state, bool rebuild) {
     if (rebuild) map.build(0.1f);
   });
 }
+/// Point integration with merge_limit 100 (SLAM): each return near a map point is averaged
+/// into it; a point moves (nudged, or re-inserted beyond half a voxel) once its mean has left
+/// it by a twentieth of the voxel.
+void BM_PointIntegration3D_Merge(benchmark::State& state) {
+  auto map = floorMap(state.range(0));
+  drl::PointIntegrationConfig c;
+  c.merge_limit = 100;
+  drl::PointIntegration<3> updater(c);
+  updateEachIteration(state, updater, map, [] {});
+  state.counters["moves_per_update"] =
+      static_cast<double>(updater.pointsMoved()) / static_cast<double>(state.iterations() + 16);
+}
+BENCHMARK(BM_PointIntegration3D_Merge)->Apply(mapSizes)->Unit(benchmark::kMillisecond);
 void BM_PointIntegration3D(benchmark::State& state) { pointIntegrations(state, false); }
 void BM_PointIntegration3D_Rebuild(benchmark::State& state) { pointIntegrations(state, true); }
 BENCHMARK(BM_PointIntegration3D)->Apply(mapSizes)->Unit(benchmark::kMillisecond);

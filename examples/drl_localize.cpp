@@ -5,6 +5,7 @@
 //                [--map-update none|points-full|points-inliers|points-outliers|occupancy]
 //                [--save-map OUT.yaml]
 //   drl_localize --dataset DIR --slam [--initial-pose "x y yaw"] [--save-map OUT.yaml]
+//   drl_localize --dataset DIR --slam --dimension 3 [drl_localize_3d's options]
 //
 // --slam: no map; the first scan becomes the map at the initial pose (default 0 0 0), every
 // accepted scan is integrated by the occupancy updater, which grows the grid as the robot
@@ -62,6 +63,17 @@ bool spatialMapGiven(int argc, char** argv) {
   return false;
 }
 
+/// --dimension 3 selects the 6 DoF pipeline without a map (drl_localize --slam --dimension 3).
+bool spatialDimensionGiven(int argc, char** argv) {
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    if ((a == "--dimension" && i + 1 < argc && std::string(argv[i + 1]) == "3") ||
+        a == "--dimension=3")
+      return true;
+  }
+  return false;
+}
+
 void addOptions(CLI::App& app, drl::examples::PlanarOptions& o) {
   app.add_option("--dataset", o.dataset, "dataset written by rosbag_to_dataset or drl_simulate")
       ->required()
@@ -98,13 +110,18 @@ void addOptions(CLI::App& app, drl::examples::PlanarOptions& o) {
   app.add_flag("--odometry-only", o.odometry_only,
                "baseline: odometry from the initial pose, no registration");
   app.add_flag("--quiet", o.quiet, "no progress line");
+  int dimension = 2;
+  app.add_option("--dimension", dimension,
+                 "2: 3 DoF from laser scans (default); 3: 6 DoF from clouds, the options of "
+                 "drl_localize_3d (with --slam, where no map file tells)")
+      ->check(CLI::IsMember({2, 3}));
 }
 
 }  // namespace
 
 int runLocalize(int argc, char** argv) {
   const auto started = std::chrono::steady_clock::now();
-  if (spatialMapGiven(argc, argv)) {
+  if (spatialMapGiven(argc, argv) || spatialDimensionGiven(argc, argv)) {
     try {
       return drl::examples::pclParts().run_spatial_program(argc, argv);
     } catch (const drl::Error& e) {

@@ -7,6 +7,11 @@
 //   drl_localize_3d --dataset DIR --map MAP.pcd|.ply --initial-pose "x y z roll pitch yaw"
 //                   [--cloud-topic NAME] [--base-frame NAME] [--odom-frame NAME]
 //                   [--config FILE.yaml] [--trajectory OUT.tum] [--diagnostics OUT.csv] [--quiet]
+//   drl_localize_3d --dataset DIR --slam [--initial-pose ...] [--save-map OUT.pcd|.ply|.bt|.ot]
+//
+// --slam: no map; the first cloud becomes the map at the initial pose (default 0 0 0 0 0 0),
+// every accepted cloud is integrated by the map update (default points-outliers, DRL's SLAM;
+// drl/pipeline/spatial_slam.hpp).
 //
 // Frames: each cloud is in its own frame_id; the sensor pose in the base frame comes from the
 // dataset's transforms at the cloud's stamp and is applied inside the preprocessing pass (only
@@ -68,6 +73,7 @@ struct Options {
   std::string base_frame = "camera_link";
   std::string odom_frame = "odom";
   std::optional<Pose3> initial;
+  bool slam = false;  // --slam: no map; the first cloud starts one (startSpatialSlam)
   bool quiet = false;
 };
 
@@ -76,23 +82,26 @@ inline void addOptions(CLI::App& app, Options& o) {
                  "dataset with a cloud stream (drl_simulate_depth, rosbag_to_dataset)")
       ->required()
       ->type_name("DIR");
-  app.add_option("--map", o.map,
-                 "point map, .pcd or .ply (normals used when present), or an OctoMap file, .bt "
-                 "or .ot (the centres of its occupied voxels)")
-      ->required()
-      ->type_name("FILE")
-      ->check(CLI::Validator(
-          [](std::string& s) -> std::string {
-            return cli::isSpatialMapPath(s)
-                       ? ""
-                       : "must be a .pcd or .ply point map or a .bt or .ot OctoMap, got '" + s +
-                             "'";
-          },
-          ""));
+  auto* map =
+      app.add_option("--map", o.map,
+                     "point map, .pcd or .ply (normals used when present), or an OctoMap "
+                     "file, .bt or .ot (the centres of its occupied voxels)")
+          ->type_name("FILE")
+          ->check(CLI::Validator(
+              [](std::string& s) -> std::string {
+                return cli::isSpatialMapPath(s)
+                           ? ""
+                           : "must be a .pcd or .ply point map or a .bt or .ot OctoMap, got '" + s +
+                                 "'";
+              },
+              ""));
+  app.add_flag("--slam", o.slam,
+               "no map: start one from the first cloud at --initial-pose (default 0 0 0 0 0 0) "
+               "and build it with the map update (default points-outliers, DRL's SLAM)")
+      ->excludes(map);
   cli::addPose(app, "--initial-pose", o.initial,
-               "base pose in the map at the first cloud (m, rad); required: 6 DoF global "
-               "localization without a prior is not available yet")
-      ->required();
+               "base pose in the map at the first cloud (m, rad); required with --map: 6 DoF "
+               "global localization without a prior is not available yet");
   app.add_option("--cloud-topic", o.cloud_topic, "cloud stream to replay (default: the only one)")
       ->type_name("NAME");
   app.add_option("--base-frame", o.base_frame, "robot / camera base frame")->capture_default_str();
@@ -110,6 +119,11 @@ inline void addOptions(CLI::App& app, Options& o) {
                      "the updated map at the end (needs a map update): its points as PCD / "
                      "PLY, or, with --map-update occupancy, its voxels as an OctoMap file");
   app.add_flag("--quiet", o.quiet, "no progress line");
+  int dimension = 3;
+  app.add_option("--dimension", dimension,
+                 "3: the 6 DoF program (drl_localize --dimension 3 --slam picks it without a "
+                 "map)")
+      ->check(CLI::IsMember({3}));
 }
 
 inline int replay(const Options& o, const SpatialPipelineConfig& cfg, const PointCloud& map_cloud,
@@ -134,7 +148,7 @@ inline int replay(const Options& o, const SpatialPipelineConfig& cfg, const Poin
   const auto t_map = Clock::now();
   // map.mls_radius: the map's points smoothed first (the time counts as building the map).
   PointCloud smoothed;
-  if (cfg.map.mls_radius > 0.0) {
+  if (cfg.map.mls_radius > 0.0 && !o.slam) {
     smoothed = smoothMap(map_cloud, cfg.map);
     if (smoothed.empty())
       throw cli::BadInput("map '" + o.map + "': MLS smoothing left no point (map.mls_radius " +
@@ -142,27 +156,48 @@ inline int replay(const Options& o, const SpatialPipelineConfig& cfg, const Poin
                           " m holds fewer than 3 neighbours of any point)");
   }
   MapCacheReport cache;
-  SpatialReplayLocalizer localizer =
-      makeConfiguredSpatialLocalizer(cfg.map.mls_radius > 0.0 ? smoothed : map_cloud, cfg, &cache);
+  StampedCloud cloud;
+  const auto sensorPose = [&](const StampedCloud& c) {
+    return same(c.frame_id, o.base_frame) ? Pose3::Identity()
+                                          : tf.lookup(o.base_frame, c.frame_id, c.stamp);
+  };
+  // --slam: the first cloud with a sensor pose becomes the map, at the initial pose.
+  std::size_t seed_frame = 0;
+  const auto makeLocalizer = [&]() -> SpatialReplayLocalizer {
+    if (!o.slam)
+      return makeConfiguredSpatialLocalizer(cfg.map.mls_radius > 0.0 ? smoothed : map_cloud, cfg,
+                                            &cache);
+    for (; seed_frame < frames.size(); ++seed_frame) {
+      data.loadCloud(topic, seed_frame, cloud);
+      Pose3 sensor;
+      try {
+        sensor = sensorPose(cloud);
+      } catch (const TransformError&) {
+        continue;  // outside the recording's transforms: the next cloud starts the map
+      }
+      return startConfiguredSpatialSlam(cloud.cloud, sensor, o.initial.value_or(Pose3::Identity()),
+                                        cloud.stamp, cfg);
+    }
+    throw cli::BadInput("--slam: no cloud of '" + topic + "' has a sensor pose to start from");
+  };
+  SpatialReplayLocalizer localizer = makeLocalizer();
+  const std::size_t seed_points = localizer.map().points.size();
   const double map_ms = ms(t_map, Clock::now());
   warnAboutMapCache(o.program, cache);
-  localizer.setPose(*o.initial, frames.front().stamp);
+  if (!o.slam) localizer.setPose(*o.initial, frames.front().stamp);
 
   ReplayRecorder rec({o.program, "clouds", "cloud file read", "update", "cloud -> validated pose",
                       Diagnostics::Spatial},
                      frames.size(), o.quiet, o.trajectory, o.diagnostics);
-  StampedCloud cloud;
   std::optional<double> startup_ms;  // program start to the end of the first update
-  for (std::size_t k = 0; k < frames.size(); ++k) {
+  // --slam: clouds before the seed had no sensor pose; the seed's own update confirms the start.
+  for (std::size_t k = seed_frame; k < frames.size(); ++k) {
     const auto t0 = Clock::now();
     data.loadCloud(topic, k, cloud);
     const auto t1 = Clock::now();
     Pose3 odom = Pose3::Identity();
     try {
-      localizer.preprocess.setSensorPose(
-          same(cloud.frame_id, o.base_frame)
-              ? Pose3::Identity()
-              : tf.lookup(o.base_frame, cloud.frame_id, cloud.stamp));
+      localizer.preprocess.setSensorPose(sensorPose(cloud));
       if (have_odom) odom = tf.lookup(o.odom_frame, o.base_frame, cloud.stamp);
     } catch (const TransformError& e) {
       rec.skip(k, e.what());  // clouds at the very ends of a recording may lie outside the tf range
@@ -194,6 +229,8 @@ inline int replay(const Options& o, const SpatialPipelineConfig& cfg, const Poin
     savePointCloudFile(out, o.save_map);
   }
   rec.printCounts(map_ms, cache, startup_ms);
+  if (o.slam)
+    std::printf("  slam: started from cloud %zu with %zu map points\n", seed_frame, seed_points);
   if (cfg.map.mls_radius > 0.0)
     std::printf("  map smoothed by MLS (radius %g m, order %d): %zu -> %zu points\n",
                 cfg.map.mls_radius, cfg.map.mls_polynomial_order, map_cloud.size(),
@@ -247,11 +284,20 @@ inline int runSpatial(int argc, char** argv) {
     SpatialPipelineConfig cfg;
     if (!o.config.empty()) loadSpatialConfig(o.config, cfg);
     if (o.map_cache) cfg.map.cache = *o.map_cache;
-    cfg.map.cache = mapCachePath(cfg.map.cache, o.map);
+    // --slam starts from an empty map: nothing to cache.
+    cfg.map.cache = o.slam ? std::string() : mapCachePath(cfg.map.cache, o.map);
     if (!o.map_update.empty())
       cfg.map_update.mode = *enumFromName<MapUpdateMode>(o.map_update, kMapUpdateModeNames);
+    // --slam builds the map with DRL's SLAM integration unless a map update is chosen.
+    if (o.slam && cfg.map_update.mode == MapUpdateMode::None)
+      cfg.map_update.mode = MapUpdateMode::PointsOutliers;
     if (!o.save_map.empty() && cfg.map_update.mode == MapUpdateMode::None)
       throw cli::BadInput("--save-map needs a map update (--map-update or map_update.mode)");
+    if (!o.slam && o.map.empty()) throw cli::BadInput("--map is required (or --slam)");
+    if (!o.slam && !o.initial)
+      throw cli::BadInput(
+          "--initial-pose is required with --map: 6 DoF global localization "
+          "without a prior is not available yet");
     if (!o.save_map.empty()) {
       if (spatial_detail::isOctoMapPath(o.save_map)) {
 #ifndef DRL_HAVE_OCTOMAP
@@ -267,7 +313,9 @@ inline int runSpatial(int argc, char** argv) {
       cli::requireOutputDirectory(o.save_map);
     }
     PointCloud map_cloud;
-    if (spatial_detail::isOctoMapPath(o.map)) {
+    if (o.slam) {
+      // no map: the first cloud starts one (spatial_detail::replay)
+    } else if (spatial_detail::isOctoMapPath(o.map)) {
 #ifdef DRL_HAVE_OCTOMAP
       // A .ot file holds log-odds, classified with the parameters' occupancy threshold.
       map_cloud = loadOctoMapFile(o.map, cfg.map_update.occupancy.occupied_threshold).occupied;
@@ -278,7 +326,7 @@ inline int runSpatial(int argc, char** argv) {
     } else {
       map_cloud = loadPointCloudFile(o.map);
     }
-    if (map_cloud.empty()) throw cli::BadInput("map '" + o.map + "' has no valid point");
+    if (!o.slam && map_cloud.empty()) throw cli::BadInput("map '" + o.map + "' has no valid point");
     const Dataset data = readDataset(o.dataset);
     return spatial_detail::replay(o, cfg, map_cloud, data, spatial_detail::cloudTopic(o, data));
   } catch (const Error& e) {

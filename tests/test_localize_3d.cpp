@@ -74,6 +74,16 @@ PositionErrors positionErrors(const std::string& tum, const std::string& dataset
   return errors;
 }
 
+/// How many of `points` have a point of `reference` within `distance`.
+std::size_t pointsNear(const std::vector<Eigen::Vector3f>& points,
+                       const std::vector<Eigen::Vector3f>& reference, float distance) {
+  drl::KdTree<3> tree;
+  tree.build(reference, distance);
+  std::size_t near = 0;
+  for (const Eigen::Vector3f& p : points) near += tree.nearest(p).found();
+  return near;
+}
+
 std::size_t lines(const std::string& path) {
   std::ifstream in(path);
   std::size_t n = 0;
@@ -159,14 +169,7 @@ TEST_CASE("drl_localize_3d replays a simulated depth dataset") {
     CHECK(updated.size() < original.size() + 10u * 160u * 120u / 4u);
     CHECK(updated.hasNormals());
     // Every point of the loaded map is still there.
-    drl::KdTree<3> tree;
-    tree.build(updated.points, 0.01f);
-    std::size_t kept = 0;
-    for (const Eigen::Vector3f& p : original.points) {
-      const drl::Nearest n = tree.nearest(p);
-      kept += n.found() && n.squared_distance < 1e-8f;
-    }
-    CHECK(kept == original.size());
+    CHECK(pointsNear(original.points, updated.points, 1e-4f) == original.size());
     // Occupancy: the voxels saved as an OctoMap file (this scene is static: the map's voxels
     // stay occupied); an OctoMap file needs the occupancy mode.
     const std::string bt = (dir / "updated.bt").string();
@@ -243,6 +246,49 @@ TEST_CASE("drl_localize_3d replays a simulated depth dataset") {
                                                         "map:\n  mls_radius: -0.1\n");
     CHECK(run({"--dataset", data, "--map", map, "--initial-pose", pose.str(), "--config", bad}) ==
           2);
+  }
+
+  SECTION("--slam builds the map from the first cloud and tracks in it") {
+    // No map: the first cloud, at the true start pose, is the map; every accepted cloud adds
+    // its points far from it and refines the points near it (merge_limit). Every pixel of the
+    // small frames is used so each voxel centroid averages several returns. A map built from
+    // depth frames carries their noise: the inlier RMSE against it is ~25 mm here, the
+    // default bound, so the bound is examples/config/spatial_slam.yaml's 35 mm.
+    const std::string slam =
+        drl::test::writeScratchFile("localize_3d_slam", "slam.yaml",
+                                    "preprocessing:\n  stride: 1\nmap:\n  search_resolution: 0.04\n"
+                                    "map_update:\n  merge_limit: 100\n"
+                                    "tracking_validation:\n  max_inlier_rmse: 0.035\n"
+                                    "recovery_validation:\n  max_inlier_rmse: 0.035\n");
+    const std::string traj = (dir / "slam.tum").string(), built = (dir / "slam.pcd").string();
+    CHECK(run({"--dataset", data, "--slam", "--initial-pose", pose.str(), "--config", slam,
+               "--trajectory", traj, "--save-map", built, "--quiet"}) == 0);
+    const PositionErrors e = positionErrors(traj, data);
+    INFO("SLAM position error mean " << e.mean << " m, worst " << e.worst << " m");
+    CHECK(e.mean < 0.01);
+    // The built map lies on the scene: its points near the scene's surface (its map file's
+    // points, 2 cm apart), within the camera's noise (sigma 17 mm at 3 m in these frames;
+    // measured: 91.5 % within 3 cm). A map placed at a wrong pose or in a wrong frame would
+    // have most of its points farther.
+    const drl::PointCloud map_built = drl::loadPointCloudFile(built);
+    const drl::PointCloud scene = drl::loadPointCloudFile(map);
+    REQUIRE(map_built.size() > 100u);
+    CHECK(map_built.hasNormals());
+    const std::size_t near_scene = pointsNear(map_built.points, scene.points, 0.05f);
+    INFO(near_scene << " of " << map_built.size() << " built-map points within 5 cm of the scene");
+    CHECK(near_scene >= 0.95 * static_cast<double>(map_built.size()));
+    // drl_localize picks the 6 DoF program for --slam with --dimension 3.
+    const std::string exe = std::string(DRL_BINARY_DIR) + "/examples/drl_localize";
+    const std::string traj2 = (dir / "slam2.tum").string();
+    const std::string cmd = "'" + exe + "' --dataset '" + data + "' --slam --dimension 3 " +
+                            "--initial-pose '" + pose.str() + "' --trajectory '" + traj2 +
+                            "' --config '" + slam + "' --quiet > /dev/null";
+    CHECK(std::system(cmd.c_str()) == 0);
+    CHECK(lines(traj2) == 10u);
+    // --slam with a map, no map without --slam, and --dimension 2 in the 6 DoF program: refused.
+    CHECK(run({"--dataset", data, "--slam", "--map", map}) == 2);
+    CHECK(run({"--dataset", data, "--initial-pose", pose.str()}) == 2);
+    CHECK(run({"--dataset", data, "--slam", "--dimension", "2"}) == 2);
   }
 
   SECTION("bad input exits with 2") {

@@ -220,6 +220,89 @@ TEST_CASE("point integration adds each voxel once and never a non-finite point")
 
 namespace {
 
+/// Merging (merge_limit): a wall whose map points carry range noise, seen again and again with
+/// new noise. Returns near a point are averaged into it, so the points converge to the wall
+/// and none is added (points-outliers). Returns the mean distance of the map points from the
+/// wall before and after 60 scans, and checks the search structure still answers with the map's
+/// own points at their exact distances.
+template <class Map>
+std::pair<double, double> mergedWall(Map& map, std::uint32_t merge_limit, std::mt19937& rng) {
+  using Vec = typename Map::Vec;
+  constexpr int kDim = Vec::RowsAtCompileTime;
+  std::normal_distribution<float> noise(0.0f, 0.01f);  // 1 cm across the wall
+  const auto point = [&](int k) {
+    Vec p = Vec::Zero();
+    p[0] = 0.04f * static_cast<float>(k) + 0.02f;
+    if constexpr (kDim == 3) p[2] = 0.5f;
+    p[1] = 1.0f + noise(rng);  // the wall is y = 1
+    return p;
+  };
+  for (int k = 0; k < 100; ++k) map.points.push_back(point(k));
+  map.build(0.3f);
+  const auto wall_error = [&] {
+    double e = 0.0;
+    for (const Vec& p : map.points) e += std::abs(p[1] - 1.0f);
+    return e / static_cast<double>(map.points.size());
+  };
+  const double before = wall_error();
+  drl::PointIntegrationConfig c;
+  c.voxel_size = 0.02f;
+  c.inlier_distance = 0.1f;  // every return is near the wall's points (none is added)
+  c.merge_limit = merge_limit;
+  drl::PointIntegration<kDim> up(c);
+  std::vector<Vec> scan;
+  drl::MapUpdate<Vec> u;
+  for (int s = 0; s < 60; ++s) {
+    scan.clear();
+    for (int k = 0; k < 100; ++k) scan.push_back(point(k));
+    u.cloud = scan;
+    up.update(map, u);
+  }
+  CHECK(map.points.size() == 100u);  // averaged in, never added
+  for (const Vec& p : map.points) {
+    const Vec q = p + Vec::Constant(0.004f);
+    const drl::Nearest n = map.search.nearest(q);
+    REQUIRE(n.found());
+    CHECK(n.squared_distance ==
+          Approx((map.points[static_cast<std::size_t>(n.index)] - q).squaredNorm()).epsilon(1e-4));
+    CHECK(n.squared_distance <= (q - p).squaredNorm() * 1.0001f);
+  }
+  return {before, wall_error()};
+}
+
+}  // namespace
+
+TEST_CASE("point integration with merge_limit averages returns into the map's points") {
+  std::mt19937 rng(7);
+  SECTION("3D voxel hash: small moves are nudges") {
+    drl::ReferenceMap<3, drl::VoxelHash3> map;
+    map.search.resolution = 0.02f;
+    const auto [before, after] = mergedWall(map, 100, rng);
+    INFO("wall error " << before * 1e3 << " -> " << after * 1e3 << " mm");
+    CHECK(before > 0.006);
+    CHECK(after < 0.3 * before);
+  }
+  SECTION("2D lookup grid: points re-inserted") {
+    drl::PlanarMap<> map;
+    const auto [before, after] = mergedWall(map, 100, rng);
+    INFO("wall error " << before * 1e3 << " -> " << after * 1e3 << " mm");
+    CHECK(after < 0.3 * before);
+  }
+  SECTION("off (DRL's integration): the points stay where their first return put them") {
+    drl::ReferenceMap<3, drl::VoxelHash3> map;
+    map.search.resolution = 0.02f;
+    const auto [before, after] = mergedWall(map, 0, rng);
+    CHECK(after == Approx(before));
+  }
+  SECTION("merge_limit is checked by name") {
+    drl::PointIntegrationConfig c;
+    c.merge_limit = 70000;
+    CHECK_THROWS_WITH(drl::PointIntegration<3>(c), Catch::Contains("merge_limit"));
+  }
+}
+
+namespace {
+
 /// The dynamic room: the map was drawn with the box at (2..3, 1..1.6), which has since been
 /// taken away; a cabinet was brought in at (8..8.6, 1.5..2.1); a person (0.3 m square) walks
 /// across at 1 m/s.

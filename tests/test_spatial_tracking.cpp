@@ -9,10 +9,15 @@
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
+#include <drl/adapters/yaml_spatial_config.hpp>
 #include <drl/core/address_sanitizer.hpp>
 #include <drl/eval/pose_consistency.hpp>
+#include <drl/eval/statistics.hpp>
 #include <drl/eval/trajectory_evaluation.hpp>
+#include <drl/mapping/spatial_map_updater.hpp>
 #include <drl/pipeline/spatial_localizer.hpp>
+#include <drl/pipeline/spatial_slam.hpp>
+#include <drl/search/kdtree.hpp>
 #include <drl/sim/camera_trajectory.hpp>
 #include <drl/sim/depth_camera.hpp>
 #include <drl/sim/random.hpp>
@@ -55,29 +60,33 @@ drl::sim::DepthCameraModel cameraModel() {
   return m;
 }
 
-PathRun runPath(const drl::SpatialMap<drl::VoxelHash3>& map, const drl::sim::SurfelMap& surfels,
-                const drl::SpatialPipelineConfig& cfg, drl::sim::CameraMotion motion) {
+/// The 300 frames of `motion`'s path through localizer `start(first_cloud, true_pose, stamp)`
+/// makes (the cloud is frame 0, in the camera's optical frame, for a SLAM start); `finish`
+/// sees the localizer after the last frame.
+template <class Start, class Finish>
+PathRun runPath(const drl::sim::SurfelMap& surfels, drl::sim::CameraMotion motion, Start start,
+                Finish finish) {
   drl::sim::CameraTrajectoryOptions o;
   o.motion = motion;
   o.duration = 10.0;
   const drl::sim::CameraTrajectory path(o, surfels.min.cast<double>(), surfels.max.cast<double>());
   drl::sim::DepthCamera camera(cameraModel());
-  Localizer loc = drl::makeSpatialLocalizer<Localizer>(map, cfg);
-  loc.preprocess.setSensorPose(
-      drl::sim::opticalFromLink());  // cloud: optical frame; base: camera_link
   const double t0 = 100.0, rate = 30.0;
-  // Initial pose 2 cm and 1 deg off the truth, as a user-given pose would be.
-  loc.setPose(path.pose(0.0) * drl::makePose3(0.02, -0.01, 0.01, 0.0, 0.01, 0.01), t0);
+  drl::PointCloud cloud;
+  {
+    auto rng = drl::sim::makeRng(1, 1);
+    camera.capture(surfels, path.pose(0.0) * drl::sim::opticalFromLink(), rng, cloud);
+  }
+  auto loc = start(cloud, path.pose(0.0), t0);
   PathRun r;
   drl::Trajectory estimate, truth;
-  drl::PointCloud cloud;
   // A frame counts as "map in view" when it has at least a quarter of the pixels valid.
   const std::size_t in_view_points =
       static_cast<std::size_t>(cameraModel().width) * cameraModel().height / 4;
   const std::size_t out_view_points = in_view_points / 20;
   bool was_out = false;
   std::vector<double> update_ms;  // reported, not asserted (benchmarks measure speed)
-  const auto start = std::chrono::steady_clock::now();
+  const auto started = std::chrono::steady_clock::now();
   for (int k = 0; k < 300; ++k) {
     const double t = k / rate;
     const drl::Pose3 gt = path.pose(t);
@@ -122,7 +131,8 @@ PathRun runPath(const drl::SpatialMap<drl::VoxelHash3>& map, const drl::sim::Sur
     r.max_accepted_translation = std::max(r.max_accepted_translation, e.translation);
     r.max_accepted_rotation = std::max(r.max_accepted_rotation, e.rotation);
   }
-  r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+  finish(loc);
   drl::eval::EvaluationOptions eo;
   eo.mode = drl::eval::ErrorMode::Full6Dof;
   eo.sensor_updates = static_cast<std::size_t>(r.frames);
@@ -140,6 +150,20 @@ PathRun runPath(const drl::SpatialMap<drl::VoxelHash3>& map, const drl::sim::Sur
        << r.nees.count << ", 95 % bounds [" << r.nees.lowerBound() << ", " << r.nees.upperBound()
        << "]");
   return r;
+}
+
+/// runPath with the known map: the ready-made localizer started 2 cm and 1 deg off the truth,
+/// as a user-given pose would be.
+PathRun runPath(const drl::SpatialMap<drl::VoxelHash3>& map, const drl::sim::SurfelMap& surfels,
+                const drl::SpatialPipelineConfig& cfg, drl::sim::CameraMotion motion) {
+  const auto start = [&](const drl::PointCloud&, const drl::Pose3& truth, double stamp) {
+    Localizer loc = drl::makeSpatialLocalizer<Localizer>(map, cfg);
+    loc.preprocess.setSensorPose(
+        drl::sim::opticalFromLink());  // cloud: optical frame; base: camera_link
+    loc.setPose(truth * drl::makePose3(0.02, -0.01, 0.01, 0.0, 0.01, 0.01), stamp);
+    return loc;
+  };
+  return runPath(surfels, motion, start, [](const Localizer&) {});
 }
 
 /// The reported covariance is the size of the actual error on a path that keeps the map in
@@ -192,6 +216,68 @@ TEST_CASE("6 DoF tracking, simulated Kinect in the ASL arena: free-fly path") {
   const PathRun r = runPath(a->map, a->surfels, a->cfg, drl::sim::CameraMotion::FreeFly);
   drl::test::checkTrackedThroughout(r);
   checkConsistentCovariance(r);
+}
+
+// SLAM (paper section 2.6): the same free-fly path from an empty map. The first frame becomes
+// the map at the true start pose (drl/pipeline/spatial_slam.hpp), every accepted frame adds its
+// points far from the map (points-outliers, DRL's SLAM integration) and averages the returns
+// near a map point into it (merge_limit). No loop closure: the error is the drift the
+// integration lets accumulate. The maps are scored against the arena's surface: the distance
+// of each point to the tangent plane of the nearest arena point. The first frame's voxel
+// centroids carry the depth noise (about 12 mm mean at 0.8 - 4 m); merging brings the built
+// map, with 300 frames of estimated poses in it, no worse than that seed at the true pose
+// (without merging it is about 2 mm worse in the mean and 8 mm at p95, docs/map_update.md).
+TEST_CASE("6 DoF SLAM, simulated Kinect in the ASL arena: free-fly path from an empty map") {
+  const Arena* a = arena();
+  if (!a) return;
+  using SlamLocalizer = drl::Localizer<
+      drl::Override<drl::SpatialPolicies<>, drl::WithMapUpdater<drl::SpatialMapUpdater>>>;
+  // The documented SLAM parameters (examples/config/spatial_slam.yaml): points-outliers,
+  // merge_limit 100 (returns near a point refine it, see below), 5000 points per cloud (the
+  // map grows from the sampled clouds the tracker registers: more make new parts denser) and
+  // a 35 mm inlier-RMSE bound (the built map carries the camera's noise). Measured over five
+  // noise seeds: 6.6 - 9.0 mm mean error (2000 points: 7.8 - 10.2 mm; without merging 9.4 -
+  // 11.0 mm).
+  drl::SpatialPipelineConfig cfg = a->cfg;
+  drl::loadSpatialConfig(DRL_SOURCE_DIR "/examples/config/spatial_slam.yaml", cfg);
+  REQUIRE(cfg.map_update.points.merge_limit == 100u);
+#if DRL_ADDRESS_SANITIZER
+  // 160 x 120 frames: every pixel (instead of every fifth) so each voxel centroid still
+  // averages several returns, as in the 640 x 480 frames (a seed of two-return centroids is
+  // too noisy for the validator's inlier RMSE).
+  cfg.preprocessing.stride = 1;
+#endif
+  drl::KdTree3 arena_points;
+  arena_points.build(a->cloud.points, 1.0f);
+  const auto map_error = [&](const std::vector<Eigen::Vector3f>& points) {
+    std::vector<double> e;
+    for (const Eigen::Vector3f& p : points) {
+      const drl::Nearest n = arena_points.nearest(p);
+      e.push_back(n.found() ? std::abs(a->cloud.normals[n.index].dot(p - a->cloud.points[n.index]))
+                            : 1.0);
+    }
+    return drl::eval::statistics(std::move(e));
+  };
+  std::vector<Eigen::Vector3f> seed, built;  // the map at the start and after the last frame
+  const auto start = [&](const drl::PointCloud& first, const drl::Pose3& truth, double stamp) {
+    SlamLocalizer loc =
+        drl::startSpatialSlam<SlamLocalizer>(first, drl::sim::opticalFromLink(), truth, stamp, cfg);
+    seed = loc.map().points;
+    return loc;
+  };
+  const PathRun r = runPath(a->surfels, drl::sim::CameraMotion::FreeFly, start,
+                            [&](const SlamLocalizer& loc) { built = loc.map().points; });
+  const drl::eval::ErrorStatistics s = map_error(seed), m = map_error(built);
+  WARN("6 DoF SLAM, free-fly: seed map "
+       << seed.size() << " points, error mean " << s.mean * 1e3 << " mm, p95 " << s.p95 * 1e3
+       << " mm; built map " << built.size() << " points, error mean " << m.mean * 1e3 << " mm, p95 "
+       << m.p95 * 1e3 << " mm, max " << m.max * 1e3 << " mm");
+  CHECK(r.lost == 0);
+  CHECK(r.accepted == r.frames);
+  CHECK(r.eval.translation.mean <= 0.01);  // the bar for simulated 6 DoF SLAM
+  CHECK(built.size() > seed.size());       // the map grew as the camera explored
+  CHECK(m.mean <= s.mean);
+  CHECK(m.p95 <= s.p95);
 }
 
 TEST_CASE("6 DoF tracking, simulated Kinect in the ASL arena: translation path") {

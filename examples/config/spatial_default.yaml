@@ -140,6 +140,8 @@ map_update:                     # paper section 2.6, docs/map_update.md: the map
   voxel_size: 0.02              # m, de-duplication voxel: one new point per voxel
   inlier_distance: 0.05         # m, a cloud point nearer than this to the map is an inlier
   normal_radius: 0.1            # m, neighbourhood of a new point's normal (also occupancy)
+  merge_limit: 0                # returns near a map point averaged into it, up to this many; 0 = off
+                                # (SLAM: ~100 makes the built map converge under range noise)
   # occupancy: log-odds voxels, rays clear free space (OctoMap's sensor model, DRL's values)
   resolution: 0.05              # m, occupancy voxel
   hit: 0.6                      # probability of a voxel holding a return

@@ -133,7 +133,8 @@ inline void readMapUpdate(YamlSection s, MapUpdateConfig& mc, MapUpdateThrottle&
       .degreesField("min_rotation_deg", throttle.min_rotation)
       .field("voxel_size", mc.points.voxel_size)
       .field("inlier_distance", mc.points.inlier_distance)
-      .field("normal_radius", mc.points.normal_radius);
+      .field("normal_radius", mc.points.normal_radius)
+      .field("merge_limit", mc.points.merge_limit);
   OccupancyModel& o = mc.occupancy;
   s.field("hit", o.hit)
       .field("miss", o.miss)

@@ -5,6 +5,7 @@
 // defaults DRL's 3D SLAM configuration (inliers are points within 0.05 m of the map).
 
 #include <cmath>
+#include <cstdint>
 #include <string>
 
 #include "drl/core/enum_names.hpp"
@@ -48,6 +49,10 @@ struct PointIntegrationConfig {
   float voxel_size = 0.02f;       // m, de-duplication voxel
   float inlier_distance = 0.05f;  // m, a point nearer than this to the map is an inlier
   float normal_radius = 0.10f;    // m, neighbourhood of a new point's normal (maps with normals)
+  /// 0: off (DRL's integration: a point stays where its first return put it). > 0: returns
+  /// within inlier_distance of a map point are averaged into it, up to this many (SLAM maps
+  /// converge to the surface under range noise; a surveyed map would take the sensor's noise).
+  std::uint32_t merge_limit = 0;
 
   void validate() const {
     if (mode == MapUpdateMode::None || mode == MapUpdateMode::Occupancy)
@@ -56,6 +61,7 @@ struct PointIntegrationConfig {
       throw Error("map_update: voxel_size must be > 0");
     if (!(inlier_distance > 0.0f)) throw Error("map_update: inlier_distance must be > 0");
     if (!(normal_radius > 0.0f)) throw Error("map_update: normal_radius must be > 0");
+    if (merge_limit > 65535) throw Error("map_update: merge_limit must be <= 65535");
   }
 };
 

@@ -11,8 +11,10 @@
 // incremental update), so the cost follows the number of new points, not the map.
 
 #include <Eigen/Core>
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <functional>
 #include <vector>
 
 #include "drl/core/voxel_table.hpp"
@@ -33,6 +35,8 @@ class PointIntegration {
   explicit PointIntegration(const PointIntegrationConfig& c) : config_(c) { c.validate(); }
   const PointIntegrationConfig& config() const { return config_; }
   std::uint64_t pointsAdded() const { return added_; }
+  /// Moves of a map point to the mean of its returns (merge_limit > 0), over all updates.
+  std::uint64_t pointsMoved() const { return moved_; }
 
   template <class Map>
   bool update(Map& map, const MapUpdate<Vec>& u) {
@@ -56,6 +60,9 @@ class PointIntegration {
         selected_[i] = inlier == want_inliers;
       }
     }
+    // Merging first: it moves the points that returns near them refine (points-outliers then
+    // adds only returns far from every point, so no return does both).
+    if (config_.merge_limit > 0) mergeReturns(map, u, inlier_d2);
     for (std::size_t i = 0; i < u.cloud.size(); ++i) {
       const Vec& p = u.cloud[i];
       if (!selected_[i] || !p.allFinite()) continue;  // never a non-finite point into the map
@@ -70,6 +77,11 @@ class PointIntegration {
       if (with_normals && normal == Vec::Zero()) continue;
       voxels_.insert(key, 0u);
       map.insertPoint(p, normal);
+      if (config_.merge_limit > 0) {
+        weights_.push_back(1);
+        placed_.push_back(p);
+        means_.push_back(p);
+      }
       ++added_;
     }
     revision_ = map.search.revision();
@@ -77,6 +89,77 @@ class PointIntegration {
   }
 
  private:
+  /// merge_limit > 0: every finite return within inlier_distance of a map point is averaged
+  /// into its nearest point, which becomes the mean of the returns it has had (its weight,
+  /// capped at merge_limit so an old point still follows a slow change): the map converges to
+  /// the surface under range noise instead of keeping one noisy return per voxel. A point
+  /// moves to its mean only once the mean has left it by more than a twentieth of the voxel
+  /// (the mean itself is kept exactly, so small steps add up). Moves within
+  /// half a voxel of where the search structure last placed the point are nudges (the point's
+  /// coordinates only, VoxelHash3::nudge); a point that has gone further is removed and
+  /// inserted again, which re-assigns the search's cells around it (tens of microseconds).
+  template <class Map>
+  void mergeReturns(Map& map, const MapUpdate<Vec>& u, float inlier_d2) {
+    if (weights_.size() != map.points.size()) {
+      weights_.assign(map.points.size(), 1);
+      placed_ = map.points;
+      means_ = map.points;
+    }
+    if (sums_.size() < map.points.size()) sums_.resize(map.points.size(), Sum::Zero());
+    touched_.clear();
+    for (const Vec& p : u.cloud) {
+      if (!p.allFinite()) continue;
+      const Nearest n = map.search.nearest(p);
+      if (!n.found() || n.squared_distance > inlier_d2) continue;
+      Sum& sum = sums_[static_cast<std::size_t>(n.index)];
+      if (sum[Dim] == 0.0f) touched_.push_back(static_cast<std::uint32_t>(n.index));
+      sum.template head<Dim>() += p;
+      sum[Dim] += 1.0f;
+    }
+    // Descending indices: removePoint(k) moves the last point to k, and every index still to
+    // be handled is below k, so none of them moves.
+    std::sort(touched_.begin(), touched_.end(), std::greater<>());
+    const float voxel2 = config_.voxel_size * config_.voxel_size;
+    const float move_d2 = 0.0025f * voxel2;  // (voxel / 20)^2
+    const float nudge_d2 = 0.25f * voxel2;   // (voxel / 2)^2
+    const bool with_normals = map.hasNormals();
+    constexpr bool can_nudge = requires(Map & m, std::size_t k, const Vec& p) {
+      m.nudgePoint(k, p);
+    };
+    for (const std::uint32_t k : touched_) {
+      Sum& sum = sums_[k];
+      const float w = static_cast<float>(weights_[k]);
+      const Vec mean = (means_[k] * w + sum.template head<Dim>()) / (w + sum[Dim]);
+      means_[k] = mean;
+      weights_[k] = static_cast<std::uint16_t>(
+          std::min<float>(w + sum[Dim], static_cast<float>(config_.merge_limit)));
+      sum = Sum::Zero();
+      if ((mean - map.points[k]).squaredNorm() <= move_d2) continue;
+      ++moved_;
+      if constexpr (can_nudge) {
+        if ((mean - placed_[k]).squaredNorm() <= nudge_d2) {
+          map.nudgePoint(k, mean);
+          continue;
+        }
+      }
+      const Vec normal = with_normals ? map.normals[k] : Vec::Zero();
+      const std::uint16_t weight = weights_[k];
+      map.removePoint(k);
+      weights_[k] = weights_.back();
+      weights_.pop_back();
+      placed_[k] = placed_.back();
+      placed_.pop_back();
+      means_[k] = means_.back();
+      means_.pop_back();
+      map.insertPoint(mean, normal);
+      weights_.push_back(weight);
+      placed_.push_back(mean);
+      means_.push_back(mean);
+      Key key;
+      if (keyOf(mean, key)) voxels_.insert(key, 0u);
+    }
+  }
+
   bool keyOf(const Vec& p, Key& key) const {
     for (int a = 0; a < Dim; ++a) {
       const float f = std::floor(p[a] / config_.voxel_size);
@@ -92,6 +175,8 @@ class PointIntegration {
     if (bound_ && map.search.revision() == revision_) return;
     voxels_.clear();
     voxels_.reserve(map.points.size());
+    weights_.assign(config_.merge_limit > 0 ? map.points.size() : 0, 1);
+    if (config_.merge_limit > 0) placed_ = means_ = map.points;
     Key key;
     for (const Vec& p : map.points)
       if (keyOf(p, key)) voxels_.insert(key, 0u);
@@ -102,6 +187,14 @@ class PointIntegration {
   PointIntegrationConfig config_;
   VoxelTable<Key> voxels_;
   std::vector<std::uint8_t> selected_;  // per point of the update, reused
+  // Merging (merge_limit > 0): per map point its weight, and this update's sum of returns.
+  using Sum = Eigen::Matrix<float, Dim + 1, 1>;
+  std::vector<std::uint16_t> weights_;
+  std::vector<Vec> placed_;  // where the search structure last placed each point
+  std::vector<Vec> means_;   // the mean of each point's returns (the point follows it)
+  std::vector<Sum> sums_;
+  std::vector<std::uint32_t> touched_;
+  std::uint64_t moved_ = 0;
   bool bound_ = false;
   std::uint64_t revision_ = 0;
   std::uint64_t added_ = 0;

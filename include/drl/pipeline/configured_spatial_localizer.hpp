@@ -12,6 +12,7 @@
 #include "drl/mapping/spatial_map_updater.hpp"
 #include "drl/pipeline/spatial_localizer.hpp"
 #include "drl/pipeline/spatial_pipeline_config.hpp"
+#include "drl/pipeline/spatial_slam.hpp"
 #include "drl/registration/either_registration.hpp"
 #include "drl/registration/icp_3d.hpp"
 
@@ -45,6 +46,20 @@ ConfiguredSpatialLocalizer makeConfiguredSpatialLocalizer(const C& map_cloud,
                                                           const SpatialPipelineConfig& c,
                                                           MapCacheReport* cache_report = nullptr) {
   auto localizer = makeSpatialLocalizer<ConfiguredSpatialLocalizer>(map_cloud, c, cache_report);
+  localizer.tracking.useFirst(c.tracking.objective == SpatialObjective::PointToPlane);
+  localizer.recovery.useFirst(c.recovery.objective == SpatialObjective::PointToPlane);
+  return localizer;
+}
+
+/// 6 DoF SLAM with the configured pipeline: startSpatialSlam (drl/pipeline/spatial_slam.hpp)
+/// with the objectives the configuration names.
+template <Cloud C>
+ConfiguredSpatialLocalizer startConfiguredSpatialSlam(const C& first_cloud,
+                                                      const Pose3& sensor_in_base,
+                                                      const Pose3& start, double stamp,
+                                                      const SpatialPipelineConfig& c) {
+  auto localizer =
+      startSpatialSlam<ConfiguredSpatialLocalizer>(first_cloud, sensor_in_base, start, stamp, c);
   localizer.tracking.useFirst(c.tracking.objective == SpatialObjective::PointToPlane);
   localizer.recovery.useFirst(c.recovery.objective == SpatialObjective::PointToPlane);
   return localizer;

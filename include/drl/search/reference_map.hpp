@@ -64,6 +64,17 @@ struct ReferenceMap {
     }
   }
 
+  /// Point k moved to `p` where the search structure can do so without re-assigning its
+  /// cells (VoxelHash3::nudge: small moves only; see there).
+  void nudgePoint(std::size_t k, const Vec& p) requires requires(Search& s) {
+    s.nudge(std::int32_t{0}, p);
+  }
+  {
+    if (k >= points.size()) throw Error("map: no point " + std::to_string(k) + " to move");
+    search.nudge(static_cast<std::int32_t>(k), p);
+    points[k] = p;
+  }
+
   /// A map built from any cloud with `points` and `normals` (e.g. PlanarMapCloud), moved in.
   template <class Cloud>
   static ReferenceMap fromCloud(Cloud cloud, float max_distance, Search search = {}) {

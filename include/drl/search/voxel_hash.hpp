@@ -146,6 +146,19 @@ class VoxelHash3 {
     revision_ = detail::nextSearchRevision();
   }
 
+  /// Moves map point k to `p` without re-assigning voxels: each voxel keeps the point it was
+  /// nearest to, and queries measure the exact distance to where the point is now. For the
+  /// small moves of a point refined by averaging (drl/mapping/point_integration.hpp, which
+  /// re-inserts a point once it has moved further): a query can then miss a nearer point by
+  /// at most twice the move, of the order of the hash's own quantisation.
+  void nudge(std::int32_t k, const Vec& p) {
+    if (k < 0 || static_cast<std::size_t>(k) >= points_.size())
+      throw Error("voxel hash: no point " + std::to_string(k) + " to move");
+    if (!p.allFinite()) throw Error("voxel hash: cannot move a point to a non-finite position");
+    points_[static_cast<std::size_t>(k)] = p;
+    revision_ = detail::nextSearchRevision();
+  }
+
   float maxDistance() const { return max_distance_; }
 
   /// Nearest stored map point for the query's voxel, with its exact squared distance;
