@@ -66,6 +66,7 @@ TEST_CASE("the documented default parameter file matches the built-in defaults")
   start.map_update.mode = drl::MapUpdateMode::Occupancy;
   start.map_update.occupancy.hit = 0.9;
   start.localizer.map_update.min_interval = 4.0;
+  start.map_update.points.merge_limit = 7;
   const auto c = drl::test::checkSharedDefaults(
       DRL_SOURCE_DIR "/examples/config/planar_default.yaml", start,
       [](const std::string& f, auto& config) { drl::loadPlanarConfig(f, config); });
@@ -84,6 +85,7 @@ TEST_CASE("the documented default parameter file matches the built-in defaults")
   CHECK(c.map_update.occupancy.clear_width == d.map_update.occupancy.clear_width);
   CHECK(c.map_update.points.voxel_size == d.map_update.points.voxel_size);
   CHECK(c.localizer.map_update.min_interval == d.localizer.map_update.min_interval);
+  CHECK(c.map_update.points.merge_limit == d.map_update.points.merge_limit);
 }
 
 TEST_CASE("the documented 6 DoF parameter file matches the built-in defaults where shared") {
@@ -207,6 +209,9 @@ TEST_CASE("bad parameter files are errors naming the file and the key") {
                  {"inlier.yaml",
                   "global_validation:\n  inlier_distance: 0\n",
                   {"global_validation", "inlier_distance", "positive"}},
+                 {"merge.yaml",
+                  "map_update:\n  merge_limit: 70000\n",
+                  {"merge.yaml", "merge_limit", "65535"}},
                  {"free.yaml",
                   "tracking_validation:\n  max_free_space_violation_ratio: -0.1\n",
                   {"max_free_space_violation_ratio"}},

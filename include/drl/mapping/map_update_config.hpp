@@ -157,6 +157,8 @@ struct MapUpdateConfig {
   void validate() const {
     if (!(slam_resolution > 0.0 && slam_resolution < 1.0e3))
       throw Error("map_update: slam_resolution must be in (0, 1000) m");
+    // Checked in every mode, so a bad value is refused before a mode that uses it is chosen.
+    if (points.merge_limit > 65535) throw Error("map_update: merge_limit must be <= 65535");
     if (mode == MapUpdateMode::Occupancy) occupancy.validate();
     if (mode != MapUpdateMode::None && mode != MapUpdateMode::Occupancy)
       pointIntegration().validate();

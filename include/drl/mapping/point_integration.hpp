@@ -136,6 +136,8 @@ class PointIntegration {
       sum = Sum::Zero();
       if ((mean - map.points[k]).squaredNorm() <= move_d2) continue;
       ++moved_;
+      Key key;
+      if (keyOf(mean, key)) voxels_.insert(key, 0u);  // its voxel now holds a point
       if constexpr (can_nudge) {
         if ((mean - placed_[k]).squaredNorm() <= nudge_d2) {
           map.nudgePoint(k, mean);
@@ -155,8 +157,6 @@ class PointIntegration {
       weights_.push_back(weight);
       placed_.push_back(mean);
       means_.push_back(mean);
-      Key key;
-      if (keyOf(mean, key)) voxels_.insert(key, 0u);
     }
   }
 
