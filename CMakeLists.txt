@@ -131,11 +131,29 @@ target_include_directories(drl_tooling INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/too
 find_package(PNG REQUIRED)
 target_link_libraries(drl_tooling INTERFACE drl drl_io PNG::PNG)
 
-# drl's ready-made localizers (drl/pipeline/ready_made.hpp) compiled once for the project's
-# programs, tests and benchmarks, as a user's program does it: in one translation unit.
+# The dataset reader and writer and the scan replay (tools/src), compiled once instead of in
+# every program, test and benchmark that replays data. drl_replay is built with what the tests
+# are (drl_project_options, sanitized under DRL_SANITIZE); drl_replay_plain, for what is never
+# sanitized (benchmarks, the Python module, programs no test starts), only with the warnings.
+set(drl_replay_sources tools/src/dataset_reader.cpp tools/src/dataset_writer.cpp
+                       tools/src/scan_replay.cpp)
+add_library(drl_replay STATIC ${drl_replay_sources})
+target_link_libraries(drl_replay PUBLIC drl_tooling drl_project_options)
+set_target_properties(drl_replay PROPERTIES POSITION_INDEPENDENT_CODE ON)
+if(DRL_SANITIZE)
+  add_library(drl_replay_plain STATIC ${drl_replay_sources})
+  target_link_libraries(drl_replay_plain PUBLIC drl_tooling drl_warnings)
+  set_target_properties(drl_replay_plain PROPERTIES POSITION_INDEPENDENT_CODE ON)
+else()
+  add_library(drl_replay_plain ALIAS drl_replay)
+endif()
+
+# drl's ready-made localizers (drl/adapters/ready_made.hpp) compiled once for the project's
+# programs, tests and benchmarks, as a user's program does it: in one translation unit (with
+# drl_io: they load map_server map files).
 if(DRL_BUILD_EXAMPLES OR DRL_BUILD_TESTS OR DRL_BUILD_BENCHMARKS)
   add_library(drl_ready_made OBJECT examples/shared/ready_made_localizers.cpp)
-  target_link_libraries(drl_ready_made PUBLIC drl drl_project_options)
+  target_link_libraries(drl_ready_made PUBLIC drl drl_io drl_project_options)
 endif()
 
 include(cmake/DrlPrograms.cmake)

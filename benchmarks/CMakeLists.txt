@@ -7,7 +7,7 @@ foreach(source IN LISTS drl_bench_sources)
   add_executable(${name} ${source})
   # drl_warnings, not drl_project_options: benchmarks are never sanitized (the test command
   # builds them but does not run them).
-  target_link_libraries(${name} PRIVATE drl_tooling drl_warnings benchmark::benchmark)
+  target_link_libraries(${name} PRIVATE drl_replay_plain drl_tooling drl_warnings benchmark::benchmark)
   # The sanitized test build only checks that they compile: at -O0, which is faster to compile.
   if(DRL_SANITIZE)
     target_compile_options(${name} PRIVATE -O0 -g0)

@@ -148,7 +148,7 @@ inline int replay(const Options& o, const SpatialPipelineConfig& cfg, const Poin
   const auto t_map = Clock::now();
   // map.mls_radius: the map's points smoothed first (the time counts as building the map).
   PointCloud smoothed;
-  if (cfg.map.mls_radius > 0.0 && !o.slam) {
+  if (cfg.map.mls_radius > 0.0) {
     smoothed = smoothMap(map_cloud, cfg.map);
     if (smoothed.empty())
       throw cli::BadInput("map '" + o.map + "': MLS smoothing left no point (map.mls_radius " +
@@ -294,6 +294,11 @@ inline int runSpatial(int argc, char** argv) {
     if (!o.save_map.empty() && cfg.map_update.mode == MapUpdateMode::None)
       throw cli::BadInput("--save-map needs a map update (--map-update or map_update.mode)");
     if (!o.slam && o.map.empty()) throw cli::BadInput("--map is required (or --slam)");
+    // MLS smooths a map file's points once; a SLAM map grows from the clouds instead.
+    if (o.slam && cfg.map.mls_radius > 0.0)
+      throw cli::BadInput(
+          "--slam builds its map from the clouds: map.mls_radius smooths a map "
+          "file (set it to 0)");
     if (!o.slam && !o.initial)
       throw cli::BadInput(
           "--initial-pose is required with --map: 6 DoF global localization "

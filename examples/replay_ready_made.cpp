@@ -1,16 +1,17 @@
 // The shortest replay program: a dataset (tools/rosbag_to_dataset's format) replayed through
 // the ready-made 3 DoF localizer with branch-and-bound global localization, no initial pose.
-// The localizer is compiled once, in examples/shared/ready_made_localizers.cpp
-// (drl/pipeline/ready_made.hpp), so this file compiles only its own code:
+// The localizer and its map loading are compiled once, in
+// examples/shared/ready_made_localizers.cpp (drl/adapters/ready_made.hpp), and the dataset
+// replay in the project's drl_replay library, so this file compiles only its own code:
 // scripts/measure_include_cost.sh times it against a file that includes only <Eigen/Dense>.
 //
 // Usage: replay_ready_made DATASET MAP_YAML SCAN_TOPIC
 #include <cstdio>
-#include <drl/adapters/yaml_occupancy_grid.hpp>
-#include <drl/pipeline/ready_made.hpp>
+#include <drl/adapters/ready_made.hpp>
 #include <drl/replay/dataset.hpp>
 #include <drl/replay/scan_replay.hpp>
 #include <exception>
+#include <string>
 
 int main(int argc, char** argv) {
   if (argc != 4) {
@@ -19,8 +20,7 @@ int main(int argc, char** argv) {
   }
   try {
     const drl::PlanarPipelineConfig config;
-    auto localizer = drl::makePlanarLocalizer<drl::ReadyPlanarGlobalLocalizer>(
-        drl::loadOccupancyGrid(argv[2]), config);
+    drl::ReadyPlanarGlobalLocalizer localizer(std::string(argv[2]), config);
     const drl::Dataset data = drl::readDataset(argv[1]);
     drl::ScanReplay replay(data, {argv[3]}, config.assembly);
     std::size_t accepted = 0;

@@ -3,8 +3,10 @@
 // point is near *some* map point, so the inlier metrics pass; the free-space check sees the
 // beams cross occupied space. The correct setup must still be accepted everywhere.
 #include <catch2/catch.hpp>
+#include <drl/adapters/ready_made.hpp>
 #include <drl/core/point_cloud.hpp>
-#include <drl/pipeline/ready_made.hpp>
+#include <drl/filters/grid_map_normals.hpp>
+#include <drl/search/planar_map.hpp>
 #include <drl/search/spatial_map.hpp>
 #include <drl/search/voxel_hash.hpp>
 #include <drl/validation/euclidean_validator.hpp>
@@ -86,7 +88,7 @@ struct RunCounts {
 RunCounts run(const drl::OccupancyGrid& map, bool mirrored, const std::optional<drl::Pose2>& start,
               const drl::PlanarPipelineConfig& config = untimedConfig()) {
   const auto room = drl::test::roomSegments();
-  GlobalLocalizer loc = drl::makePlanarLocalizer<GlobalLocalizer>(map, config);
+  GlobalLocalizer loc(map, config);
   if (start) loc.setPose(drl::toPose3(*start), 0.0);
   const drl::Pose3 odom0_inv = drl::toPose3(truthAt(0.0)).inverse();
   RunCounts n;
@@ -202,10 +204,10 @@ TEST_CASE("no confident wrong pose: inverted, all-occupied and foreign maps, a m
     INFO(s.name);
     const bool dense = std::string(s.name) != "map of another building";
     if (dense) {
-      CHECK_THROWS_WITH(drl::makePlanarLocalizer<GlobalLocalizer>(s.map, untimedConfig()),
+      CHECK_THROWS_WITH(GlobalLocalizer(s.map, untimedConfig()),
                         Catch::Contains("map.max_occupied_fraction"));
     } else {
-      CHECK_NOTHROW(drl::makePlanarLocalizer<GlobalLocalizer>(s.map, untimedConfig()));
+      CHECK_NOTHROW(GlobalLocalizer(s.map, untimedConfig()));
     }
     for (int i = 0; i < 3; ++i) {
       INFO("initial pose " << start_names[i]);
@@ -257,7 +259,7 @@ TEST_CASE("grid maps localization cannot trust are refused at load time") {
   // The parameter file's key, checked for its range.
   drl::PlanarPipelineConfig c;
   c.map.max_occupied_fraction = 0.5;
-  CHECK_THROWS_WITH(drl::makePlanarLocalizer<GlobalLocalizer>(inverted(room), c),
+  CHECK_THROWS_WITH(GlobalLocalizer(inverted(room), c),
                     Contains("map.max_occupied_fraction = 0.5:"));
 }
 

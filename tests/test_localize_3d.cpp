@@ -289,6 +289,10 @@ TEST_CASE("drl_localize_3d replays a simulated depth dataset") {
     CHECK(run({"--dataset", data, "--slam", "--map", map}) == 2);
     CHECK(run({"--dataset", data, "--initial-pose", pose.str()}) == 2);
     CHECK(run({"--dataset", data, "--slam", "--dimension", "2"}) == 2);
+    // MLS smooths a map file: with --slam it is refused, not ignored.
+    const std::string mls = drl::test::writeScratchFile("localize_3d_slam_mls", "mls.yaml",
+                                                        "map:\n  mls_radius: 0.06\n");
+    CHECK(run({"--dataset", data, "--slam", "--config", mls}) == 2);
   }
 
   SECTION("bad input exits with 2") {

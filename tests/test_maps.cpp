@@ -3,6 +3,8 @@
 #include <drl/adapters/yaml_occupancy_grid.hpp>
 #include <fstream>
 #include <numbers>
+#include <string>
+#include <vector>
 
 #include "test_support.hpp"
 
@@ -188,79 +190,81 @@ TEST_CASE("point cloud headers whose counts PCL would trust are refused (found b
   // Each of these crashed or exhausted memory inside PCL's readers before drl's checks
   // (tests/fuzz/corpus/fuzz_point_cloud_file/regression_*).
   const auto dir = drl::test::scratchDir("pcl_fuzzed");
-  using Catch::Contains;
   const std::string pcd_fields = "VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\n";
-  // COUNT 2^62: SIZE x COUNT wrapped to a few bytes, and PCL's binary reader crashed.
-  writeFile(dir / "count.pcd", pcd_fields +
-                                   "COUNT 1 1 4611686018427387904\nWIDTH 2\nHEIGHT 1\n"
-                                   "POINTS 2\nDATA binary\n" +
-                                   std::string(24, '\0'));
-  CHECK_THROWS_WITH(drl::loadPointCloudFile((dir / "count.pcd").string()),
-                    Contains("count.pcd") && Contains("SIZE x COUNT"));
-  // COUNT 2^62 - 1: the product fits, the sum over the fields wrapped (found by fuzz.sh).
-  writeFile(dir / "sum.pcd", pcd_fields +
-                                 "COUNT 1 1 4611686018427387903\nWIDTH 2\nHEIGHT 1\n"
-                                 "POINTS 2\nDATA binary\n" +
-                                 std::string(24, '\0'));
-  CHECK_THROWS_WITH(drl::loadPointCloudFile((dir / "sum.pcd").string()),
-                    Contains("sum.pcd") && Contains("larger than 65536 bytes"));
-  // A control byte in the header sent PCL's reader into an allocation larger than memory.
-  writeFile(dir / "byte.pcd", pcd_fields +
-                                  "COUNT 1 1 1\nWIDTH 2\nHEIGHT 1\nVIEWPOINT 0 \x10 0 1 0 0 0\n"
-                                  "POINTS 2\nDATA binary\n" +
-                                  std::string(24, '\0'));
-  CHECK_THROWS_WITH(drl::loadPointCloudFile((dir / "byte.pcd").string()),
-                    Contains("byte.pcd' line 8") && Contains("printable ASCII"));
-  // POINTS 2^62 of 12 bytes: the data size wrapped to 0.
-  writeFile(dir / "points.pcd", pcd_fields +
-                                    "WIDTH 4611686018427387904\nHEIGHT 1\n"
-                                    "POINTS 4611686018427387904\nDATA binary\n" +
-                                    std::string(24, '\0'));
-  CHECK_THROWS_WITH(drl::loadPointCloudFile((dir / "points.pcd").string()),
-                    Contains("points.pcd") && Contains("overflows"));
-  // binary_compressed whose sizes claim 1.17 GB uncompressed: PCL allocated it twice (found by
-  // fuzz.sh); and one whose compressed size runs past the end of the file.
   const std::string two_points =
       pcd_fields + "COUNT 1 1 1\nWIDTH 2\nHEIGHT 1\nPOINTS 2\nDATA binary_compressed\n";
-  writeFile(dir / "claim.pcd",
-            two_points + std::string("\x3c\0\0\0\x18\0\0\x46", 8) + std::string(60, 'a'));
-  CHECK_THROWS_WITH(drl::loadPointCloudFile((dir / "claim.pcd").string()),
-                    Contains("claim.pcd") && Contains("1174405144 bytes uncompressed") &&
-                        Contains("the header 24"));
-  writeFile(dir / "short.pcd",
-            two_points + std::string("\xff\0\0\0\x18\0\0\0", 8) + std::string(20, 'a'));
-  CHECK_THROWS_WITH(drl::loadPointCloudFile((dir / "short.pcd").string()),
-                    Contains("short.pcd") && Contains("compressed data of 255 bytes"));
   const std::string ply_vertex = "property float x\nproperty float y\nproperty float z\n";
-  // A list property in the vertex element: PCL's reader aborted on an assertion (fuzz.sh).
-  writeFile(dir / "list.ply", "ply\nformat ascii 1.0\nelement vertex 1\n" + ply_vertex +
-                                  "property list uchar int indices\nend_header\n0 0 0 1 7\n");
-  CHECK_THROWS_WITH(drl::loadPointCloudFile((dir / "list.ply").string()),
-                    Contains("list.ply") && Contains("list property in the vertex element"));
-  // 4 000 000 000 ascii vertices in a 100-byte file: PCL allocated 48 GB.
-  writeFile(dir / "vertices.ply", "ply\nformat ascii 1.0\nelement vertex 4000000000\n" +
-                                      ply_vertex + "end_header\n0 0 0\n");
-  CHECK_THROWS_WITH(drl::loadPointCloudFile((dir / "vertices.ply").string()),
-                    Contains("vertices.ply") && Contains("truncated"));
-  // 2^62 binary vertices: the reader crashed.
-  writeFile(dir / "binary.ply",
-            "ply\nformat binary_little_endian 1.0\nelement vertex 4611686018427387904\n" +
-                ply_vertex + "end_header\n" + std::string(24, '\0'));
-  CHECK_THROWS_WITH(drl::loadPointCloudFile((dir / "binary.ply").string()),
-                    Contains("binary.ply") && Contains("element count"));
-  // A negative count, which PCL read as 2^32 - 5 vertices.
-  writeFile(dir / "negative.ply", "ply\nformat binary_little_endian 1.0\nelement vertex -5\n" +
-                                      ply_vertex + "end_header\n" + std::string(24, '\0'));
-  CHECK_THROWS_WITH(drl::loadPointCloudFile((dir / "negative.ply").string()),
-                    Contains("negative.ply") && Contains("line 3"));
+  const std::string ply_ascii = "ply\nformat ascii 1.0\nelement vertex ";
+  const std::string ply_binary = "ply\nformat binary_little_endian 1.0\nelement vertex ";
+  const std::string zeros(24, '\0');
+  struct Refused {
+    const char* file;
+    std::string content;
+    std::vector<const char*> message;  // each must be in the error, after the file's name
+  };
+  const Refused cases[] = {
+      // COUNT 2^62: SIZE x COUNT wrapped to a few bytes, and PCL's binary reader crashed.
+      {"count.pcd",
+       pcd_fields + "COUNT 1 1 4611686018427387904\nWIDTH 2\nHEIGHT 1\nPOINTS 2\nDATA binary\n" +
+           zeros,
+       {"SIZE x COUNT"}},
+      // COUNT 2^62 - 1: the product fits, the sum over the fields wrapped (found by fuzz.sh).
+      {"sum.pcd",
+       pcd_fields + "COUNT 1 1 4611686018427387903\nWIDTH 2\nHEIGHT 1\nPOINTS 2\nDATA binary\n" +
+           zeros,
+       {"larger than 65536 bytes"}},
+      // A control byte in the header sent PCL's reader into an allocation larger than memory.
+      {"byte.pcd",
+       pcd_fields +
+           "COUNT 1 1 1\nWIDTH 2\nHEIGHT 1\nVIEWPOINT 0 \x10 0 1 0 0 0\nPOINTS 2\nDATA binary\n" +
+           zeros,
+       {"byte.pcd' line 8", "printable ASCII"}},
+      // POINTS 2^62 of 12 bytes: the data size wrapped to 0.
+      {"points.pcd",
+       pcd_fields +
+           "WIDTH 4611686018427387904\nHEIGHT 1\nPOINTS 4611686018427387904\nDATA binary\n" + zeros,
+       {"overflows"}},
+      // binary_compressed whose sizes claim 1.17 GB uncompressed: PCL allocated it twice (found
+      // by fuzz.sh); and one whose compressed size runs past the end of the file.
+      {"claim.pcd",
+       two_points + std::string("\x3c\0\0\0\x18\0\0\x46", 8) + std::string(60, 'a'),
+       {"1174405144 bytes uncompressed", "the header 24"}},
+      {"short.pcd",
+       two_points + std::string("\xff\0\0\0\x18\0\0\0", 8) + std::string(20, 'a'),
+       {"compressed data of 255 bytes"}},
+      // A list property in the vertex element: PCL's reader aborted on an assertion (fuzz.sh).
+      {"list.ply",
+       ply_ascii + "1\n" + ply_vertex + "property list uchar int indices\nend_header\n0 0 0 1 7\n",
+       {"list property in the vertex element"}},
+      // 4 000 000 000 ascii vertices in a 100-byte file: PCL allocated 48 GB.
+      {"vertices.ply",
+       ply_ascii + "4000000000\n" + ply_vertex + "end_header\n0 0 0\n",
+       {"truncated"}},
+      // 2^62 binary vertices: the reader crashed.
+      {"binary.ply",
+       ply_binary + "4611686018427387904\n" + ply_vertex + "end_header\n" + zeros,
+       {"element count"}},
+      // A negative count, which PCL read as 2^32 - 5 vertices.
+      {"negative.ply", ply_binary + "-5\n" + ply_vertex + "end_header\n" + zeros, {"line 3"}},
+  };
+  for (const Refused& c : cases) {
+    INFO(c.file);
+    writeFile(dir / c.file, c.content);
+    try {
+      drl::loadPointCloudFile((dir / c.file).string());
+      FAIL("loaded");
+    } catch (const drl::Error& e) {
+      const std::string what = e.what();
+      CHECK_THAT(what, Catch::Contains(c.file));
+      for (const char* part : c.message) CHECK_THAT(what, Catch::Contains(part));
+    }
+  }
   // No vertex, but data lines: an empty cloud (PCL's conversion of no points was undefined
   // behaviour).
-  writeFile(dir / "none.ply", "ply\nformat ascii 1.0\nelement vertex 0\n" + ply_vertex +
-                                  "end_header\nz 0 0\n1 0 0\n");
+  writeFile(dir / "none.ply", ply_ascii + "0\n" + ply_vertex + "end_header\nz 0 0\n1 0 0\n");
   CHECK(drl::loadPointCloudFile((dir / "none.ply").string()).empty());
   // A file that holds what its header says still loads.
-  writeFile(dir / "two.ply", "ply\nformat ascii 1.0\nelement vertex 2\n" + ply_vertex +
-                                 "end_header\n0 0 0\n1 2 3\n");
+  writeFile(dir / "two.ply", ply_ascii + "2\n" + ply_vertex + "end_header\n0 0 0\n1 2 3\n");
   CHECK(drl::loadPointCloudFile((dir / "two.ply").string()).size() == 2u);
 }
 #endif

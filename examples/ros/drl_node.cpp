@@ -98,19 +98,24 @@ geometry_msgs::Quaternion toQuaternion(const Transform& t) {
   m.w = q.w();
   return m;
 }
+/// A message's x, y, z (geometry_msgs::Point or Vector3) from the translation of `t`.
+template <class Xyz>
+Xyz toXyz(const Transform& t) {
+  Xyz v;
+  v.x = t.translation().x();
+  v.y = t.translation().y();
+  v.z = t.translation().z();
+  return v;
+}
 geometry_msgs::Pose toPoseMsg(const Transform& t) {
   geometry_msgs::Pose m;
-  m.position.x = t.translation().x();
-  m.position.y = t.translation().y();
-  m.position.z = t.translation().z();
+  m.position = toXyz<geometry_msgs::Point>(t);
   m.orientation = toQuaternion(t);
   return m;
 }
 geometry_msgs::Transform toTransformMsg(const Transform& t) {
   geometry_msgs::Transform m;
-  m.translation.x = t.translation().x();
-  m.translation.y = t.translation().y();
-  m.translation.z = t.translation().z();
+  m.translation = toXyz<geometry_msgs::Vector3>(t);
   m.rotation = toQuaternion(t);
   return m;
 }

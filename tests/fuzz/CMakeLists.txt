@@ -31,13 +31,17 @@ set(drl_fuzz_runs_fuzz_octomap_file 20000)
 
 foreach(target IN LISTS drl_fuzz_targets)
   add_executable(${target} ${target}.cpp)
-  target_link_libraries(${target} PRIVATE drl_io drl_tooling drl_project_options)
+  target_link_libraries(${target} PRIVATE drl_io drl_replay drl_tooling drl_project_options)
   target_compile_options(${target} PRIVATE -fsanitize=fuzzer)
   target_link_options(${target} PRIVATE -fsanitize=fuzzer)
   if(target STREQUAL "fuzz_point_cloud_file")
     target_link_libraries(${target} PRIVATE drl::pcl)
   elseif(target STREQUAL "fuzz_octomap_file")
     target_link_libraries(${target} PRIVATE drl::octomap)
+  elseif(target STREQUAL "fuzz_dataset")
+    # The reader compiled into the target itself, so that libFuzzer's coverage instrumentation
+    # sees it (drl_replay's copy is then never pulled from the archive).
+    target_sources(${target} PRIVATE ${PROJECT_SOURCE_DIR}/tools/src/dataset_reader.cpp)
   endif()
   # Seed directories, '|'-separated: the committed corpus, plus the parameter files the
   # project ships for the parameter reader (read only; libFuzzer writes to the scratch corpus).

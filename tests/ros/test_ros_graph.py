@@ -46,6 +46,19 @@ def require_ros(modules=()):
             skip("a ROS Python package is missing (%s)" % e)
 
 
+def run_test(main):
+    """Exits with main()'s code, after "passed" when it is 0; a failed assertion prints FAILED and
+    exits 1."""
+    try:
+        code = main()
+    except AssertionError as e:
+        print("FAILED: %s" % e)
+        sys.exit(1)
+    if code == 0:
+        print("passed")
+    sys.exit(code)
+
+
 def free_port():
     with socket.socket() as s:
         s.bind(("localhost", 0))
@@ -282,13 +295,8 @@ def main():
         rospy.signal_shutdown("done")
     finally:
         graph.close()
-    print("passed")
     return 0
 
 
 if __name__ == "__main__":
-    try:
-        sys.exit(main())
-    except AssertionError as e:
-        print("FAILED: %s" % e)
-        sys.exit(1)
+    run_test(main)

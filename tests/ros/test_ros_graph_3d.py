@@ -21,7 +21,7 @@ import types
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from test_ros_graph import (map_to_odom_recorder, play_through_node, require_ros,  # noqa: E402
-                            skip, start_graph)
+                            run_test, skip, start_graph)
 
 CLOUD_TOPIC = "/camera/depth/points"
 FRAMES = "45"  # 1.5 s at 30 Hz
@@ -208,13 +208,8 @@ def main():
         rospy.signal_shutdown("done")
     finally:
         graph.close()
-    print("passed")
     return 0
 
 
 if __name__ == "__main__":
-    try:
-        sys.exit(main())
-    except AssertionError as e:
-        print("FAILED: %s" % e)
-        sys.exit(1)
+    run_test(main)

@@ -3,6 +3,7 @@
 // topic, the de-skewed cloud (merged with the latest scan of every other laser) in the base
 // frame at the scan's reference time, and the odometry pose of the base at that time. Used by
 // drl_localize, the tests and the benchmarks, so all three feed the pipeline identically.
+// Compiled once, in the project's drl_replay library (tools/src/scan_replay.cpp).
 
 #include <optional>
 #include <string>
@@ -32,28 +33,7 @@ class ScanReplay {
 
   /// `topics` must name scan topics of `data`; the first paces the updates. `assembly`'s
   /// target/fixed frames are the base and odometry frames.
-  ScanReplay(const Dataset& data, std::vector<std::string> topics, ScanAssemblyConfig assembly)
-      : assembler_(assembly) {
-    data.fillTransformBuffer(tf_);
-    for (const char* which : {"target", "fixed"}) {
-      const std::string& f = which[0] == 't' ? assembly.target_frame : assembly.fixed_frame;
-      if (!tf_.hasFrame(f))
-        throw Error("dataset has no frame '" + f + "' (the " + which + " frame)");
-    }
-    if (topics.empty()) throw Error("scan replay: no scan topic given");
-    for (const auto& t : topics) {
-      auto it = data.scans.find(t);
-      if (it == data.scans.end()) {
-        std::string known;
-        for (const auto& [name, s] : data.scans) known += " " + name;
-        throw Error("dataset has no scan topic '" + t + "' (it has:" + known + ")");
-      }
-      streams_.push_back(&it->second);
-    }
-    cursor_.assign(streams_.size(), 0);
-    base_ = tf_.frameId(assembly.target_frame);
-    odom_ = tf_.frameId(assembly.fixed_frame);
-  }
+  ScanReplay(const Dataset& data, std::vector<std::string> topics, ScanAssemblyConfig assembly);
 
   std::size_t size() const { return streams_.front()->size(); }
   const LaserScan& scan(std::size_t k) const { return (*streams_.front())[k]; }
@@ -61,21 +41,7 @@ class ScanReplay {
 
   /// Input for primary scan k (k increasing). Throws drl::TransformError when the odometry
   /// does not cover the scan (typically the first or last scan of a recording).
-  ReplayInput input(std::size_t k) {
-    const LaserScan& s = scan(k);
-    ReplayInput in;
-    others_.clear();
-    for (std::size_t j = 1; j < streams_.size(); ++j) {
-      const auto& other = *streams_[j];
-      while (cursor_[j] + 1 < other.size() && other[cursor_[j] + 1].stamp <= s.stamp) ++cursor_[j];
-      others_.push_back(other.empty() ? nullptr : &other[cursor_[j]]);
-    }
-    in.stamp = assembler_.assembleMerged(s, others_, merge_window, tf_, cloud_, &no_return_);
-    in.odometry = tf_.lookup(odom_, base_, in.stamp);
-    in.cloud = &cloud_;
-    in.no_return_ends = &no_return_;
-    return in;
-  }
+  ReplayInput input(std::size_t k);
 
   /// input(k), or nothing when the odometry does not cover scan k: for replays that skip the
   /// scans at the ends of a recording instead of stopping.

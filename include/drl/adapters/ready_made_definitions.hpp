@@ -1,0 +1,109 @@
+#pragma once
+// What stands behind drl/adapters/ready_made.hpp: the policy bundles of the ready-made
+// localizers and the definitions of their members, explicitly instantiated. Include it in
+// exactly one translation unit of a program (a second one defines the instantiations twice
+// and fails to link).
+
+#include <memory>
+#include <string>
+#include <utility>
+
+#include "drl/adapters/ready_made.hpp"
+#include "drl/adapters/yaml_occupancy_grid.hpp"
+#include "drl/global/branch_and_bound_2d.hpp"
+#include "drl/pipeline/map_cache.hpp"
+#include "drl/pipeline/planar_localizer.hpp"
+#include "drl/pipeline/spatial_localizer.hpp"
+
+namespace drl {
+namespace detail {
+
+template <ReadyMade Kind>
+struct ReadyMadeType;
+template <>
+struct ReadyMadeType<ReadyMade::Planar> {
+  using Type = PlanarLocalizer<>;
+};
+template <>
+struct ReadyMadeType<ReadyMade::PlanarGlobal> {
+  using Type = PlanarLocalizer<PointToLine, PointToPoint, BranchAndBound2D>;
+};
+template <>
+struct ReadyMadeType<ReadyMade::Spatial> {
+  using Type = SpatialLocalizer<>;
+};
+
+/// The parameters with map.cache resolved against the map file (mapCachePath).
+inline PlanarPipelineConfig withMapCacheOf(PlanarPipelineConfig c, const std::string& map_file) {
+  c.map.cache = mapCachePath(c.map.cache, map_file);
+  return c;
+}
+
+}  // namespace detail
+
+template <ReadyMade Kind>
+struct ReadyLocalizer<Kind>::Impl {
+  typename detail::ReadyMadeType<Kind>::Type localizer;
+};
+
+template <ReadyMade Kind>
+ReadyLocalizer<Kind>::ReadyLocalizer(const MapInput& map, const Config& config,
+                                     MapCacheReport* cache_report) {
+  using L = typename detail::ReadyMadeType<Kind>::Type;
+  if constexpr (kSpatial) {
+    impl_ = std::make_unique<Impl>(Impl{makeSpatialLocalizer<L>(map, config, cache_report)});
+  } else {
+    impl_ = std::make_unique<Impl>(Impl{makePlanarLocalizer<L>(
+        map, config, makePlanarGlobal<typename L::GlobalType>(config), cache_report)});
+  }
+}
+
+template <ReadyMade Kind>
+ReadyLocalizer<Kind>::ReadyLocalizer(const std::string& map_yaml, const Config& config,
+                                     MapCacheReport* cache_report) requires(!kSpatial)
+    : ReadyLocalizer(loadOccupancyGrid(map_yaml), detail::withMapCacheOf(config, map_yaml),
+                     cache_report) {}
+
+template <ReadyMade Kind>
+ReadyLocalizer<Kind>::ReadyLocalizer(ReadyLocalizer&&) noexcept = default;
+template <ReadyMade Kind>
+ReadyLocalizer<Kind>& ReadyLocalizer<Kind>::operator=(ReadyLocalizer&&) noexcept = default;
+template <ReadyMade Kind>
+ReadyLocalizer<Kind>::~ReadyLocalizer() = default;
+
+template <ReadyMade Kind>
+UpdateReport ReadyLocalizer<Kind>::update(const PointCloud& cloud, const Pose3& odometry,
+                                          double stamp) {
+  return impl_->localizer.update(cloud, odometry, stamp);
+}
+
+template <ReadyMade Kind>
+void ReadyLocalizer<Kind>::setPose(const Pose3& pose, double stamp) {
+  impl_->localizer.setPose(pose, stamp);
+}
+
+template <ReadyMade Kind>
+void ReadyLocalizer<Kind>::clearPose() {
+  impl_->localizer.clearPose();
+}
+
+template <ReadyMade Kind>
+std::optional<Pose3> ReadyLocalizer<Kind>::pose() const {
+  return impl_->localizer.pose();
+}
+
+template <ReadyMade Kind>
+bool ReadyLocalizer<Kind>::lost() const {
+  return impl_->localizer.lost();
+}
+
+template <ReadyMade Kind>
+void ReadyLocalizer<Kind>::setSensorPose(const Pose3& sensor_in_base) requires kSpatial {
+  impl_->localizer.preprocess.setSensorPose(sensor_in_base);
+}
+
+template class ReadyLocalizer<ReadyMade::Planar>;
+template class ReadyLocalizer<ReadyMade::PlanarGlobal>;
+template class ReadyLocalizer<ReadyMade::Spatial>;
+
+}  // namespace drl

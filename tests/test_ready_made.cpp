@@ -1,0 +1,121 @@
+// The ready-made localizers behind their compile firewall (drl/adapters/ready_made.hpp): built
+// from a map_server map file with the map cache next to it, from a grid, and in 6 DoF from a
+// map cloud; a bad map file is refused naming it. (The global stage through the same facade is
+// exercised by test_free_space_validation's no-confident-wrong-pose case.)
+#include <catch2/catch.hpp>
+#include <cmath>
+#include <drl/adapters/ready_made.hpp>
+#include <drl/io/map_server_writer.hpp>
+#include <drl/pipeline/map_cache.hpp>
+#include <filesystem>
+#include <string>
+
+#include "planar_scene.hpp"
+#include "test_support.hpp"
+
+namespace test_ready_made {
+
+namespace {
+
+drl::PointCloud cloudOf(const std::vector<Eigen::Vector3f>& points) {
+  drl::PointCloud c;
+  c.points = points;
+  return c;
+}
+
+/// Six updates along a short arc from the true start pose; the largest position error of the
+/// accepted poses, and how many were accepted.
+template <class L>
+std::pair<int, double> trackArc(L& localizer, const std::vector<drl::test::Segment>& room) {
+  localizer.setPose(drl::toPose3(drl::test::arcPose(0.0)), 0.0);
+  const drl::Pose3 odom0_inv = drl::toPose3(drl::test::arcPose(0.0)).inverse();
+  int accepted = 0;
+  double worst = 0.0;
+  for (int k = 0; k < 6; ++k) {
+    const double t = 0.25 * k;
+    const drl::Pose2 truth = drl::test::arcPose(t);
+    const auto r = localizer.update(cloudOf(drl::test::scanFrom(room, truth, 720, 0.005, k + 1)),
+                                    odom0_inv * drl::toPose3(truth), t);
+    if (!r.accepted()) continue;
+    ++accepted;
+    worst = std::max(worst, (drl::toPose2(r.pose).translation() - truth.translation()).norm());
+  }
+  return {accepted, worst};
+}
+
+}  // namespace
+
+TEST_CASE("ready-made 3 DoF localizer from a map file: tracks, caches the map next to it") {
+  const auto room = drl::test::roomSegments();
+  const auto dir = drl::test::scratchDir("ready_made");
+  const std::string yaml = (dir / "room.yaml").string();
+  drl::writeOccupancyGrid(drl::test::rasterize(room, 0.02), yaml);
+  drl::PlanarPipelineConfig config;
+  config.tracking.icp.max_time = 1e9;  // results must not depend on the machine's load
+  config.recovery.icp.max_time = 1e9;
+
+  drl::MapCacheReport first, second;
+  drl::ReadyPlanarGlobalLocalizer localizer(yaml, config, &first);
+  CHECK(first.status == drl::MapCacheStatus::Created);
+  CHECK(first.path == yaml + ".drlcache");
+  CHECK(std::filesystem::exists(yaml + ".drlcache"));
+  const auto [accepted, worst] = trackArc(localizer, room);
+  CHECK(accepted == 6);
+  CHECK(worst < 0.02);
+  REQUIRE(localizer.pose());
+  CHECK_FALSE(localizer.lost());
+  localizer.clearPose();
+  CHECK_FALSE(localizer.pose());
+
+  // The second start loads the prepared map and tracks the same.
+  drl::ReadyPlanarLocalizer again(yaml, config, &second);
+  CHECK(second.status == drl::MapCacheStatus::Loaded);
+  const auto [accepted_again, worst_again] = trackArc(again, room);
+  CHECK(accepted_again == 6);
+  CHECK(worst_again < 0.02);
+
+  // From a grid in memory nothing is cached ("" is resolved only against a map file).
+  drl::MapCacheReport in_memory;
+  drl::ReadyPlanarLocalizer from_grid(drl::test::rasterize(room, 0.02), config, &in_memory);
+  CHECK(in_memory.status == drl::MapCacheStatus::MemoryOnly);
+
+  CHECK_THROWS_WITH(drl::ReadyPlanarLocalizer((dir / "missing.yaml").string(), config),
+                    Catch::Contains("missing.yaml"));
+}
+
+TEST_CASE("ready-made 6 DoF localizer from a map cloud corrects a 4 cm offset") {
+  // A closed 4 x 3 x 2.5 m box of surface points 2.5 cm apart; the sensor at (1.5, 1.2, 1.0)
+  // sees every wall. The cloud is the box in the sensor frame, the given pose 4 cm off.
+  const Eigen::Vector3f size(4.0f, 3.0f, 2.5f), sensor(1.5f, 1.2f, 1.0f);
+  drl::PointCloud box, seen;
+  for (int axis = 0; axis < 3; ++axis) {
+    for (const float side : {0.0f, 1.0f}) {
+      const int a = (axis + 1) % 3, b = (axis + 2) % 3;
+      for (float x = 0.0f; x < size[a]; x += 0.025f) {
+        for (float y = 0.0f; y < size[b]; y += 0.025f) {
+          Eigen::Vector3f p;
+          p[axis] = side * size[axis];
+          p[a] = x;
+          p[b] = y;
+          box.points.push_back(p);
+          seen.points.push_back(p - sensor);
+        }
+      }
+    }
+  }
+  drl::SpatialPipelineConfig config;
+  config.tracking.icp.max_time = 1e9;
+  config.recovery.icp.max_time = 1e9;
+  drl::ReadySpatialLocalizer localizer(box, config);
+  localizer.setSensorPose(drl::Pose3::Identity());
+  const drl::Pose3 truth = drl::makePose3(sensor.x(), sensor.y(), sensor.z(), 0.0, 0.0, 0.0);
+  localizer.setPose(
+      drl::makePose3(sensor.x() + 0.03, sensor.y() - 0.02, sensor.z() + 0.01, 0.0, 0.0, 0.01), 0.0);
+  const auto r = localizer.update(seen, drl::Pose3::Identity(), 0.1);
+  INFO(drl::toString(r.status));
+  REQUIRE(r.accepted());
+  CHECK((r.pose.translation() - truth.translation()).norm() < 0.005);
+  CHECK(Eigen::AngleAxisd(r.pose.linear().transpose() * truth.linear()).angle() < 0.002);
+}
+
+}  // namespace test_ready_made
