@@ -11,7 +11,6 @@
 #include <drl/replay/dataset.hpp>
 #include <drl/replay/scan_replay.hpp>
 #include <exception>
-#include <string>
 
 int main(int argc, char** argv) {
   if (argc != 4) {
@@ -20,7 +19,7 @@ int main(int argc, char** argv) {
   }
   try {
     const drl::PlanarPipelineConfig config;
-    drl::ReadyPlanarGlobalLocalizer localizer(std::string(argv[2]), config);
+    auto localizer = drl::loadReadyLocalizer<drl::ReadyPlanarGlobalLocalizer>(argv[2], config);
     const drl::Dataset data = drl::readDataset(argv[1]);
     drl::ScanReplay replay(data, {argv[3]}, config.assembly);
     std::size_t accepted = 0;

@@ -55,7 +55,7 @@ TEST_CASE("ready-made 3 DoF localizer from a map file: tracks, caches the map ne
   config.recovery.icp.max_time = 1e9;
 
   drl::MapCacheReport first, second;
-  drl::ReadyPlanarGlobalLocalizer localizer(yaml, config, &first);
+  auto localizer = drl::loadReadyLocalizer<drl::ReadyPlanarGlobalLocalizer>(yaml, config, &first);
   CHECK(first.status == drl::MapCacheStatus::Created);
   CHECK(first.path == yaml + ".drlcache");
   CHECK(std::filesystem::exists(yaml + ".drlcache"));
@@ -68,19 +68,23 @@ TEST_CASE("ready-made 3 DoF localizer from a map file: tracks, caches the map ne
   CHECK_FALSE(localizer.pose());
 
   // The second start loads the prepared map and tracks the same.
-  drl::ReadyPlanarLocalizer again(yaml, config, &second);
+  auto again = drl::loadReadyLocalizer<drl::ReadyPlanarLocalizer>(yaml, config, &second);
   CHECK(second.status == drl::MapCacheStatus::Loaded);
   const auto [accepted_again, worst_again] = trackArc(again, room);
   CHECK(accepted_again == 6);
   CHECK(worst_again < 0.02);
 
-  // From a grid in memory nothing is cached ("" is resolved only against a map file).
+  // From a grid in memory nothing is cached ("" is resolved only against a map file), and a
+  // laser 20 cm ahead of the base (the origin of the free-space check's beams) still tracks.
   drl::MapCacheReport in_memory;
   drl::ReadyPlanarLocalizer from_grid(drl::test::rasterize(room, 0.02), config, &in_memory);
   CHECK(in_memory.status == drl::MapCacheStatus::MemoryOnly);
+  from_grid.setSensorPose(drl::makePose3(0.2, 0.0, 0.3, 0.0, 0.0, 0.0));
+  CHECK(trackArc(from_grid, room).first == 6);
 
-  CHECK_THROWS_WITH(drl::ReadyPlanarLocalizer((dir / "missing.yaml").string(), config),
-                    Catch::Contains("missing.yaml"));
+  CHECK_THROWS_WITH(
+      drl::loadReadyLocalizer<drl::ReadyPlanarLocalizer>((dir / "missing.yaml").string(), config),
+      Catch::Contains("missing.yaml"));
 }
 
 TEST_CASE("ready-made 6 DoF localizer from a map cloud corrects a 4 cm offset") {

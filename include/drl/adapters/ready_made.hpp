@@ -50,10 +50,6 @@ class ReadyLocalizer {
   /// `cache_report`, when given, says whether the map preparation came from the map cache.
   explicit ReadyLocalizer(const MapInput& map, const Config& config = Config{},
                           MapCacheReport* cache_report = nullptr);
-  /// 3 DoF from a map_server map file (MAP.yaml and its image, drl::loadOccupancyGrid); the
-  /// map cache setting is resolved against it as the programs do (map.cache "" = next to it).
-  explicit ReadyLocalizer(const std::string& map_yaml, const Config& config = Config{},
-                          MapCacheReport* cache_report = nullptr) requires(!kSpatial);
   ReadyLocalizer(ReadyLocalizer&&) noexcept;
   ReadyLocalizer& operator=(ReadyLocalizer&&) noexcept;
   ~ReadyLocalizer();
@@ -62,15 +58,18 @@ class ReadyLocalizer {
   /// or the sensor frame (spatial, see setSensorPose), `odometry` the base in the odometry
   /// frame at `stamp` (seconds).
   UpdateReport update(const PointCloud& cloud, const Pose3& odometry, double stamp);
-  /// Starts tracking from a known pose (the initial pose); without it the global stage (or
-  /// recovery from the identity) runs first.
+  /// Starts tracking from a known pose (the initial pose). Without one,
+  /// ReadyPlanarGlobalLocalizer searches the whole map (branch and bound) and
+  /// ReadyPlanarLocalizer reports Status::NotInitialized.
   void setPose(const Pose3& pose, double stamp);
   void clearPose();
   std::optional<Pose3> pose() const;
   /// True once the escalation rules declared the robot lost (paper section 2.5).
   bool lost() const;
-  /// 6 DoF: the pose of the sensor (the cloud's frame) on the base; identity until set.
-  void setSensorPose(const Pose3& sensor_in_base) requires kSpatial;
+  /// Where the sensor sits on the base; identity until set. 6 DoF: the pose of the cloud's
+  /// frame (clouds are transformed by it). 3 DoF: only its position is used, where the beams of
+  /// the free-space check and of the map update start (scans come in the base frame).
+  void setSensorPose(const Pose3& sensor_in_base);
 
  private:
   struct Impl;
@@ -80,5 +79,14 @@ class ReadyLocalizer {
 using ReadyPlanarLocalizer = ReadyLocalizer<ReadyMade::Planar>;
 using ReadyPlanarGlobalLocalizer = ReadyLocalizer<ReadyMade::PlanarGlobal>;
 using ReadySpatialLocalizer = ReadyLocalizer<ReadyMade::Spatial>;
+
+/// A ready-made 3 DoF localizer (ReadyPlanarLocalizer or ReadyPlanarGlobalLocalizer) from a
+/// map_server map file (MAP.yaml and its image, drl::loadOccupancyGrid); map.cache is resolved
+/// against it as the programs do (mapCachePath: "" = next to the map, "none" = no cache).
+/// Throws drl::Error naming the file on a missing or malformed map.
+template <class L>
+requires(!L::kSpatial) L
+    loadReadyLocalizer(const std::string& map_yaml, const PlanarPipelineConfig& config = {},
+                       MapCacheReport* cache_report = nullptr);
 
 }  // namespace drl

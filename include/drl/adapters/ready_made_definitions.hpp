@@ -33,12 +33,6 @@ struct ReadyMadeType<ReadyMade::Spatial> {
   using Type = SpatialLocalizer<>;
 };
 
-/// The parameters with map.cache resolved against the map file (mapCachePath).
-inline PlanarPipelineConfig withMapCacheOf(PlanarPipelineConfig c, const std::string& map_file) {
-  c.map.cache = mapCachePath(c.map.cache, map_file);
-  return c;
-}
-
 }  // namespace detail
 
 template <ReadyMade Kind>
@@ -57,12 +51,6 @@ ReadyLocalizer<Kind>::ReadyLocalizer(const MapInput& map, const Config& config,
         map, config, makePlanarGlobal<typename L::GlobalType>(config), cache_report)});
   }
 }
-
-template <ReadyMade Kind>
-ReadyLocalizer<Kind>::ReadyLocalizer(const std::string& map_yaml, const Config& config,
-                                     MapCacheReport* cache_report) requires(!kSpatial)
-    : ReadyLocalizer(loadOccupancyGrid(map_yaml), detail::withMapCacheOf(config, map_yaml),
-                     cache_report) {}
 
 template <ReadyMade Kind>
 ReadyLocalizer<Kind>::ReadyLocalizer(ReadyLocalizer&&) noexcept = default;
@@ -98,12 +86,30 @@ bool ReadyLocalizer<Kind>::lost() const {
 }
 
 template <ReadyMade Kind>
-void ReadyLocalizer<Kind>::setSensorPose(const Pose3& sensor_in_base) requires kSpatial {
-  impl_->localizer.preprocess.setSensorPose(sensor_in_base);
+void ReadyLocalizer<Kind>::setSensorPose(const Pose3& sensor_in_base) {
+  if constexpr (kSpatial) {
+    impl_->localizer.preprocess.setSensorPose(sensor_in_base);
+  } else {
+    impl_->localizer.setSensorOrigin(sensor_in_base.translation());
+  }
+}
+
+template <class L>
+requires(!L::kSpatial) L
+    loadReadyLocalizer(const std::string& map_yaml, const PlanarPipelineConfig& config,
+                       MapCacheReport* cache_report) {
+  PlanarPipelineConfig resolved = config;
+  resolved.map.cache = mapCachePath(config.map.cache, map_yaml);
+  return L(loadOccupancyGrid(map_yaml), resolved, cache_report);
 }
 
 template class ReadyLocalizer<ReadyMade::Planar>;
 template class ReadyLocalizer<ReadyMade::PlanarGlobal>;
 template class ReadyLocalizer<ReadyMade::Spatial>;
+template ReadyPlanarLocalizer loadReadyLocalizer<ReadyPlanarLocalizer>(const std::string&,
+                                                                       const PlanarPipelineConfig&,
+                                                                       MapCacheReport*);
+template ReadyPlanarGlobalLocalizer loadReadyLocalizer<ReadyPlanarGlobalLocalizer>(
+    const std::string&, const PlanarPipelineConfig&, MapCacheReport*);
 
 }  // namespace drl
