@@ -88,15 +88,15 @@ TEST_CASE("ready-made 3 DoF localizer from a map file: tracks, caches the map ne
 }
 
 TEST_CASE("ready-made 6 DoF localizer from a map cloud corrects a 4 cm offset") {
-  // A closed 4 x 3 x 2.5 m box of surface points 2.5 cm apart; the sensor at (1.5, 1.2, 1.0)
-  // sees every wall. The cloud is the box in the sensor frame, the given pose 4 cm off.
-  const Eigen::Vector3f size(4.0f, 3.0f, 2.5f), sensor(1.5f, 1.2f, 1.0f);
+  // A closed 3 x 2 x 2 m box of surface points 5 cm apart; the sensor at (1.2, 0.8, 0.9) sees
+  // every wall. The cloud is the box in the sensor frame, the given pose 4 cm off.
+  const Eigen::Vector3f size(3.0f, 2.0f, 2.0f), sensor(1.2f, 0.8f, 0.9f);
   drl::PointCloud box, seen;
   for (int axis = 0; axis < 3; ++axis) {
     for (const float side : {0.0f, 1.0f}) {
       const int a = (axis + 1) % 3, b = (axis + 2) % 3;
-      for (float x = 0.0f; x < size[a]; x += 0.025f) {
-        for (float y = 0.0f; y < size[b]; y += 0.025f) {
+      for (float x = 0.0f; x < size[a]; x += 0.05f) {
+        for (float y = 0.0f; y < size[b]; y += 0.05f) {
           Eigen::Vector3f p;
           p[axis] = side * size[axis];
           p[a] = x;
@@ -108,6 +108,7 @@ TEST_CASE("ready-made 6 DoF localizer from a map cloud corrects a 4 cm offset") 
     }
   }
   drl::SpatialPipelineConfig config;
+  config.map.search_resolution = 0.04f;  // a coarser nearest-point hash: less to precompute
   config.tracking.icp.max_time = 1e9;
   config.recovery.icp.max_time = 1e9;
   drl::ReadySpatialLocalizer localizer(box, config);

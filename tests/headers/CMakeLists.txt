@@ -13,6 +13,11 @@ foreach(header IN LISTS drl_public_headers drl_tooling_headers)
   if(NOT TARGET drl::octomap AND header MATCHES "octomap")
     continue()
   endif()
+  # The ready-made localizers' definitions instantiate them (20 s at -O0): they compile alone
+  # already, as the only include of drl_ready_made (examples/shared/ready_made_localizers.cpp).
+  if(header STREQUAL "drl/adapters/ready_made_definitions.hpp")
+    continue()
+  endif()
   string(MAKE_C_IDENTIFIER "${header}" stem)
   set(source ${CMAKE_CURRENT_BINARY_DIR}/${stem}.cpp)
   set(content "#include \"${header}\"\n")

@@ -92,9 +92,10 @@ def write_bag(dataset, bag_path):
             bag.write(CLOUD_TOPIC, m, m.header.stamp)
 
 
-def run_node(graph, name, node, map_file, initial_pose, extra, rospy, msgs):
-    """One node run over the bag; returns (poses [(stamp, x, y, z, qx, qy, qz, qw)],
-    map -> odom stamps, updated maps [(frame, points)], the node's summary line)."""
+def run_node(graph, name, node, map_file, initial_pose, extra, rospy, msgs, rate="1"):
+    """One node run over the bag played at `rate` times real time; returns (poses [(stamp, x,
+    y, z, qx, qy, qz, qw)], map -> odom stamps, updated maps [(frame, points)], the node's
+    summary line)."""
     poses, map_to_odom, maps = [], [], []
 
     def on_pose(m):
@@ -115,7 +116,8 @@ def run_node(graph, name, node, map_file, initial_pose, extra, rospy, msgs):
                "_initial_pose_a:=%r" % yaw] + PARAMS + extra
     try:
         summary = play_through_node(graph, name, command, [CLOUD_TOPIC, "/tf", "/tf_static"],
-                                    subs, ["--clock", "-d", "1", os.environ["DRL_TEST_BAG"]])
+                                    subs, ["--clock", "-d", "1", "-r", rate,
+                                           os.environ["DRL_TEST_BAG"]])
     finally:
         for s in subs + [map_sub]:
             s.unregister()
@@ -195,9 +197,14 @@ def main():
 
         # With a map update on the parameter server: the updated map on map_updated.
         master.setParam("/drl_node/parameters", {"map_update": {"mode": "points-full"}})
+        # At half speed: every update also grows the map and each 0.5 s publishes it from the
+        # same callback thread, and on the shared CI machine that fell behind the 30 Hz clouds
+        # and roscpp's subscriber queue dropped two of them (publishing in simulated time, the
+        # maps per second of data stay the same).
         poses, _, maps, summary = run_node(graph, "drl_node_3d_map_update", node, map_file,
                                            initial, ["_map_publish_period:=0.5",
-                                                     "_map_cache:=none"], rospy, msgs)
+                                                     "_map_cache:=none"], rospy, msgs,
+                                           rate="0.5")
         print("6 DoF with a map update: " + summary)
         print("6 DoF with a map update: %d poses, %d maps on map_updated (points: %s)" %
               (len(poses), len(maps), [n for _, n in maps]))
