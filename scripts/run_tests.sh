@@ -53,6 +53,8 @@ else
 fi
 cmake --build "$build" -j "$jobs"
 t1=$(stamp)
-(cd "$build" && ctest --output-on-failure -j "$jobs")
+# One test more than cores: the ROS graph tests spend most of their time waiting on real-time
+# bag playback (tests/CMakeLists.txt starts the longest of them first).
+(cd "$build" && ctest --output-on-failure -j "$((jobs + 1))")
 t2=$(stamp)
 echo "drl: $mode build $((t1 - t0)) s, tests $((t2 - t1)) s; all tests passed in $((t2 - t0)) s"

@@ -165,8 +165,11 @@ if(TARGET drl_node AND TARGET drl_localize)
            COMMAND ${drl_ros_python} ${CMAKE_CURRENT_SOURCE_DIR}/ros/test_ros_graph.py
                    $<TARGET_FILE:drl_node> $<TARGET_FILE:drl_localize> ${PROJECT_SOURCE_DIR}
                    ${DRL_SHARED_DIR} ${CMAKE_CURRENT_BINARY_DIR}/ros_graph)
+  # COST: started first (ctest runs the costliest first), so that its 40 s of mostly waiting on
+  # the bag's real-time playback overlap the CPU-bound tests (scripts/run_tests.sh runs one
+  # test more than cores) instead of being the suite's tail.
   set_tests_properties("ros: drl_node on the Jarvis bag" PROPERTIES SKIP_RETURN_CODE 77
-                       TIMEOUT 900 ENVIRONMENT "PYTHONDONTWRITEBYTECODE=1")
+                       TIMEOUT 900 ENVIRONMENT "PYTHONDONTWRITEBYTECODE=1" COST 1000)
   add_dependencies(drl_tests drl_node)
 endif()
 # The same in 6 DoF (tests/ros/test_ros_graph_3d.py): simulated depth clouds as PointCloud2 on

@@ -74,8 +74,9 @@ TEST_CASE("ready-made 3 DoF localizer from a map file: tracks, caches the map ne
   CHECK(accepted_again == 6);
   CHECK(worst_again < 0.02);
 
-  // From a grid in memory nothing is cached ("" is resolved only against a map file), and a
-  // laser 20 cm ahead of the base (the origin of the free-space check's beams) still tracks.
+  // From a grid in memory nothing is cached ("" is resolved only against a map file). A 3 DoF
+  // sensor pose moves only the origin of the free-space check's beams (the scans are in the
+  // base frame): 20 cm ahead of the base, tracking is unchanged.
   drl::MapCacheReport in_memory;
   drl::ReadyPlanarLocalizer from_grid(drl::test::rasterize(room, 0.02), config, &in_memory);
   CHECK(in_memory.status == drl::MapCacheStatus::MemoryOnly);
