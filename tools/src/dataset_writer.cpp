@@ -103,6 +103,17 @@ void checkStampOrder(double previous, double stamp, const std::string& what, con
   }
 }
 
+/// The manifest line of a scan or cloud stream: kind, topic, path, record count and the frame
+/// of its first record (the stream's frame).
+template <class Records>
+std::string streamLine(const char* kind, const std::string& topic, const std::string& rel,
+                       const Records& records) {
+  const std::string frame =
+      records.empty() ? std::string(kEmptyFrame) : frameToken(records.front().frame_id, topic);
+  return std::string(kind) + " " + topic + " " + rel + " " + std::to_string(records.size()) + " " +
+         frame + "\n";
+}
+
 /// scans/<topic>.txt; returns the manifest line.
 std::string writeScanStream(const std::filesystem::path& dir, const std::string& topic,
                             const std::vector<LaserScan>& scans, FileNames& names) {
@@ -145,9 +156,7 @@ std::string writeScanStream(const std::filesystem::path& dir, const std::string&
     out += '\n';
   }
   writeFile(dir / rel, out);
-  const std::string frame =
-      scans.empty() ? std::string(kEmptyFrame) : frameToken(scans.front().frame_id, topic);
-  return "scans " + topic + " " + rel + " " + std::to_string(scans.size()) + " " + frame + "\n";
+  return streamLine("scans", topic, rel, scans);
 }
 
 /// clouds/<topic>/index.txt, with the frames copied there unless they already are; returns the
@@ -192,9 +201,7 @@ std::string writeCloudStream(const std::filesystem::path& dir, const std::string
     out += f.has_intensities ? " 1\n" : " 0\n";
   }
   writeFile(stream_dir / kCloudIndexName, out);
-  const std::string frame =
-      frames.empty() ? std::string(kEmptyFrame) : frameToken(frames.front().frame_id, topic);
-  return "clouds " + topic + " " + rel + " " + std::to_string(frames.size()) + " " + frame + "\n";
+  return streamLine("clouds", topic, rel, frames);
 }
 
 /// odometry/<topic>.txt; returns the manifest line.
