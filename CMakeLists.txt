@@ -137,11 +137,12 @@ target_link_libraries(drl_tooling INTERFACE drl drl_io PNG::PNG)
 # sanitized (benchmarks, the Python module, programs no test starts), only with the warnings.
 set(drl_replay_sources tools/src/dataset_reader.cpp tools/src/dataset_writer.cpp
                        tools/src/scan_replay.cpp)
-add_library(drl_replay STATIC ${drl_replay_sources})
+# EXCLUDE_FROM_ALL: built only for the targets that link them.
+add_library(drl_replay STATIC EXCLUDE_FROM_ALL ${drl_replay_sources})
 target_link_libraries(drl_replay PUBLIC drl_tooling drl_project_options)
 set_target_properties(drl_replay PROPERTIES POSITION_INDEPENDENT_CODE ON)
 if(DRL_SANITIZE)
-  add_library(drl_replay_plain STATIC ${drl_replay_sources})
+  add_library(drl_replay_plain STATIC EXCLUDE_FROM_ALL ${drl_replay_sources})
   target_link_libraries(drl_replay_plain PUBLIC drl_tooling drl_warnings)
   set_target_properties(drl_replay_plain PROPERTIES POSITION_INDEPENDENT_CODE ON)
 else()

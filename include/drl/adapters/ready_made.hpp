@@ -50,6 +50,7 @@ class ReadyLocalizer {
   /// `cache_report`, when given, says whether the map preparation came from the map cache.
   explicit ReadyLocalizer(const MapInput& map, const Config& config = Config{},
                           MapCacheReport* cache_report = nullptr);
+  /// Movable, not copyable; a moved-from localizer may only be assigned to or destroyed.
   ReadyLocalizer(ReadyLocalizer&&) noexcept;
   ReadyLocalizer& operator=(ReadyLocalizer&&) noexcept;
   ~ReadyLocalizer();
