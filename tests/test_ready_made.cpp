@@ -86,6 +86,11 @@ TEST_CASE("ready-made 3 DoF localizer from a map file: tracks, caches the map ne
   CHECK_THROWS_WITH(
       drl::loadReadyLocalizer<drl::ReadyPlanarLocalizer>((dir / "missing.yaml").string(), config),
       Catch::Contains("missing.yaml"));
+  // They have no map updater: a map update in the parameters is refused, not ignored.
+  drl::PlanarPipelineConfig updating = config;
+  updating.map_update.mode = drl::MapUpdateMode::Occupancy;
+  CHECK_THROWS_WITH(drl::ReadyPlanarLocalizer(drl::test::rasterize(room, 0.02), updating),
+                    Catch::Contains("map_update.mode occupancy"));
 }
 
 TEST_CASE("ready-made 6 DoF localizer from a map cloud corrects a 4 cm offset") {

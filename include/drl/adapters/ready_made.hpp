@@ -46,7 +46,8 @@ class ReadyLocalizer {
   /// An occupancy grid (3 DoF) or a map cloud (6 DoF; normals used when it has them).
   using MapInput = std::conditional_t<kSpatial, PointCloud, OccupancyGrid>;
 
-  /// Prepares the map (throws drl::Error on a map or parameter the localizer cannot use);
+  /// Prepares the map (throws drl::Error on a map or parameter the localizer cannot use, and
+  /// on a map_update.mode other than none: these localizers do not update the map);
   /// `cache_report`, when given, says whether the map preparation came from the map cache.
   explicit ReadyLocalizer(const MapInput& map, const Config& config = Config{},
                           MapCacheReport* cache_report = nullptr);

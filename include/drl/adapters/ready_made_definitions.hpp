@@ -10,6 +10,7 @@
 
 #include "drl/adapters/ready_made.hpp"
 #include "drl/adapters/yaml_occupancy_grid.hpp"
+#include "drl/core/error.hpp"
 #include "drl/global/branch_and_bound_2d.hpp"
 #include "drl/pipeline/map_cache.hpp"
 #include "drl/pipeline/planar_localizer.hpp"
@@ -44,6 +45,13 @@ template <ReadyMade Kind>
 ReadyLocalizer<Kind>::ReadyLocalizer(const MapInput& map, const Config& config,
                                      MapCacheReport* cache_report) {
   using L = typename detail::ReadyMadeType<Kind>::Type;
+  // The ready-made bundles have no MapUpdater slot: a map update the parameters ask for would
+  // silently not happen.
+  if (config.map_update.mode != MapUpdateMode::None) {
+    throw Error(std::string("map_update.mode ") + mapUpdateModeName(config.map_update.mode) +
+                ": the ready-made localizers do not update the map (use drl::PlanarLocalizer "
+                "or drl::SpatialLocalizer with a MapUpdater, docs/map_update.md)");
+  }
   if constexpr (kSpatial) {
     impl_ = std::make_unique<Impl>(Impl{makeSpatialLocalizer<L>(map, config, cache_report)});
   } else {
