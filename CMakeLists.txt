@@ -149,6 +149,22 @@ else()
   add_library(drl_replay_plain ALIAS drl_replay)
 endif()
 
+# The configured localizers the parameter file describes (drl/pipeline/configured_*.hpp),
+# compiled once for drl_localize, drl_localize_3d, the Python module, the ROS node and the tests
+# (tools/include/drl/compiled), in the same two variants as drl_replay.
+set(drl_configured_sources tools/src/configured_planar_localizers.cpp
+                           tools/src/configured_spatial_localizers.cpp)
+add_library(drl_configured STATIC EXCLUDE_FROM_ALL ${drl_configured_sources})
+target_link_libraries(drl_configured PUBLIC drl_tooling drl_project_options)
+set_target_properties(drl_configured PROPERTIES POSITION_INDEPENDENT_CODE ON)
+if(DRL_SANITIZE)
+  add_library(drl_configured_plain STATIC EXCLUDE_FROM_ALL ${drl_configured_sources})
+  target_link_libraries(drl_configured_plain PUBLIC drl_tooling drl_warnings)
+  set_target_properties(drl_configured_plain PROPERTIES POSITION_INDEPENDENT_CODE ON)
+else()
+  add_library(drl_configured_plain ALIAS drl_configured)
+endif()
+
 # drl's ready-made localizers (drl/adapters/ready_made.hpp) compiled once for the project's
 # programs, tests and benchmarks, as a user's program does it: in one translation unit (with
 # drl_io: they load map_server map files).

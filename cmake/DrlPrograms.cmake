@@ -15,14 +15,16 @@ find_package(CLI11 CONFIG REQUIRED)
 # of drl_project_options: the test command never starts them, so they are not sanitized.
 function(drl_program_settings target)
   if(target IN_LIST DRL_PROGRAMS_NOT_RUN_BY_TESTS)
-    target_link_libraries(${target} PRIVATE drl_replay_plain drl_tooling drl_warnings CLI11::CLI11)
+    target_link_libraries(${target} PRIVATE drl_configured_plain drl_replay_plain drl_tooling drl_warnings
+                                            CLI11::CLI11)
     # In the sanitized test build they are only compiled (a check that they build): at -O0,
     # which halves their compile time.
     if(DRL_SANITIZE)
       target_compile_options(${target} PRIVATE -O0 -g0)
     endif()
   else()
-    target_link_libraries(${target} PRIVATE drl_replay drl_tooling drl_project_options CLI11::CLI11)
+    target_link_libraries(${target} PRIVATE drl_configured drl_replay drl_tooling drl_project_options
+                                            CLI11::CLI11)
   endif()
   # The programs' shared option and report headers (examples/program_*.hpp).
   target_include_directories(${target} PRIVATE ${PROJECT_SOURCE_DIR}/examples)

@@ -20,7 +20,7 @@
 // prediction, as for a hand-held camera).
 //
 // The objectives (point-to-plane or point-to-point, tracking and recovery) are chosen at run
-// time (drl/pipeline/configured_spatial_localizer.hpp): one Localizer type for the four
+// time (drl/compiled/configured_spatial_localizers.hpp): one Localizer type for the four
 // combinations.
 //
 // Exit codes: 0 success, 2 bad input (message on stderr). Prefix of messages: the program name
@@ -33,8 +33,8 @@
 #include <drl/adapters/pcl_cloud_writer.hpp>
 #include <drl/adapters/pcl_io.hpp>
 #include <drl/adapters/yaml_spatial_config.hpp>
+#include <drl/compiled/configured_spatial_localizers.hpp>
 #include <drl/mapping/spatial_map_updater.hpp>
-#include <drl/pipeline/configured_spatial_localizer.hpp>
 #include <drl/replay/dataset.hpp>
 #include <drl/replay/tum_trajectory.hpp>
 #ifdef DRL_HAVE_OCTOMAP

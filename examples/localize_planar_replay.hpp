@@ -4,7 +4,7 @@
 // printed at the end. replayPlanar<Global> is instantiated once per global stage, each in its
 // own file (examples/drl_localize/global_*.cpp); the objectives (point-to-line or
 // point-to-point, tracking and recovery) and the map update (none, point integration or
-// occupancy) are chosen at run time (drl/pipeline/configured_planar_localizer.hpp).
+// occupancy) are chosen at run time (drl/compiled/configured_planar_localizers.hpp).
 
 // clang-format off
 #include "localize_planar.hpp"  // first: see its note on EIGEN_MALLOC_ALREADY_ALIGNED
@@ -17,10 +17,10 @@
 #include <utility>
 #include <vector>
 
+#include "drl/compiled/configured_planar_localizers.hpp"
 #include "drl/io/map_server_writer.hpp"
 #include "drl/mapping/planar_map_updater.hpp"
 #include "drl/mapping/slam_seed_grid.hpp"
-#include "drl/pipeline/configured_planar_localizer.hpp"
 #include "drl/replay/scan_replay.hpp"
 #include "drl/replay/tum_trajectory.hpp"
 #include "localize_recorder.hpp"

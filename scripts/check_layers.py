@@ -25,7 +25,7 @@ RANK = {
     "global": 5, "mapping": 5,
     "pipeline": 6,
     "adapters": 7, "node": 7,
-    "replay": 8,
+    "replay": 8, "compiled": 8,
     "eval": 9,
     "sim": 10,
 }

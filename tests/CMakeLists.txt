@@ -42,7 +42,7 @@ endif()
 
 foreach(group IN LISTS drl_test_groups)
   add_executable(${group} ${${group}_sources})
-  target_link_libraries(${group} PRIVATE drl_replay drl_tooling drl_project_options drl_catch_main
+  target_link_libraries(${group} PRIVATE drl_configured drl_replay drl_tooling drl_project_options drl_catch_main
                                           drl_ready_made)
   if(NOT group STREQUAL "drl_tests_core")
     target_link_libraries(${group} PRIVATE drl::pcl)

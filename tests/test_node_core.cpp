@@ -5,9 +5,9 @@
 #include <algorithm>
 #include <catch2/catch.hpp>
 #include <cmath>
+#include <drl/compiled/configured_planar_localizers.hpp>
 #include <drl/eval/trajectory_evaluation.hpp>
 #include <drl/node/planar_node_core.hpp>
-#include <drl/pipeline/configured_planar_localizer.hpp>
 #include <drl/replay/dataset.hpp>
 #include <drl/replay/scan_replay.hpp>
 #include <drl/sim/dataset_simulator.hpp>

@@ -6,8 +6,8 @@
 #include <algorithm>
 #include <catch2/catch.hpp>
 #include <cmath>
+#include <drl/compiled/configured_spatial_localizers.hpp>
 #include <drl/node/spatial_node_core.hpp>
-#include <drl/pipeline/configured_spatial_localizer.hpp>
 #include <drl/replay/dataset.hpp>
 #include <drl/sim/camera_trajectory.hpp>
 #include <drl/sim/depth_dataset_simulator.hpp>

@@ -10,7 +10,7 @@
 #include <cmath>
 #include <drl/adapters/yaml_config.hpp>
 #include <drl/adapters/yaml_spatial_config.hpp>
-#include <drl/pipeline/configured_planar_localizer.hpp>
+#include <drl/compiled/configured_planar_localizers.hpp>
 #include <drl/pipeline/planar_preprocessor.hpp>
 #include <drl/pipeline/update_time_budget.hpp>
 #include <drl/replay/scan_replay.hpp>

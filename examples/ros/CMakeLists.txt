@@ -11,7 +11,7 @@
 # (drl::PlanarNodeCore, drl::SpatialNodeCore: tests/test_node_core.cpp,
 # test_spatial_node_core.cpp).
 add_executable(drl_node drl_node.cpp node_bridge.cpp)
-target_link_libraries(drl_node PRIVATE drl drl_io PkgConfig::DRL_ROS drl_warnings)
+target_link_libraries(drl_node PRIVATE drl drl_io drl_configured_plain PkgConfig::DRL_ROS drl_warnings)
 if(TARGET drl::pcl)  # .pcd / .ply point maps (6 DoF) are read through drl::pcl
   target_link_libraries(drl_node PRIVATE drl::pcl)
   set_source_files_properties(node_bridge.cpp PROPERTIES COMPILE_DEFINITIONS DRL_NODE_HAVE_PCL=1)

@@ -10,6 +10,8 @@
 #include <drl/adapters/yaml_config.hpp>
 #include <drl/adapters/yaml_occupancy_grid.hpp>
 #include <drl/adapters/yaml_spatial_config.hpp>
+#include <drl/compiled/configured_planar_localizers.hpp>  // before the node cores use them
+#include <drl/compiled/configured_spatial_localizers.hpp>
 #include <drl/node/planar_node_core.hpp>
 #include <drl/node/spatial_node_core.hpp>
 #include <limits>

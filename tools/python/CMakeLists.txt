@@ -27,7 +27,8 @@ pybind11_add_module(drl_python MODULE NO_EXTRAS module.cpp planar.cpp spatial.cp
 set_target_properties(drl_python PROPERTIES OUTPUT_NAME drl)
 # The module is loaded into an interpreter that is not built with the sanitizers, so it links
 # drl_warnings (never drl_project_options): same warnings, no ASan / UBSan.
-target_link_libraries(drl_python PRIVATE drl drl_io drl_replay_plain drl_tooling drl_warnings)
+target_link_libraries(drl_python PRIVATE drl drl_io drl_configured_plain drl_replay_plain drl_tooling
+                                         drl_warnings)
 if(TARGET drl::pcl)
   target_link_libraries(drl_python PRIVATE drl::pcl)
   target_compile_definitions(drl_python PRIVATE DRL_PYTHON_HAVE_PCL=1)

@@ -10,6 +10,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include <Eigen/Core>
+#include <drl/compiled/row_major_points.hpp>
 #include <drl/core/pose.hpp>
 #include <drl/pipeline/planar_pipeline_config.hpp>
 #include <drl/pipeline/spatial_pipeline_config.hpp>
@@ -23,7 +24,7 @@ namespace py = pybind11;
 template <class Scalar>
 using PointRows = Eigen::Matrix<Scalar, Eigen::Dynamic, 3, Eigen::RowMajor>;
 template <class Scalar>
-using PointRowsView = Eigen::Map<const PointRows<Scalar>>;
+using PointRowsView = compiled::RowMajorPoints<Scalar>;  // the type the compiled localizers take
 
 /// Points given from Python: a view of the caller's C-contiguous (N, 3) float32 / float64
 /// array, or a copy (to double, exact for float32) of anything else accepted: (N, 2) arrays

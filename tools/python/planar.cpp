@@ -3,7 +3,7 @@
 
 #include <drl/adapters/yaml_config.hpp>
 #include <drl/adapters/yaml_occupancy_grid.hpp>
-#include <drl/pipeline/configured_planar_localizer.hpp>
+#include <drl/compiled/configured_planar_localizers.hpp>
 #include <memory>
 #include <optional>
 #include <span>

@@ -3,7 +3,7 @@
 // parameter file or dict; drl.load_point_cloud.
 
 #include <drl/adapters/yaml_spatial_config.hpp>
-#include <drl/pipeline/configured_spatial_localizer.hpp>
+#include <drl/compiled/configured_spatial_localizers.hpp>
 #include <memory>
 #include <optional>
 #include <utility>
