@@ -131,39 +131,33 @@ target_include_directories(drl_tooling INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/too
 find_package(PNG REQUIRED)
 target_link_libraries(drl_tooling INTERFACE drl drl_io PNG::PNG)
 
-# The dataset reader and writer and the scan replay (tools/src), compiled once instead of in
-# every program, test and benchmark that replays data. drl_replay is built with what the tests
-# are (drl_project_options, sanitized under DRL_SANITIZE); drl_replay_plain, for what is never
-# sanitized (benchmarks, the Python module, programs no test starts), only with the warnings.
-set(drl_replay_sources tools/src/dataset_reader.cpp tools/src/dataset_writer.cpp
-                       tools/src/scan_replay.cpp)
-# EXCLUDE_FROM_ALL: built only for the targets that link them.
-add_library(drl_replay STATIC EXCLUDE_FROM_ALL ${drl_replay_sources})
-target_link_libraries(drl_replay PUBLIC drl_tooling drl_project_options)
-set_target_properties(drl_replay PROPERTIES POSITION_INDEPENDENT_CODE ON)
-if(DRL_SANITIZE)
-  add_library(drl_replay_plain STATIC EXCLUDE_FROM_ALL ${drl_replay_sources})
-  target_link_libraries(drl_replay_plain PUBLIC drl_tooling drl_warnings)
-  set_target_properties(drl_replay_plain PROPERTIES POSITION_INDEPENDENT_CODE ON)
-else()
-  add_library(drl_replay_plain ALIAS drl_replay)
-endif()
+# Tooling compiled once (tools/src) instead of in every program, test and benchmark that uses
+# it, in two variants: <name> is built with what the tests are (drl_project_options, sanitized
+# under DRL_SANITIZE); <name>_plain, for what is never sanitized (benchmarks, the Python module,
+# the ROS node, programs no test starts), only with the warnings (an alias of <name> without
+# DRL_SANITIZE). EXCLUDE_FROM_ALL: built only for the targets that link them. Position
+# independent: the Python module and drl_localize's PCL module link them.
+function(drl_add_tooling_library name)
+  add_library(${name} STATIC EXCLUDE_FROM_ALL ${ARGN})
+  target_link_libraries(${name} PUBLIC drl_tooling drl_project_options)
+  set_target_properties(${name} PROPERTIES POSITION_INDEPENDENT_CODE ON)
+  if(DRL_SANITIZE)
+    add_library(${name}_plain STATIC EXCLUDE_FROM_ALL ${ARGN})
+    target_link_libraries(${name}_plain PUBLIC drl_tooling drl_warnings)
+    set_target_properties(${name}_plain PROPERTIES POSITION_INDEPENDENT_CODE ON)
+  else()
+    add_library(${name}_plain ALIAS ${name})
+  endif()
+endfunction()
 
+# The dataset reader and writer and the scan replay.
+drl_add_tooling_library(drl_replay tools/src/dataset_reader.cpp tools/src/dataset_writer.cpp
+                        tools/src/scan_replay.cpp)
 # The configured localizers the parameter file describes (drl/pipeline/configured_*.hpp),
-# compiled once for drl_localize, drl_localize_3d, the Python module, the ROS node and the tests
-# (tools/include/drl/compiled), in the same two variants as drl_replay.
-set(drl_configured_sources tools/src/configured_planar_localizers.cpp
-                           tools/src/configured_spatial_localizers.cpp)
-add_library(drl_configured STATIC EXCLUDE_FROM_ALL ${drl_configured_sources})
-target_link_libraries(drl_configured PUBLIC drl_tooling drl_project_options)
-set_target_properties(drl_configured PROPERTIES POSITION_INDEPENDENT_CODE ON)
-if(DRL_SANITIZE)
-  add_library(drl_configured_plain STATIC EXCLUDE_FROM_ALL ${drl_configured_sources})
-  target_link_libraries(drl_configured_plain PUBLIC drl_tooling drl_warnings)
-  set_target_properties(drl_configured_plain PROPERTIES POSITION_INDEPENDENT_CODE ON)
-else()
-  add_library(drl_configured_plain ALIAS drl_configured)
-endif()
+# for drl_localize, drl_localize_3d, the Python module, the ROS node and the tests
+# (tools/include/drl/compiled).
+drl_add_tooling_library(drl_configured tools/src/configured_planar_localizers.cpp
+                        tools/src/configured_spatial_localizers.cpp)
 
 # drl's ready-made localizers (drl/adapters/ready_made.hpp) compiled once for the project's
 # programs, tests and benchmarks, as a user's program does it: in one translation unit (with

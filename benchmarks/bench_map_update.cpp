@@ -256,24 +256,20 @@ void voxelIntegrations(benchmark::State& state, drl::RayRules rules) {
   state.counters["points_per_s"] = benchmark::Counter(
       static_cast<double>(state.iterations()) * 30'000.0, benchmark::Counter::kIsRate);
 }
+/// Both ray rules (0: drl's, 1: OctoMap's insertPointCloud), timed in ms.
+void eachRayRule(benchmark::internal::Benchmark* b) {
+  b->ArgName("octomap_rules")->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
+}
 void BM_VoxelIntegrate_Hashed(benchmark::State& state) {
   voxelIntegrations<drl::HashedOccupancyVoxels>(state, static_cast<drl::RayRules>(state.range(0)));
 }
-BENCHMARK(BM_VoxelIntegrate_Hashed)
-    ->ArgName("octomap_rules")
-    ->Arg(0)
-    ->Arg(1)
-    ->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_VoxelIntegrate_Hashed)->Apply(eachRayRule);
 
 #ifdef DRL_HAVE_OCTOMAP
 void BM_VoxelIntegrate_OctoMap(benchmark::State& state) {
   voxelIntegrations<drl::OctoMapOccupancyVoxels>(state, static_cast<drl::RayRules>(state.range(0)));
 }
-BENCHMARK(BM_VoxelIntegrate_OctoMap)
-    ->ArgName("octomap_rules")
-    ->Arg(0)
-    ->Arg(1)
-    ->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_VoxelIntegrate_OctoMap)->Apply(eachRayRule);
 
 void BM_OccupancyVoxels3D_OctoMap(benchmark::State& state) {
   occupancyVoxelUpdates(state, drl::OctoMapOccupancyVoxels(occupancyModel3D()));

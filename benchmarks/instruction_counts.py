@@ -26,25 +26,31 @@ SHARED = os.path.join(os.path.dirname(ROOT), "shared", "datasets")
 
 # (label, regular expression on the demangled name, "update" or "once"), the update first.
 # The largest inclusive count among a label's matches is taken (the outermost call).
-PLANAR_STAGES = [
-    ("update (Localizer::update)", r"drl::Localizer<.*>::update<", "update"),
-    ("  preprocessing", r"drl::PlanarPreprocessor<.*>::apply<", "update"),
-    ("    of it the voxel grid", r"drl::VoxelGrid<2>::filter", "update"),
-    ("  tracking stage (ICP + validation)", r"drl::Localizer<.*>::runStage<", "update"),
-    ("    registration (ICP)", r"drl::Icp2<.*>::align<", "update"),
-    ("    validation", r"drl::EuclideanValidator::validate<", "update"),
-    ("      of it the free-space check", r"drl::countBeamsThroughMap<", "update"),
+def update_stages(preprocessor, registration, preprocessing_parts=(), validation_parts=()):
+    """The rows of Localizer::update, the same in both pipelines but for the preprocessor and
+    the registration (and what is counted inside them)."""
+    return [
+        ("update (Localizer::update)", r"drl::Localizer<.*>::update<", "update"),
+        ("  preprocessing", preprocessor, "update"),
+        *preprocessing_parts,
+        ("  tracking stage (ICP + validation)", r"drl::Localizer<.*>::runStage<", "update"),
+        ("    registration (ICP)", registration, "update"),
+        ("    validation", r"drl::EuclideanValidator::validate<", "update"),
+        *validation_parts,
+    ]
+
+
+PLANAR_STAGES = update_stages(
+    r"drl::PlanarPreprocessor<.*>::apply<", r"drl::Icp2<.*>::align<",
+    preprocessing_parts=[("    of it the voxel grid", r"drl::VoxelGrid<2>::filter", "update")],
+    validation_parts=[("      of it the free-space check", r"drl::countBeamsThroughMap<",
+                       "update")]) + [
     ("scan assembly (de-skew, before the update)", r"drl::ScanReplay::input\(", "update"),
     ("map preparation (whole run, once)", r"drl::makePlanarLocalizer<", "once"),
     ("  of it the nearest-neighbour grid", r"drl::LookupGrid2::build\(", "once"),
     ("dataset reading (whole run, once)", r"drl::readDataset\(", "once"),
 ]
-SPATIAL_STAGES = [
-    ("update (Localizer::update)", r"drl::Localizer<.*>::update<", "update"),
-    ("  preprocessing", r"drl::SpatialPreprocessor::apply<", "update"),
-    ("  tracking stage (ICP + validation)", r"drl::Localizer<.*>::runStage<", "update"),
-    ("    registration (ICP)", r"drl::Icp3<.*>::align<", "update"),
-    ("    validation", r"drl::EuclideanValidator::validate<", "update"),
+SPATIAL_STAGES = update_stages(r"drl::SpatialPreprocessor::apply<", r"drl::Icp3<.*>::align<") + [
     ("cloud file read (before the update)", r"drl::Dataset::loadCloud\(", "update"),
     ("map preparation (whole run, once)", r"drl::makeSpatialLocalizer<", "once"),
     ("  of it the nearest-point voxel hash", r"drl::VoxelHash3::build\(", "once"),

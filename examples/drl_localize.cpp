@@ -110,11 +110,9 @@ void addOptions(CLI::App& app, drl::examples::PlanarOptions& o) {
   app.add_flag("--odometry-only", o.odometry_only,
                "baseline: odometry from the initial pose, no registration");
   app.add_flag("--quiet", o.quiet, "no progress line");
-  int dimension = 2;
-  app.add_option("--dimension", dimension,
-                 "2: 3 DoF from laser scans (default); 3: 6 DoF from clouds, the options of "
-                 "drl_localize_3d (with --slam, where no map file tells)")
-      ->check(CLI::IsMember({2, 3}));
+  drl::cli::addDimension(app, {2, 3},
+                         "2: 3 DoF from laser scans (default); 3: 6 DoF from clouds, the options "
+                         "of drl_localize_3d (with --slam, where no map file tells)");
 }
 
 }  // namespace

@@ -119,11 +119,9 @@ inline void addOptions(CLI::App& app, Options& o) {
                      "the updated map at the end (needs a map update): its points as PCD / "
                      "PLY, or, with --map-update occupancy, its voxels as an OctoMap file");
   app.add_flag("--quiet", o.quiet, "no progress line");
-  int dimension = 3;
-  app.add_option("--dimension", dimension,
-                 "3: the 6 DoF program (drl_localize --dimension 3 --slam picks it without a "
-                 "map)")
-      ->check(CLI::IsMember({3}));
+  cli::addDimension(app, {3},
+                    "3: the 6 DoF program (drl_localize --dimension 3 --slam picks it without a "
+                    "map)");
 }
 
 inline int replay(const Options& o, const SpatialPipelineConfig& cfg, const PointCloud& map_cloud,

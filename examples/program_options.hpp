@@ -213,6 +213,18 @@ inline CLI::Option* addMapUpdateMode(CLI::App& app, std::string& mode, const std
       ->type_name("MODE");
 }
 
+/// --dimension, which drl_localize reads from the command line before parsing it (to pick the
+/// 3 DoF or the 6 DoF program): here only its values are checked and listed in --help. The
+/// parsed value goes nowhere, so nothing outlives the function that adds the option.
+inline CLI::Option* addDimension(CLI::App& app, const std::vector<int>& values,
+                                 const std::string& help) {
+  return app
+      .add_option_function<int>(
+          "--dimension", [](int) {}, help)
+      ->check(CLI::IsMember(values))
+      ->type_name("2|3");
+}
+
 /// --map-cache: where the prepared map is cached (overrides map.cache; resolved against the
 /// map file by drl::mapCachePath).
 inline CLI::Option* addMapCache(CLI::App& app, std::optional<std::string>& cache) {

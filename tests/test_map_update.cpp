@@ -27,6 +27,7 @@
 
 #include "circling_room_program.hpp"
 #include "planar_scene.hpp"
+#include "pose_error_tally.hpp"
 #include "test_support.hpp"
 
 namespace test_map_update {
@@ -327,9 +328,8 @@ drl::OccupancyGrid rasterize5cm(const std::vector<drl::test::Segment>& s) {
   return drl::test::rasterize(s, 0.05);
 }
 
-struct DynamicRun {
-  double mean_error = 0.0;
-  int accepted = 0, wrong = 0, scans = 0;
+struct DynamicRun : drl::test::PoseErrorTally {
+  int wrong = 0;
   // Of the removed box's cells whose free space a beam crossed: cleared within 5 scans of
   // that, and at the end; of the cells in both maps: still occupied at the end.
   double removed_cleared_within5 = 0.0, removed_cleared = 0.0, static_kept = 0.0;
@@ -384,7 +384,6 @@ DynamicRun drive(const drl::OccupancyGrid& map_grid, Make make, bool with_person
   DynamicRun r;
   loc.setPose(drl::toPose3(truth(0.0)), 0.0);
   drl::Pose2 odometry = truth(0.0);
-  double sum = 0.0;
   const int scans = 250;  // 25 s at 10 Hz, most of a lap
   for (int k = 0; k < scans; ++k) {
     const double t = 0.1 * k;
@@ -395,13 +394,9 @@ DynamicRun drive(const drl::OccupancyGrid& map_grid, Make make, bool with_person
           odometry * step * drl::makePose2(odo_noise(rng), odo_noise(rng), 0.2 * odo_noise(rng));
     }
     const auto scan = drl::test::scanFrom(worldAt(t, with_person), gt, 720, 0.01, 100 + k);
-    const drl::UpdateReport rep = loc.update(scan, drl::toPose3(odometry), t);
-    ++r.scans;
-    if (!rep.accepted()) continue;
-    ++r.accepted;
-    const double err = (drl::toPose2(rep.pose).translation() - gt.translation()).norm();
-    sum += err;
-    r.wrong += err > 0.10;
+    const auto err = r.add(loc.update(scan, drl::toPose3(odometry), t), gt.translation());
+    if (!err) continue;
+    r.wrong += *err > 0.10;
     if constexpr (Localizer::kHasMapUpdate) {
       const drl::OccupancyGrid& g = loc.map_updater.grid();
       for (std::size_t b = 0; b < removed.size(); ++b) {
@@ -441,7 +436,6 @@ DynamicRun drive(const drl::OccupancyGrid& map_grid, Make make, bool with_person
       }
     }
   }
-  r.mean_error = r.accepted ? sum / r.accepted : INFINITY;
   return r;
 }
 
@@ -462,13 +456,13 @@ TEST_CASE("dynamic room, 3 DoF: the occupancy updater clears what was taken away
   const DynamicRun without_update = drive<Static>(stale, make_static, true);
   const DynamicRun with_update = drive<drl::Localizer<Updating>>(stale, make_updating, true);
   WARN("correct map: " << with_correct_map.accepted << "/" << with_correct_map.scans
-                       << " accepted, mean error " << with_correct_map.mean_error * 1e3 << " mm");
+                       << " accepted, mean error " << with_correct_map.meanError() * 1e3 << " mm");
   WARN("stale map, no update: " << without_update.accepted << "/" << without_update.scans
-                                << " accepted, mean error " << without_update.mean_error * 1e3
+                                << " accepted, mean error " << without_update.meanError() * 1e3
                                 << " mm");
   WARN("stale map, occupancy update: "
        << with_update.accepted << "/" << with_update.scans << " accepted, mean error "
-       << with_update.mean_error * 1e3 << " mm; of the box cells seen free ("
+       << with_update.meanError() * 1e3 << " mm; of the box cells seen free ("
        << with_update.removed_seen << "), cleared within 5 scans "
        << with_update.removed_cleared_within5 * 100 << " %; box cells cleared at the end "
        << with_update.removed_cleared * 100 << " %; static cells kept "
@@ -481,7 +475,7 @@ TEST_CASE("dynamic room, 3 DoF: the occupancy updater clears what was taken away
   CHECK(with_update.removed_cleared_within5 >= 0.95);
   CHECK(with_update.removed_cleared >= 0.95);
   CHECK(with_update.static_kept >= 0.99);
-  CHECK(with_update.mean_error <= 1.10 * with_correct_map.mean_error);
+  CHECK(with_update.meanError() <= 1.10 * with_correct_map.meanError());
 }
 
 namespace {
@@ -502,8 +496,8 @@ std::vector<drl::test::Segment> doorRoom(bool door_closed) {
   return s;
 }
 
-struct DoorRun {
-  int accepted = 0, wrong = 0, scans = 0;
+struct DoorRun : drl::test::PoseErrorTally {
+  int wrong = 0;
   double door_cleared = 0.0, static_kept = 0.0;
 };
 
@@ -543,11 +537,9 @@ DoorRun driveThroughDoorway(double no_return_range) {
         ends.push_back(8.0f * beam);
     }
     loc.map_updater.setNoReturnBeams(ends);
-    const drl::UpdateReport rep = loc.update(scan, drl::toPose3(gt), t);  // exact odometry
-    ++r.scans;
-    if (!rep.accepted()) continue;
-    ++r.accepted;
-    r.wrong += (drl::toPose2(rep.pose).translation() - gt.translation()).norm() > 0.05;
+    const auto err =
+        r.add(loc.update(scan, drl::toPose3(gt), t), gt.translation());  // exact odometry
+    r.wrong += err && *err > 0.05;
   }
   std::size_t door = 0, cleared = 0, kept_cells = 0, kept = 0;
   const drl::OccupancyGrid& g = loc.map_updater.grid();

@@ -26,6 +26,7 @@
 
 #include "circling_room_program.hpp"
 #include "planar_scene.hpp"
+#include "pose_error_tally.hpp"
 #include "test_support.hpp"
 
 namespace test_slam {
@@ -46,10 +47,8 @@ double distanceToWalls(const Eigen::Vector2d& p, const std::vector<drl::test::Se
   return best;
 }
 
-struct SlamRun {
-  int scans = 0, accepted = 0;
-  double mean_error = 0.0, max_error = 0.0;  // m, accepted poses against the truth
-  double map_mean = 0.0, map_p95 = 0.0;      // m, occupied cells' centres to the true walls
+struct SlamRun : drl::test::PoseErrorTally {
+  double map_mean = 0.0, map_p95 = 0.0;  // m, occupied cells' centres to the true walls
   std::size_t occupied = 0;
   int grid_width = 0, grid_height = 0, seed_width = 0, seed_height = 0;
 };
@@ -80,7 +79,6 @@ SlamRun slam(const std::vector<drl::test::Segment>& walls, Truth truth, int scan
   SlamRun r;
   r.seed_width = seed.width;
   r.seed_height = seed.height;
-  double sum = 0.0;
   for (int k = 0; k < scans; ++k) {
     const double t = 0.1 * k;
     const drl::Pose2 gt = truth(t);
@@ -90,15 +88,8 @@ SlamRun slam(const std::vector<drl::test::Segment>& walls, Truth truth, int scan
           odometry * step * drl::makePose2(odo_noise(rng), odo_noise(rng), 0.2 * odo_noise(rng));
     }
     const auto scan = k == 0 ? first : laserScan(walls, gt, 100 + k, max_range);
-    const drl::UpdateReport rep = loc.update(scan, drl::toPose3(odometry), t);
-    ++r.scans;
-    if (!rep.accepted()) continue;
-    ++r.accepted;
-    const double e = (drl::toPose2(rep.pose).translation() - gt.translation()).norm();
-    sum += e;
-    r.max_error = std::max(r.max_error, e);
+    r.add(loc.update(scan, drl::toPose3(odometry), t), gt.translation());
   }
-  r.mean_error = r.accepted ? sum / r.accepted : INFINITY;
   const drl::OccupancyGrid& g = loc.map_updater.grid();
   r.grid_width = g.width;
   r.grid_height = g.height;
@@ -131,11 +122,11 @@ TEST_CASE("SLAM, 3 DoF: from an empty map in a simulated room, the map is built 
   const SlamRun r = slam(walls, truth, 250, 30.0, 0.01);
   WARN("SLAM in the simulated room: "
        << r.accepted << "/" << r.scans << " accepted, trajectory "
-       << "error mean " << r.mean_error * 1e3 << " mm, max " << r.max_error * 1e3 << " mm; "
+       << "error mean " << r.meanError() * 1e3 << " mm, max " << r.max_error * 1e3 << " mm; "
        << r.occupied << " occupied 1 cm cells, their distance to the true walls "
        << "mean " << r.map_mean * 1e3 << " mm, p95 " << r.map_p95 * 1e3 << " mm");
   CHECK(r.accepted >= r.scans - 2);
-  CHECK(r.mean_error <= 0.005);
+  CHECK(r.meanError() <= 0.005);
   CHECK(r.map_mean <= 0.01);
   CHECK(r.map_p95 <= 0.03);
   CHECK(r.occupied > 1000u);  // ~32 m of walls at 2 cm
@@ -155,7 +146,7 @@ TEST_CASE("SLAM, 3 DoF: the grid grows as the robot explores beyond the first sc
   auto truth = [](double t) { return drl::makePose2(1.0 + 1.0 * t, 1.0, 0.0); };  // 1 m/s
   const SlamRun r = slam(walls, truth, 250, 8.0, 0.02);                           // 25 m
   WARN("SLAM in a 30 m corridor: "
-       << r.accepted << "/" << r.scans << " accepted, error mean " << r.mean_error * 1e3
+       << r.accepted << "/" << r.scans << " accepted, error mean " << r.meanError() * 1e3
        << " mm, max " << r.max_error * 1e3 << " mm; grid " << r.seed_width << " x " << r.seed_height
        << " cells at the start, " << r.grid_width << " x " << r.grid_height
        << " at the end; map to walls mean " << r.map_mean * 1e3 << " mm");

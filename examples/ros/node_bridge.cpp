@@ -34,9 +34,8 @@ struct Bridge::Impl {
   std::optional<drl::SpatialNodeCore> spatial_core;
   std::optional<drl::Pose3> pending_initial;  // until the map is there
   double pending_initial_stamp = std::numeric_limits<double>::quiet_NaN();
-  drl::LaserScan scan;  // reused
-  Update update;        // reused
-  Grid updated_grid;    // reused
+  Update update;      // reused
+  Grid updated_grid;  // reused
   std::size_t accepted = 0;
 
   const drl::NodeCounters& counters() const {
@@ -169,22 +168,8 @@ void Bridge::setInitialPose(const Transform& base_in_map, double stamp) {
   }
 }
 
-void Bridge::addScan(std::size_t laser, const Scan& m, double arrival) {
-  if (!impl_->core) return;
-  drl::LaserScan& s = impl_->scan;
-  s.stamp = m.stamp;
-  s.receive_time = m.receive_time;
-  s.frame_id = m.frame_id;
-  s.angle_min = m.angle_min;
-  s.angle_max = m.angle_max;
-  s.angle_increment = m.angle_increment;
-  s.time_increment = m.time_increment;
-  s.scan_time = m.scan_time;
-  s.range_min = m.range_min;
-  s.range_max = m.range_max;
-  s.ranges = m.ranges;
-  s.intensities = m.intensities;
-  impl_->core->addScan(laser, s, arrival);
+void Bridge::addScan(std::size_t laser, const Scan& scan, double arrival) {
+  if (impl_->core) impl_->core->addScan(laser, scan, arrival);
 }
 
 void Bridge::addCloud(const Cloud& c, double arrival) {

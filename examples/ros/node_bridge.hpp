@@ -8,6 +8,7 @@
 #include <Eigen/Geometry>
 #include <cstddef>
 #include <cstdint>
+#include <drl/core/laser_scan.hpp>   // C++17-clean: plain data
 #include <drl/node/node_config.hpp>  // C++17-clean: plain data
 #include <functional>
 #include <memory>
@@ -35,14 +36,9 @@ struct Settings {
   std::size_t lasers = 1;
 };
 
-/// A laser scan as sensor_msgs/LaserScan carries it (reused from message to message).
-struct Scan {
-  double stamp = 0.0, receive_time = 0.0;
-  std::string frame_id;
-  float angle_min = 0, angle_max = 0, angle_increment = 0, time_increment = 0, scan_time = 0;
-  float range_min = 0, range_max = 0;
-  std::vector<float> ranges, intensities;
-};
+/// A laser scan as sensor_msgs/LaserScan carries it (reused from message to message): drl's
+/// own, which is plain data, so the ROS side fills what the node core takes.
+using Scan = drl::LaserScan;
 
 /// A point cloud's valid points, in its frame (reused from message to message).
 struct Cloud {

@@ -5,9 +5,15 @@
 # requirement ... "MESSAGE"': the pattern accepts both before the message.
 # The targets are EXCLUDE_FROM_ALL, so a normal build never tries them. The builds share the
 # build directory, hence one at a time (RESOURCE_LOCK).
+# A case's source is <name>.cpp, or SOURCE file built with DEFINITIONS (a variant of another).
 function(drl_compile_fail name message)
-  add_executable(drl_compile_fail_${name} EXCLUDE_FROM_ALL ${name}.cpp)
+  cmake_parse_arguments(PARSE_ARGV 2 arg "" "SOURCE" "DEFINITIONS")
+  if(NOT arg_SOURCE)
+    set(arg_SOURCE ${name}.cpp)
+  endif()
+  add_executable(drl_compile_fail_${name} EXCLUDE_FROM_ALL ${arg_SOURCE})
   target_link_libraries(drl_compile_fail_${name} PRIVATE drl::drl drl_project_options)
+  target_compile_definitions(drl_compile_fail_${name} PRIVATE ${arg_DEFINITIONS})
   add_test(NAME drl_compile_fail_${name}
            COMMAND ${CMAKE_COMMAND} --build ${CMAKE_BINARY_DIR} --target drl_compile_fail_${name})
   set_tests_properties(drl_compile_fail_${name} PROPERTIES PASS_REGULAR_EXPRESSION
@@ -20,7 +26,8 @@ drl_compile_fail(registration_without_align
 drl_compile_fail(validator_wrong_return
                  "drl::Localizer: the Validator policy needs validate")
 drl_compile_fail(point_wrong_dimension
-                 "drl: the cloud's point type is not 3D")
+                 "drl: the cloud's point type is not 3D"
+                 SOURCE compiles.cpp DEFINITIONS CF_POINT=Eigen::Vector2f)
 drl_compile_fail(cloud_without_traits
                  "drl: this type is not a cloud")
 drl_compile_fail(bundle_without_tracking

@@ -3,8 +3,7 @@
 #include "fuzz_support.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
-  const std::filesystem::path path = drl::fuzz::scratchDir() / "000000.bin";
-  drl::fuzz::writeFile(path, drl::fuzz::asText(data, size));
+  const std::filesystem::path path = drl::fuzz::writeInput("000000.bin", data, size);
   drl::fuzz::expectOnlyDrlErrors("readCloudFile", [&] {
     drl::PointCloud cloud;
     (void)drl::readCloudFile(path.string(), cloud);

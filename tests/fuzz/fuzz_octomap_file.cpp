@@ -6,11 +6,8 @@
 #include "fuzz_support.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
-  if (size == 0) return 0;
-  const std::filesystem::path path =
-      drl::fuzz::scratchDir() / ((data[0] % 2 == 0) ? "map.bt" : "map.ot");
-  drl::fuzz::writeFile(path, drl::fuzz::asText(data + 1, size - 1));
-  drl::fuzz::expectOnlyDrlErrors("loadOctoMapFile",
-                                 [&] { (void)drl::loadOctoMapFile(path, 0.5, 200'000); });
+  if (const auto path = drl::fuzz::writeInputAs("map.bt", "map.ot", data, size))
+    drl::fuzz::expectOnlyDrlErrors("loadOctoMapFile",
+                                   [&] { (void)drl::loadOctoMapFile(*path, 0.5, 200'000); });
   return 0;
 }

@@ -5,8 +5,7 @@
 #include "fuzz_support.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
-  const std::filesystem::path path = drl::fuzz::scratchDir() / "parameters.yaml";
-  drl::fuzz::writeFile(path, drl::fuzz::asText(data, size));
+  const std::filesystem::path path = drl::fuzz::writeInput("parameters.yaml", data, size);
   drl::fuzz::expectOnlyDrlErrors("loadPlanarConfig", [&] {
     drl::PlanarPipelineConfig config;
     drl::loadPlanarConfig(path.string(), config);

@@ -3,8 +3,7 @@
 #include "fuzz_support.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
-  const std::filesystem::path path = drl::fuzz::scratchDir() / "map.pgm";
-  drl::fuzz::writeFile(path, drl::fuzz::asText(data, size));
+  const std::filesystem::path path = drl::fuzz::writeInput("map.pgm", data, size);
   drl::fuzz::expectOnlyDrlErrors("readPgm", [&] { (void)drl::readPgm(path.string()); });
   return 0;
 }

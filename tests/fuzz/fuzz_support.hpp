@@ -13,6 +13,7 @@
 #include <exception>
 #include <filesystem>
 #include <fstream>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <system_error>
@@ -58,6 +59,23 @@ inline void writeFile(const std::filesystem::path& path, std::string_view bytes)
 
 inline std::string_view asText(const std::uint8_t* data, std::size_t size) {
   return {reinterpret_cast<const char*>(data), size};
+}
+
+/// The input written to the scratch file `name`, for readers that take a path.
+inline std::filesystem::path writeInput(const char* name, const std::uint8_t* data,
+                                        std::size_t size) {
+  std::filesystem::path path = scratchDir() / name;
+  writeFile(path, asText(data, size));
+  return path;
+}
+
+/// For a reader of two formats: the first byte chooses the file's name (even: `even`, odd:
+/// `odd`), the rest is the file. Nothing for an empty input.
+inline std::optional<std::filesystem::path> writeInputAs(const char* even, const char* odd,
+                                                         const std::uint8_t* data,
+                                                         std::size_t size) {
+  if (size == 0) return std::nullopt;
+  return writeInput(data[0] % 2 == 0 ? even : odd, data + 1, size - 1);
 }
 
 /// Runs `read`; drl::Error is the expected answer to bad bytes, anything else aborts.

@@ -4,8 +4,7 @@
 #include "fuzz_support.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
-  const std::filesystem::path path = drl::fuzz::scratchDir() / "trajectory.tum";
-  drl::fuzz::writeFile(path, drl::fuzz::asText(data, size));
+  const std::filesystem::path path = drl::fuzz::writeInput("trajectory.tum", data, size);
   drl::fuzz::expectOnlyDrlErrors("readTumTrajectory",
                                  [&] { (void)drl::readTumTrajectory(path.string()); });
   return 0;

@@ -11,7 +11,9 @@ poses). Everything started is stopped at the end, also when a check fails.
 Exit codes: 0 passed, 1 failed, 77 skipped (ROS, the bag or python3-rosbag missing).
 """
 import bisect
+import contextlib
 import importlib
+import inspect
 import math
 import os
 import re
@@ -46,11 +48,15 @@ def require_ros(modules=()):
             skip("a ROS Python package is missing (%s)" % e)
 
 
-def run_test(main):
-    """Exits with main()'s code, after "passed" when it is 0; a failed assertion prints FAILED and
-    exits 1."""
+def run_test(main, usage):
+    """Calls main with the command line's arguments, one per parameter of main (else prints
+    `usage` and exits 2). Exits with main's code, after "passed" when it is 0; a failed
+    assertion prints FAILED and exits 1."""
+    if len(sys.argv) - 1 != len(inspect.signature(main).parameters):
+        print(usage)
+        sys.exit(2)
     try:
-        code = main()
+        code = main(*sys.argv[1:])
     except AssertionError as e:
         print("FAILED: %s" % e)
         sys.exit(1)
@@ -132,6 +138,23 @@ def start_graph(scratch, bag, caller):
     except BaseException:
         graph.close()
         raise
+
+
+@contextlib.contextmanager
+def ros_test_node(scratch, bag, name, use_sim_time=False):
+    """start_graph, then this process as the ROS node `name` (with use_sim_time: the clock is the
+    bag's /clock). Yields (graph, master, rospy); on leaving, rospy is shut down and the graph
+    closed, also when an assertion failed."""
+    graph, master = start_graph(scratch, bag, "/" + name)
+    try:
+        if use_sim_time:
+            master.setParam("/use_sim_time", True)
+        import rospy
+        rospy.init_node(name, anonymous=True, disable_signals=True)
+        yield graph, master, rospy
+        rospy.signal_shutdown("done")
+    finally:
+        graph.close()
 
 
 def wait_for(what, condition, timeout):
@@ -244,11 +267,7 @@ def compare(label, node_poses, map_to_odom, reference):
     assert not missing, label + ": map -> odom missing for stamps %s" % missing[:3]
 
 
-def main():
-    if len(sys.argv) != 6:
-        print(__doc__)
-        return 2
-    node, localize, source, shared, scratch = sys.argv[1:]
+def main(node, localize, source, shared, scratch):
     bag = os.path.join(shared, "datasets/jarvis/jarvis_circular_path_fast.bag")
     map_file = os.path.join(shared, "datasets/jarvis/i-108_10mm.yaml")
     if not os.path.exists(bag) or not os.path.exists(map_file):
@@ -275,14 +294,11 @@ def main():
         subprocess.run(cmd, check=True, capture_output=True)
         references[label] = read_tum(tum)
 
-    graph, _ = start_graph(scratch, bag, "/drl_ros_graph_test")
-    try:
-        import rospy
+    with ros_test_node(scratch, bag, "drl_ros_graph_test") as (graph, _, rospy):
         from geometry_msgs.msg import PoseWithCovarianceStamped
         from tf2_msgs.msg import TFMessage
         msgs = types.SimpleNamespace(PoseWithCovarianceStamped=PoseWithCovarianceStamped,
                                      TFMessage=TFMessage)
-        rospy.init_node("drl_ros_graph_test", anonymous=True, disable_signals=True)
         for label, pose in (("initial pose", INITIAL_POSE), ("global start", None)):
             name = "drl_node_" + label.replace(" ", "_")
             poses, map_to_odom, summary = run_node(graph, name, node, map_file, map_cache, pose,
@@ -292,11 +308,8 @@ def main():
             compare(label, poses, map_to_odom, references[label])
             latency = re.search(r"median ([0-9.]+) ms, p95 ([0-9.]+) ms", summary)
             assert latency, "no latency in the summary"
-        rospy.signal_shutdown("done")
-    finally:
-        graph.close()
     return 0
 
 
 if __name__ == "__main__":
-    run_test(main)
+    run_test(main, __doc__)

@@ -21,7 +21,7 @@ import types
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from test_ros_graph import (map_to_odom_recorder, play_through_node, require_ros,  # noqa: E402
-                            run_test, skip, start_graph)
+                            ros_test_node, run_test, skip)
 
 CLOUD_TOPIC = "/camera/depth/points"
 FRAMES = "45"  # 1.5 s at 30 Hz
@@ -124,11 +124,7 @@ def run_node(graph, name, node, map_file, initial_pose, extra, rospy, msgs, rate
     return poses, map_to_odom, maps, summary
 
 
-def main():
-    if len(sys.argv) != 6:
-        print(__doc__)
-        return 2
-    node, localize, simulate, shared, scratch = sys.argv[1:]
+def main(node, localize, simulate, shared, scratch):
     map_file = os.path.join(shared, "datasets/asl_arena/flying_arena_map.ply")
     if not os.path.exists(map_file):
         skip("the shared ASL arena map is absent (%s)" % map_file)
@@ -158,18 +154,15 @@ def main():
     bag_path = os.path.join(scratch, "depth.bag")
     write_bag(dataset, bag_path)
 
-    graph, master = start_graph(scratch, bag_path, "/drl_ros_graph_3d_test")
-    try:
-        # Simulated time: the node's clock is the bag's /clock (a recording's usual replay).
-        master.setParam("/use_sim_time", True)
-        import rospy
+    # Simulated time: the node's clock is the bag's /clock (a recording's usual replay).
+    with ros_test_node(scratch, bag_path, "drl_ros_graph_3d_test",
+                       use_sim_time=True) as (graph, master, rospy):
         from geometry_msgs.msg import PoseWithCovarianceStamped
         from sensor_msgs.msg import PointCloud2
         from tf2_msgs.msg import TFMessage
 
         msgs = types.SimpleNamespace(PoseWithCovarianceStamped=PoseWithCovarianceStamped,
                                      TFMessage=TFMessage, PointCloud2=PointCloud2)
-        rospy.init_node("drl_ros_graph_3d_test", anonymous=True, disable_signals=True)
 
         poses, map_to_odom, maps, summary = run_node(graph, "drl_node_3d", node, map_file,
                                                      initial, ["_map_cache:=" + map_cache],
@@ -212,11 +205,8 @@ def main():
         assert 1 <= len(maps) <= 4, "expected one map each 0.5 s of the 1.5 s of data"
         assert all(frame == "map" for frame, _ in maps)
         assert all(n >= 38144 for _, n in maps), "the map has fewer points than the map file"
-        rospy.signal_shutdown("done")
-    finally:
-        graph.close()
     return 0
 
 
 if __name__ == "__main__":
-    run_test(main)
+    run_test(main, __doc__)
