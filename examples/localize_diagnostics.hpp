@@ -59,16 +59,16 @@ constexpr const char* kRegistration =
 inline void writeDiagnosticsHeader(std::FILE* f, Diagnostics kind) {
   using namespace diagnostics_detail;
   const bool planar = kind == Diagnostics::Planar;
-  std::fprintf(f, "%s%s%s%s", kHead, planar ? "x,y,yaw," : "x,y,z,roll,pitch,yaw,", kRegistration,
-               planar
-                   ? "inlier_angular_coverage,outlier_angular_dominance,free_space_violation_ratio,"
-                     "free_space_crossing_ratio,correction_translation,"
-                     "correction_rotation_deg,assembly_ms,filtering_ms,normals_ms,"
-                     "registration_ms,validation_ms,total_ms,update_with_assembly_ms,global_ms,"
-                     "global_hypotheses,global_validated,ambiguous,best_over_rival,"
-                   : "free_space_violation_ratio,free_space_crossing_ratio,"
-                     "correction_translation,correction_rotation_deg,load_ms,filtering_ms,"
-                     "registration_ms,validation_ms,global_ms,total_ms,cloud_to_pose_ms,");
+  std::fprintf(
+      f, "%s%s%s%s", kHead, planar ? "x,y,yaw," : "x,y,z,roll,pitch,yaw,", kRegistration,
+      planar ? "inlier_angular_coverage,outlier_angular_dominance,free_space_violation_ratio,"
+               "free_space_crossing_ratio,correction_translation,"
+               "correction_rotation_deg,assembly_ms,filtering_ms,normals_ms,"
+               "registration_ms,validation_ms,total_ms,update_with_assembly_ms,global_ms,"
+               "global_hypotheses,global_validated,ambiguous,best_over_rival,best_over_mirrored,"
+             : "free_space_violation_ratio,free_space_crossing_ratio,"
+               "correction_translation,correction_rotation_deg,load_ms,filtering_ms,"
+               "registration_ms,validation_ms,global_ms,total_ms,cloud_to_pose_ms,");
   forEachCovarianceEntry(
       kind, [&](int i, int j) { std::fprintf(f, "cov_%s_%s,", kAxisNames[i], kAxisNames[j]); });
   std::fprintf(f, "%s\n", kMapUpdate);
@@ -92,13 +92,15 @@ inline void writeDiagnosticsRow(std::FILE* f, Diagnostics kind, double stamp, co
   writeRegistration(f, r);
   if (kind == Diagnostics::Planar) {
     std::fprintf(
-        f, "%.4f,%.4f,%.4f,%.4f,%.6f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%u,%u,%d,%.4f,",
+        f,
+        "%.4f,%.4f,%.4f,%.4f,%.6f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%u,%u,%d,%.4f,%.4f,",
         v.inlier_angular_coverage, v.outlier_angular_dominance, v.free_space_violation_ratio,
         v.free_space_crossing_ratio, v.correction_translation, degrees(v.correction_rotation),
         input_ms, t.filtering * 1e3, t.normals * 1e3, t.registration * 1e3, t.validation * 1e3,
         t.total * 1e3, full_ms, t.global * 1e3, r.global.distinct, r.global.validated,
         r.ambiguous() ? 1 : 0,
-        std::isfinite(r.global.best_over_rival) ? r.global.best_over_rival : -1.0);
+        std::isfinite(r.global.best_over_rival) ? r.global.best_over_rival : -1.0,
+        std::isfinite(r.global.best_over_mirrored) ? r.global.best_over_mirrored : -1.0);
   } else {
     std::fprintf(f, "%.4f,%.4f,%.6f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,",
                  v.free_space_violation_ratio, v.free_space_crossing_ratio,

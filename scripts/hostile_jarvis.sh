@@ -43,8 +43,8 @@ run() {  # name dataset map start [extra drl_localize arguments]
   "$bin/examples/drl_localize" --dataset "$dataset" --map "$map" \
     --scan-topic /driver_laser_navigation/laser_scan --map-cache none "${args[@]}" \
     --trajectory "$out/$name-$start.tum" > "$out/$name-$start.log" 2>&1 || status=$?
-  local accepted
-  accepted=$(grep -vc '^#' "$out/$name-$start.tum" || true)
+  local accepted=0  # a run refused at load (exit 2) writes no trajectory
+  [ -f "$out/$name-$start.tum" ] && accepted=$(grep -vc '^#' "$out/$name-$start.tum" || true)
   if [ "$accepted" -gt 0 ]; then
     "$bin/tools/drl_evaluate" "$out/$name-$start.tum" "$out/jarvis/ground_truth.tum" \
       --gt-correction "-14.51151285146342 -3.732753388857713 0.02680906954013" \

@@ -227,6 +227,18 @@ TEST_CASE("no confident wrong pose: inverted, all-occupied and foreign maps, a m
     INFO("mirrored laser, static world, initial pose " << start_names[i]);
     CHECK(run(room, true, starts[i], staticWorldConfig()).wrong_accepted == 0);
   }
+  // A mirrored laser with the defaults: the mirrored scan registered as a rival
+  // (LocalizerConfig::min_ratio_over_mirrored) refuses every global and recovery result the
+  // mirrored scan explains as well or better. Without it, recovery from the given pose turns
+  // the mirrored scan 23 degrees onto the closed room's walls and tracking follows it.
+  for (int i = 0; i < 3; ++i) {
+    INFO("mirrored laser, defaults, initial pose " << start_names[i]);
+    CHECK(run(room, true, starts[i]).wrong_accepted == 0);
+  }
+  drl::PlanarPipelineConfig no_mirror_check = untimedConfig();
+  no_mirror_check.localizer.min_ratio_over_mirrored = 0.0;
+  INFO("mirrored laser, given pose, no mirrored-scan check");
+  CHECK(run(room, true, starts[1], no_mirror_check).wrong_accepted > 0);
 }
 
 TEST_CASE("grid maps localization cannot trust are refused at load time") {

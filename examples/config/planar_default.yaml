@@ -98,6 +98,8 @@ global:                         # paper section 2.3: start without a pose, reloc
   min_ratio_over_rival: 1.2     # accept only if best / best distinct rival inlier ratio >= this
   same_pose_translation: 0.1    # m, refined hypotheses closer than this and ...
   same_pose_rotation_deg: 3.0   # ... this are one hypothesis
+  min_ratio_over_mirrored: 1.0  # global and recovery results must fit better than the scan
+                                # mirrored does (a mirrored laser); 0 = off
   feature_cache: ""             # features: "" = MAP.features next to the map, none = memory only
   branch_and_bound:             # drl/global/branch_and_bound_2d.hpp (Olson 2009, Hess 2016)
     resolution: 0.05            # m, search lattice and likelihood grid cell

@@ -57,7 +57,8 @@ inline void readPlanarSections(YamlSection& top, PlanarPipelineConfig& config) {
                                               {"recovery", Stage::Recovery}})
       .field("min_ratio_over_rival", config.localizer.global_ranking.min_ratio_over_rival)
       .field("same_pose_translation", config.localizer.global_ranking.same_translation)
-      .degreesField("same_pose_rotation_deg", config.localizer.global_ranking.same_rotation);
+      .degreesField("same_pose_rotation_deg", config.localizer.global_ranking.same_rotation)
+      .field("min_ratio_over_mirrored", config.localizer.min_ratio_over_mirrored);
   auto b = g.section("branch_and_bound");
   BranchAndBoundConfig& bc = gc.branch_and_bound;
   b.field("resolution", bc.grid.resolution)
@@ -94,6 +95,8 @@ inline void checkPlanarValues(const YamlSection& top, const PlanarPipelineConfig
               "global.branch_and_bound.relative_score must be within [0, 1]");
   top.require(config.localizer.global_ranking.min_ratio_over_rival >= 1.0,
               "global.min_ratio_over_rival must be >= 1");
+  top.require(config.localizer.min_ratio_over_mirrored >= 0.0,
+              "global.min_ratio_over_mirrored must be >= 0 (0: off)");
 }
 
 }  // namespace detail

@@ -201,6 +201,43 @@ class Localizer {
     failures_ = 0;
     lost_ = false;
   }
+  /// The mirrored-scan check applies to planar maps (LocalizerConfig::min_ratio_over_mirrored).
+  static constexpr bool kMirrorable = requires { requires Vec::RowsAtCompileTime == 2; };
+  /// fn(the preprocessed scan mirrored, y -> -y), with the validator's beam origin mirrored
+  /// too for the time of the call.
+  template <class Fn>
+  decltype(auto) withMirroredScan(Fn&& fn) {
+    mirrored_.assign(source_.begin(), source_.end());
+    for (Vec& p : mirrored_) p.y() = -p.y();
+    constexpr bool kHasOrigin = requires { validator.setSensorOrigin(Eigen::Vector3d{}); };
+    if constexpr (kHasOrigin)
+      validator.setSensorOrigin(sensorInBase().cwiseProduct(Eigen::Vector3d(1.0, -1.0, 1.0)));
+    decltype(auto) result = fn(std::as_const(mirrored_));
+    if constexpr (kHasOrigin) validator.setSensorOrigin(sensorInBase());
+    return result;
+  }
+  /// After an accepted recovery: false (and the reason set) when the mirrored scan, registered
+  /// from the same guess, fits the map as well or better (min_ratio_over_mirrored).
+  template <class Cloud>
+  bool beatsMirroredScan(const Pose3& guess, const Cloud& input, UpdateReport& trial) {
+    if constexpr (kMirrorable && kHasRecovery) {
+      if (config.min_ratio_over_mirrored <= 0.0) return true;
+      const Validation mirrored = withMirroredScan([&](const std::vector<Vec>& m) {
+        const RegistrationResult r = recovery.align(map_, m, guess);
+        return validateWith(validator, config.recovery_validation, r, map_, m, guess, pose_, input);
+      });
+      if (trial.validation.inlier_ratio >= config.min_ratio_over_mirrored * mirrored.inlier_ratio)
+        return true;
+      trial.validation.accepted = false;
+      trial.validation.reasons |= kRejectMirroredScan;
+      return false;
+    } else {
+      (void)guess;
+      (void)input;
+      (void)trial;
+      return true;
+    }
+  }
   /// Sets the preprocessor's sample size for this update from the time budget; returns it.
   std::uint32_t applyTimeBudget() {
     if constexpr (requires { preprocess.setMaxPoints(std::size_t{}); }) {
@@ -232,6 +269,7 @@ class Localizer {
   std::uint32_t failures_ = 0;
   bool lost_ = false;
   std::vector<Vec> source_;
+  std::vector<Vec> mirrored_;  // the global stage's mirrored-scan rival (3 DoF), reused
   HypothesisRanking ranking_;
   detail::MapUpdateStep<Vec> map_update_;
   Eigen::Vector3d sensor_origin_ = Eigen::Vector3d::Zero();  // base frame
@@ -384,7 +422,8 @@ UpdateReport Localizer<P>::update(const Cloud& cloud, const Pose3& odometry, dou
       if (!accepted && !(lost_ && kHasGlobal) && failures_ + 1 >= esc.recovery_min_failures &&
           stamp - last_valid_stamp_ >= esc.recovery_min_time_without_pose) {
         UpdateReport trial = report;
-        if (runStage(Stage::Recovery, recovery, config.recovery_validation, guess, cloud, trial)) {
+        if (runStage(Stage::Recovery, recovery, config.recovery_validation, guess, cloud, trial) &&
+            beatsMirroredScan(guess, cloud, trial)) {
           report = trial;
           report.pose = report.registration.pose;
           accept(report, odometry, stamp);
@@ -393,6 +432,7 @@ UpdateReport Localizer<P>::update(const Cloud& cloud, const Pose3& odometry, dou
         }
         report.timings = trial.timings;
         report.stages_run = trial.stages_run;
+        report.validation.reasons |= trial.validation.reasons & kRejectMirroredScan;
       }
     }
     if (accepted) {

@@ -59,6 +59,17 @@ struct LocalizerConfig {
   Stage global_refinement = Stage::Tracking;
   /// Accept a global result only with a clear margin over its best distinct rival.
   HypothesisRankingConfig global_ranking;
+  /// The scan mirrored as a rival (3 DoF pipelines): before a global or recovery result is
+  /// accepted, the scan mirrored (y -> -y in the robot frame) is registered too, by the same
+  /// global search or from the same guess, and the result is refused (reject reason
+  /// mirrored_scan) when its inlier ratio is below this many times the mirrored scan's best
+  /// (0: off). A laser mounted or configured mirrored (upside down, the transforms saying
+  /// otherwise) fits the map somewhere as given, but better mirrored, at the true pose, and
+  /// every inlier check passes on the wrong pose. Measured on Jarvis (docs/reliability.md):
+  /// the mirrored laser's global results score 0.76 - 0.92 of the mirrored scan's best, the
+  /// right laser's 1.23. Costs one more search or registration, only when a result is about to
+  /// be accepted; tracking, which follows an accepted pose, is not checked.
+  double min_ratio_over_mirrored = 1.0;
   /// How often an accepted pose updates the map (the MapUpdater policy; paper section 2.6).
   MapUpdateThrottle map_update;
   /// A time per update the sample size adapts to (preprocessing.max_update_time).

@@ -75,6 +75,12 @@ struct GlobalReport {
   /// A validated best exists but a distinct rival scores alike: no pose was accepted.
   bool ambiguous = false;
   double best_over_rival = std::numeric_limits<double>::infinity();
+  /// The best score over the mirrored scan's best (LocalizerConfig::min_ratio_over_mirrored;
+  /// +inf when not checked). Below that ratio the result is ambiguous and mirrored_rival says
+  /// why: the scan fits the map as well or better mirrored (a laser mounted or configured
+  /// mirrored, or a mirror-symmetric place).
+  double best_over_mirrored = std::numeric_limits<double>::infinity();
+  bool mirrored_rival = false;
   /// The best distinct refined hypotheses, best first (up to kMaxHypotheses of `distinct`).
   std::array<ReportedHypothesis, kMaxHypotheses> hypotheses{};
   std::uint32_t reported = 0;

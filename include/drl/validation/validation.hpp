@@ -19,6 +19,7 @@ enum RejectReason : std::uint32_t {
   kRejectCorrectionFromLastPose = 1u << 7,   // moved too far from the last accepted pose
   kRejectNonFinite = 1u << 8,                // non-finite pose
   kRejectFreeSpace = 1u << 9,                // too many beams see through the map
+  kRejectMirroredScan = 1u << 10,            // the scan mirrored fits the map as well or better
 };
 
 inline std::string rejectReasonsToString(std::uint32_t reasons) {
@@ -32,9 +33,10 @@ inline std::string rejectReasonsToString(std::uint32_t reasons) {
                                 "correction_from_guess",
                                 "correction_from_last_pose",
                                 "non_finite",
-                                "free_space"};
+                                "free_space",
+                                "mirrored_scan"};
   std::string out;
-  for (int b = 0; b < 10; ++b) {
+  for (int b = 0; b < 11; ++b) {
     if (reasons & (1u << b)) {
       if (!out.empty()) out += '|';
       out += names[b];
