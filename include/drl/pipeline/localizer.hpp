@@ -223,8 +223,14 @@ class Localizer {
     if constexpr (kMirrorable && kHasRecovery) {
       if (config.min_ratio_over_mirrored <= 0.0) return true;
       const Validation mirrored = withMirroredScan([&](const std::vector<Vec>& m) {
+        const auto t0 = Clock::now();
         const RegistrationResult r = recovery.align(map_, m, guess);
-        return validateWith(validator, config.recovery_validation, r, map_, m, guess, pose_, input);
+        const auto t1 = Clock::now();
+        Validation v =
+            validateWith(validator, config.recovery_validation, r, map_, m, guess, pose_, input);
+        trial.timings.registration += seconds(t0, t1);
+        trial.timings.validation += seconds(t1, Clock::now());
+        return v;
       });
       if (trial.validation.inlier_ratio >= config.min_ratio_over_mirrored * mirrored.inlier_ratio)
         return true;
@@ -269,7 +275,7 @@ class Localizer {
   std::uint32_t failures_ = 0;
   bool lost_ = false;
   std::vector<Vec> source_;
-  std::vector<Vec> mirrored_;  // the global stage's mirrored-scan rival (3 DoF), reused
+  std::vector<Vec> mirrored_;  // the mirrored-scan rival of global and recovery (3 DoF), reused
   HypothesisRanking ranking_;
   detail::MapUpdateStep<Vec> map_update_;
   Eigen::Vector3d sensor_origin_ = Eigen::Vector3d::Zero();  // base frame
