@@ -218,11 +218,13 @@ inline CLI::Option* addMapUpdateMode(CLI::App& app, std::string& mode, const std
 /// parsed value goes nowhere, so nothing outlives the function that adds the option.
 inline CLI::Option* addDimension(CLI::App& app, const std::vector<int>& values,
                                  const std::string& help) {
+  std::string choices;
+  for (const int v : values) choices += (choices.empty() ? "" : "|") + std::to_string(v);
   return app
       .add_option_function<int>(
           "--dimension", [](int) {}, help)
       ->check(CLI::IsMember(values))
-      ->type_name("2|3");
+      ->type_name(choices);
 }
 
 /// --map-cache: where the prepared map is cached (overrides map.cache; resolved against the
