@@ -93,12 +93,22 @@ std::vector<Vec> jitteredLattice(const Vec& lo, const Vec& hi, float spacing, fl
   }
 }
 
+enum class Churn { InsertRemove, Move };
+
 /// Random insertions (from `pool`, not yet in the map) and removals mirrored on a plain
-/// point list (removal = swap with last).
+/// point list (removal = swap with last); or, with Churn::Move, random points moved to where
+/// a pool point is (anywhere in the lattice: the old and the new place both change).
 template <class Search, class Vec, class Rng>
-void churn(Search& s, std::vector<Vec>& points, std::vector<Vec> pool, Rng& rng, int n) {
+void churn(Search& s, std::vector<Vec>& points, std::vector<Vec> pool, Rng& rng, int n, Churn how) {
   std::uniform_real_distribution<float> u(0.0f, 1.0f);
   for (int k = 0; k < n && !pool.empty(); ++k) {
+    if (how == Churn::Move) {
+      const auto r = static_cast<std::size_t>(u(rng) * static_cast<float>(points.size() - 1));
+      s.move(static_cast<std::int32_t>(r), pool.back());
+      points[r] = pool.back();
+      pool.pop_back();
+      continue;
+    }
     s.insert(pool.back());
     points.push_back(pool.back());
     pool.pop_back();
@@ -114,7 +124,8 @@ void churn(Search& s, std::vector<Vec>& points, std::vector<Vec> pool, Rng& rng,
 /// same points (after checking every answer against the exact nearest point).
 template <class Search, class Vec, class Rng>
 std::size_t churnAgainstRebuilt(const Vec& lo, const Vec& hi, float spacing, float keep,
-                                float resolution, float max_distance, int churns, Rng& rng) {
+                                float resolution, float max_distance, int churns, Rng& rng,
+                                Churn how = Churn::InsertRemove) {
   std::uniform_real_distribution<float> u(0.0f, 1.0f);
   std::vector<Vec> points, pool;
   for (const auto& p : jitteredLattice(lo, hi, spacing, keep, rng))
@@ -123,7 +134,7 @@ std::size_t churnAgainstRebuilt(const Vec& lo, const Vec& hi, float spacing, flo
   updated.resolution = resolution;
   updated.build(points, max_distance);
   std::shuffle(pool.begin(), pool.end(), rng);
-  churn(updated, points, pool, rng, churns);
+  churn(updated, points, pool, rng, churns, how);
   REQUIRE(updated.points() == points);
   Search rebuilt;
   rebuilt.resolution = resolution;
@@ -156,7 +167,29 @@ TEST_CASE("lookup grid and voxel hash updated in place answer like rebuilt ones"
     CHECK(grid.nearest({0.1f, 0.1f}).index == 0);  // old cells kept their place
     CHECK_THROWS_WITH(grid.insert({NAN, 0.0f}), Catch::Contains("non-finite"));
     CHECK_THROWS_WITH(grid.remove(3), Catch::Contains("no point 3"));
+    CHECK_THROWS_WITH(grid.move(3, {0.0f, 0.0f}), Catch::Contains("no point 3"));
+    CHECK_THROWS_WITH(grid.move(0, {0.0f, NAN}), Catch::Contains("non-finite"));
     CHECK(grid.size() == 3u);
+    grid.move(0, {-30.0f, 12.0f});  // beyond the grid: it grows
+    CHECK(grid.nearest({-30.1f, 12.1f}).index == 0);
+    CHECK_FALSE(grid.nearest({0.1f, 0.1f}).found());  // nothing left near the old place
+  }
+  SECTION("2D lookup grid, points moved") {
+    const std::size_t differ =
+        churnAgainstRebuilt<drl::LookupGrid2>(Eigen::Vector2f(0, 0), Eigen::Vector2f(6, 4), 0.04f,
+                                              0.3f, 0.02f, 0.3f, 1500, rng, Churn::Move);
+    CHECK(differ < 200);  // the same bar as insertions and removals
+  }
+  SECTION("3D voxel hash, points moved") {
+    const std::size_t differ =
+        churnAgainstRebuilt<drl::VoxelHash3>(Eigen::Vector3f(0, 0, 0), Eigen::Vector3f(3, 2, 1.5f),
+                                             0.1f, 0.5f, 0.05f, 0.2f, 500, rng, Churn::Move);
+    CHECK(differ < 400);
+    drl::VoxelHash3 hash;
+    hash.build({{0.0f, 0.0f, 0.0f}}, 0.2f);
+    CHECK_THROWS_WITH(hash.move(1, {0.0f, 0.0f, 0.0f}), Catch::Contains("no point 1"));
+    CHECK_THROWS_WITH(hash.move(0, {INFINITY, 0.0f, 0.0f}), Catch::Contains("non-finite"));
+    CHECK(hash.nearest({0.01f, 0.0f, 0.0f}).index == 0);
   }
   SECTION("3D voxel hash") {
     const std::size_t differ = churnAgainstRebuilt<drl::VoxelHash3>(

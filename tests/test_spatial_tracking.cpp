@@ -189,28 +189,34 @@ struct Arena {
   drl::PointCloud cloud;
   drl::sim::SurfelMap surfels;
   drl::SpatialPipelineConfig cfg;
-  drl::SpatialMap<drl::VoxelHash3> map;
+  drl::SpatialMap<drl::VoxelHash3> map;  // the known map, built by arenaWithMap() only
 };
-/// The arena map, surfels and search structure, built once per process; nullptr (after a
-/// skip message) without the shared datasets.
-const Arena* arena() {
+/// The arena cloud and surfels, loaded once per process; nullptr (after a skip message)
+/// without the shared datasets.
+Arena* arena() {
   static std::unique_ptr<Arena> a = []() -> std::unique_ptr<Arena> {
     const std::string ply = drl::test::sharedPath("datasets/asl_arena/flying_arena_map.ply");
     if (ply.empty()) return nullptr;
     auto out = std::make_unique<Arena>();
     out->cloud = drl::loadPointCloudFile(ply);
     out->surfels = drl::sim::SurfelMap::fromCloud(out->cloud);
-    out->map = drl::makeSpatialMap<drl::VoxelHash3>(out->cloud, out->cfg);
     return out;
   }();
   if (!a)
     WARN("SKIPPED: datasets/asl_arena/flying_arena_map.ply not found under " << DRL_SHARED_DIR);
   return a.get();
 }
+/// arena() with the known map's search structure built (the SLAM case starts from an empty
+/// map and does not need it: the build is a sixth of its time under the sanitizers).
+const Arena* arenaWithMap() {
+  Arena* a = arena();
+  if (a && a->map.empty()) a->map = drl::makeSpatialMap<drl::VoxelHash3>(a->cloud, a->cfg);
+  return a;
+}
 }  // namespace
 
 TEST_CASE("6 DoF tracking, simulated Kinect in the ASL arena: free-fly path") {
-  const Arena* a = arena();
+  const Arena* a = arenaWithMap();
   if (!a) return;
   REQUIRE(a->cloud.hasNormals());
   const PathRun r = runPath(a->map, a->surfels, a->cfg, drl::sim::CameraMotion::FreeFly);
@@ -281,7 +287,7 @@ TEST_CASE("6 DoF SLAM, simulated Kinect in the ASL arena: free-fly path from an 
 }
 
 TEST_CASE("6 DoF tracking, simulated Kinect in the ASL arena: translation path") {
-  const Arena* a = arena();
+  const Arena* a = arenaWithMap();
   if (!a) return;
   const PathRun r = runPath(a->map, a->surfels, a->cfg, drl::sim::CameraMotion::Translation);
   drl::test::checkTrackedThroughout(r);
@@ -289,7 +295,7 @@ TEST_CASE("6 DoF tracking, simulated Kinect in the ASL arena: translation path")
 }
 
 TEST_CASE("6 DoF tracking, simulated Kinect in the ASL arena: rotation path, away and back") {
-  const Arena* a = arena();
+  const Arena* a = arenaWithMap();
   if (!a) return;
   const PathRun r = runPath(a->map, a->surfels, a->cfg, drl::sim::CameraMotion::Rotation);
   // The path does leave the map (otherwise this tests nothing) ...

@@ -96,8 +96,9 @@ class PointIntegration {
   /// moves to its mean only once the mean has left it by more than a twentieth of the voxel
   /// (the mean itself is kept exactly, so small steps add up). Moves within
   /// half a voxel of where the search structure last placed the point are nudges (the point's
-  /// coordinates only, VoxelHash3::nudge); a point that has gone further is removed and
-  /// inserted again, which re-assigns the search's cells around it (tens of microseconds).
+  /// coordinates only, VoxelHash3::nudge); a point that has gone further is moved (movePoint,
+  /// or removed and inserted again where the map cannot move a point), which re-assigns the
+  /// search's cells around it (tens of microseconds).
   template <class Map>
   void mergeReturns(Map& map, const MapUpdate<Vec>& u, float inlier_d2) {
     if (weights_.size() != map.points.size()) {
@@ -116,16 +117,16 @@ class PointIntegration {
       sum.template head<Dim>() += p;
       sum[Dim] += 1.0f;
     }
-    // Descending indices: removePoint(k) moves the last point to k, and every index still to
-    // be handled is below k, so none of them moves.
+    // Descending indices: where the map cannot move a point, removePoint(k) moves the last
+    // point to k, and every index still to be handled is below k, so none of them moves.
     std::sort(touched_.begin(), touched_.end(), std::greater<>());
     const float voxel2 = config_.voxel_size * config_.voxel_size;
     const float move_d2 = 0.0025f * voxel2;  // (voxel / 20)^2
     const float nudge_d2 = 0.25f * voxel2;   // (voxel / 2)^2
-    const bool with_normals = map.hasNormals();
     constexpr bool can_nudge = requires(Map & m, std::size_t k, const Vec& p) {
       m.nudgePoint(k, p);
     };
+    constexpr bool can_move = requires(Map & m, std::size_t k, const Vec& p) { m.movePoint(k, p); };
     for (const std::uint32_t k : touched_) {
       Sum& sum = sums_[k];
       const float w = static_cast<float>(weights_[k]);
@@ -144,19 +145,24 @@ class PointIntegration {
           continue;
         }
       }
-      const Vec normal = with_normals ? map.normals[k] : Vec::Zero();
-      const std::uint16_t weight = weights_[k];
-      map.removePoint(k);
-      weights_[k] = weights_.back();
-      weights_.pop_back();
-      placed_[k] = placed_.back();
-      placed_.pop_back();
-      means_[k] = means_.back();
-      means_.pop_back();
-      map.insertPoint(mean, normal);
-      weights_.push_back(weight);
-      placed_.push_back(mean);
-      means_.push_back(mean);
+      if constexpr (can_move) {
+        map.movePoint(k, mean);
+        placed_[k] = mean;
+      } else {
+        const Vec normal = map.hasNormals() ? map.normals[k] : Vec::Zero();
+        const std::uint16_t weight = weights_[k];
+        map.removePoint(k);
+        weights_[k] = weights_.back();
+        weights_.pop_back();
+        placed_[k] = placed_.back();
+        placed_.pop_back();
+        means_[k] = means_.back();
+        means_.pop_back();
+        map.insertPoint(mean, normal);
+        weights_.push_back(weight);
+        placed_.push_back(mean);
+        means_.push_back(mean);
+      }
     }
   }
 

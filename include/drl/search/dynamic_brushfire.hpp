@@ -7,10 +7,12 @@
 //
 //  - insertSite: the cells where the new site is nearer than their stored one (within reach)
 //    form one region around it; a wavefront from the site's cell claims them.
-//  - removeSite: the cells of the removed site (all within its reach) are cleared, then the
-//  wavefront restarts from
-//    the sites of the cells bordering them, each claiming the cleared cells it is nearest to.
+//  - removeSite: the cells of the removed site (all within its reach) are cleared, then each
+//    is given the nearest of the sites of the cells bordering them.
 //  - relabelSite: the cells of one site are given another index (after a swap-remove).
+//  - moveSite: a site moved (a map point refined by averaging): its cells are re-assigned
+//    as in removeSite, with the site at its new place among the candidates, then its
+//    wavefront runs as in insertSite.
 // As in the build's brushfire, "nearest" is decided cell by cell over grid neighbours, so a
 // cell may keep a site slightly further than the true nearest (well under a cell); the
 // distance a query returns is always exact (storedNearest).
@@ -108,24 +110,28 @@ void insertSite(Grid& g, std::int32_t k, BrushfireScratch& s) {
   propagate(g, s);
 }
 
-/// Clears the cells of site k and gives each the nearest of the sites bordering them (the
-/// Voronoi neighbours of the removed site, which inherit its region). Each cell picks its
-/// best candidate directly rather than through a wavefront: a wavefront from the border can
-/// be blocked by a nearer site's cells before it reaches cells it should own. Site k itself
-/// is left in the caller's point list (the caller removes it afterwards).
+/// The sites of the cells bordering s.region (the Voronoi neighbours of the site whose region
+/// it was), into s.candidates, each once.
 template <class Grid>
-void removeSite(Grid& g, std::int32_t k, BrushfireScratch& s) {
-  collectRegion(g, k, s);
+void collectBorderSites(const Grid& g, BrushfireScratch& s) {
   s.candidates.clear();
   for (std::size_t c : s.region) {
     g.forNeighbours(c, [&](std::size_t n) {
       const std::int32_t t = g.site(n);
-      if (t < 0) return;
+      if (t < 0 || (!s.candidates.empty() && s.candidates.back() == t)) return;
       for (std::int32_t have : s.candidates)
         if (have == t) return;
       s.candidates.push_back(t);
     });
   }
+}
+
+/// Gives each cell of s.region the nearest of s.candidates within reach (or none). Each cell
+/// picks its best candidate directly rather than through a wavefront: a wavefront from the
+/// border can be blocked by a nearer site's cells before it reaches cells it should own.
+/// The cells given site `queued` go on the wavefront queue.
+template <class Grid>
+void assignRegion(Grid& g, BrushfireScratch& s, std::int32_t queued) {
   const float reach2 = g.reachSquared();
   for (std::size_t c : s.region) {
     std::int32_t best = -1;
@@ -138,7 +144,18 @@ void removeSite(Grid& g, std::int32_t k, BrushfireScratch& s) {
       }
     }
     g.setSite(c, best);
+    if (best >= 0 && best == queued) s.queue.push_back(c);
   }
+}
+
+/// Clears the cells of site k and gives each the nearest of the sites bordering them (the
+/// Voronoi neighbours of the removed site, which inherit its region). Site k itself is left
+/// in the caller's point list (the caller removes it afterwards).
+template <class Grid>
+void removeSite(Grid& g, std::int32_t k, BrushfireScratch& s) {
+  collectRegion(g, k, s);
+  collectBorderSites(g, s);
+  assignRegion(g, s, -1);
 }
 
 /// The cells of site `from` now name site `to` (the same point under a new index).
@@ -171,6 +188,36 @@ void removeSiteMovingLast(Grid& g, std::vector<Vec>& points, std::int32_t k, Bru
     points[static_cast<std::size_t>(k)] = points.back();
   }
   points.pop_back();
+}
+
+/// Moves site k of a structure whose sites index `points` to `p` (the grid already covers p):
+/// the cells it held go to the nearest of their bordering sites or to k at its new place, and
+/// a wavefront from k's cells claims those it is now nearer to. The result of removing and
+/// re-inserting the point, in one scan of its old reach instead of three (remove, the swap's
+/// relabel, insert), and the point keeps index k. Throws, naming `structure`, when there is
+/// no point k (the structure is unchanged).
+template <class Grid, class Vec>
+void moveSite(Grid& g, std::vector<Vec>& points, std::int32_t k, const Vec& p, BrushfireScratch& s,
+              const char* structure) {
+  if (k < 0 || static_cast<std::size_t>(k) >= points.size())
+    throw Error(std::string(structure) + ": no point " + std::to_string(k) + " to move");
+  collectRegion(g, k, s);  // at the old position
+  collectBorderSites(g, s);
+  points[static_cast<std::size_t>(k)] = p;
+  s.candidates.push_back(k);
+  assignRegion(g, s, k);
+  std::size_t c0;
+  if (g.cellOf(p, c0)) {
+    auto seed = [&](std::size_t c) {
+      if (claims(g, c, k)) {
+        g.setSite(c, k);
+        s.queue.push_back(c);
+      }
+    };
+    seed(c0);
+    g.forNeighbours(c0, seed);
+  }
+  propagate(g, s);
 }
 
 }  // namespace drl::detail

@@ -18,6 +18,7 @@
 #include <deque>
 #include <limits>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "drl/core/error.hpp"
@@ -129,6 +130,19 @@ class LookupGrid2 {
   void remove(std::int32_t k) {
     Cells g{*this};
     detail::removeSiteMovingLast(g, points_, k, scratch_, "lookup grid");
+    revision_ = detail::nextSearchRevision();
+  }
+
+  /// Moves map point k to `p` and re-assigns the cells around its old and new places (as
+  /// remove(k) then insert(p) would, but k keeps its index); a point beyond the grid first
+  /// grows it. Throws on a non-finite point or no point k (the map is unchanged).
+  void move(std::int32_t k, const Vec& p) {
+    if (!p.allFinite()) throw Error("lookup grid: cannot move a point to a non-finite position");
+    if (k < 0 || static_cast<std::size_t>(k) >= points_.size())
+      throw Error("lookup grid: no point " + std::to_string(k) + " to move");
+    growToCover(p);
+    Cells g{*this};
+    detail::moveSite(g, points_, k, p, scratch_, "lookup grid");
     revision_ = detail::nextSearchRevision();
   }
   std::size_t memoryBytes() const { return cells_.size() * sizeof(std::int32_t); }

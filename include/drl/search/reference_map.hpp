@@ -64,6 +64,17 @@ struct ReferenceMap {
     }
   }
 
+  /// Point k moved to `p` (its normal kept), the search structure's cells around both places
+  /// re-assigned: removePoint(k) then insertPoint(p) in one update, and no other index moves.
+  void movePoint(std::size_t k, const Vec& p) requires requires(Search& s) {
+    s.move(std::int32_t{0}, p);
+  }
+  {
+    if (k >= points.size()) throw Error("map: no point " + std::to_string(k) + " to move");
+    search.move(static_cast<std::int32_t>(k), p);  // first: it throws on a point it cannot take
+    points[k] = p;
+  }
+
   /// Point k moved to `p` where the search structure can do so without re-assigning its
   /// cells (VoxelHash3::nudge: small moves only; see there).
   void nudgePoint(std::size_t k, const Vec& p) requires requires(Search& s) {

@@ -28,6 +28,7 @@
 #include <cstdint>
 #include <limits>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "drl/core/error.hpp"
@@ -146,10 +147,24 @@ class VoxelHash3 {
     revision_ = detail::nextSearchRevision();
   }
 
+  /// Moves map point k to `p` and re-assigns the voxels around its old and new places (as
+  /// remove(k) then insert(p) would, but k keeps its index). Throws on a non-finite point, one
+  /// beyond the key range or no point k (the map is unchanged).
+  void move(std::int32_t k, const Vec& p) {
+    if (!p.allFinite()) throw Error("voxel hash: cannot move a point to a non-finite position");
+    if (k < 0 || static_cast<std::size_t>(k) >= points_.size())
+      throw Error("voxel hash: no point " + std::to_string(k) + " to move");
+    allocateBlocksAround(p);
+    cells_.resize(block_keys_.size() * static_cast<std::size_t>(kBlockVoxels), -1);
+    Cells g{*this};
+    detail::moveSite(g, points_, k, p, scratch_, "voxel hash");
+    revision_ = detail::nextSearchRevision();
+  }
+
   /// Moves map point k to `p` without re-assigning voxels: each voxel keeps the point it was
   /// nearest to, and queries measure the exact distance to where the point is now. For the
   /// small moves of a point refined by averaging (drl/mapping/point_integration.hpp, which
-  /// re-inserts a point once it has moved further): a query can then miss a nearer point by
+  /// moves it with move() once it has gone further): a query can then miss a nearer point by
   /// at most twice the move, of the order of the hash's own quantisation.
   void nudge(std::int32_t k, const Vec& p) {
     if (k < 0 || static_cast<std::size_t>(k) >= points_.size())
