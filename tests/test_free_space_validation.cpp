@@ -11,10 +11,14 @@
 #include <drl/search/voxel_hash.hpp>
 #include <drl/validation/euclidean_validator.hpp>
 #include <drl/validation/grid_map_sanity.hpp>
+#include <filesystem>
+#include <functional>
 #include <random>
 #include <string>
+#include <string_view>
 
 #include "planar_scene.hpp"
+#include "test_support.hpp"
 
 namespace test_free_space_validation {
 
@@ -83,11 +87,22 @@ struct RunCounts {
   double worst_accepted_error = 0.0;
 };
 
+/// A map cache file (drl/pipeline/map_cache.hpp) per map content, in a scratch directory
+/// emptied once per process: the runs below prepare the same few maps 21 times, two thirds of
+/// the test's time under the sanitizers; each is now prepared once and loaded after that.
+std::string mapCacheFor(const drl::OccupancyGrid& map) {
+  static const std::filesystem::path dir = drl::test::scratchDir("free_space_validation_maps");
+  const std::string_view cells(reinterpret_cast<const char*>(map.cells.data()),
+                               map.cells.size() * sizeof(map.cells[0]));
+  return (dir / (std::to_string(std::hash<std::string_view>{}(cells)) + ".drlcache")).string();
+}
+
 /// 24 updates along the path, the scans from the real room; `start` is the pose the user
 /// gives (none: the global stage must find it).
 RunCounts run(const drl::OccupancyGrid& map, bool mirrored, const std::optional<drl::Pose2>& start,
-              const drl::PlanarPipelineConfig& config = untimedConfig()) {
+              drl::PlanarPipelineConfig config = untimedConfig()) {
   const auto room = drl::test::roomSegments();
+  config.map.cache = mapCacheFor(map);
   GlobalLocalizer loc(map, config);
   if (start) loc.setPose(drl::toPose3(*start), 0.0);
   const drl::Pose3 odom0_inv = drl::toPose3(truthAt(0.0)).inverse();
