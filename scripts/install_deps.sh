@@ -19,6 +19,7 @@ packages=(
   python3-rosbag       # tools/rosbag_to_dataset (ROS 1 bag reader, no ROS install needed)
   python3-dev pybind11-dev  # the Python module drl (tools/python)
   python3-pytest       # its tests (tests/python)
+  cpplint              # the std includes each header needs (tests/headers: drl_header_includes)
   # drl_node (ROS 1 from Debian, no ROS repository): roscpp, tf2 and the message headers, and
   # for its test graph roscore (python3-roslaunch) and the Python message classes.
   libroscpp-dev libtf2-ros-dev libtf2-msgs-dev libsensor-msgs-dev libnav-msgs-dev

@@ -35,9 +35,14 @@ add_library(drl_header_check OBJECT ${drl_header_sources})
 # Unused inline code is not emitted at -O0: the cost is parsing the header.
 target_compile_options(drl_header_check PRIVATE -O0 -g0)
 # Parsing <Eigen/Core> was half of each unit's time (2.4 of 4.3 s): it is parsed once, as a
-# precompiled header. What this hides, a header that uses Eigen without including it, is caught
-# by scripts/check_layers.py (the drl_layers test) instead.
-target_precompile_headers(drl_header_check PRIVATE <Eigen/Core>)
+# precompiled header, and so are the standard headers whose use cpplint checks (the
+# drl_header_includes test below). What this hides, a header that uses Eigen or one of these
+# without including it, is caught by scripts/check_layers.py (the drl_layers test) and by
+# cpplint instead.
+set(drl_cpplint_checked_std_headers
+    <algorithm> <deque> <functional> <limits> <list> <map> <memory> <queue> <set> <stack>
+    <string> <tuple> <unordered_map> <unordered_set> <utility> <vector>)
+target_precompile_headers(drl_header_check PRIVATE <Eigen/Core> ${drl_cpplint_checked_std_headers})
 # drl_warnings, not drl_project_options: whether a header compiles alone has nothing to do with
 # the sanitizers, and their flags made this check half again as expensive.
 target_link_libraries(drl_header_check PRIVATE drl_tooling drl_warnings)
@@ -46,4 +51,30 @@ if(TARGET drl::pcl)
 endif()
 if(TARGET drl::octomap)
   target_link_libraries(drl_header_check PRIVATE drl::octomap)
+endif()
+
+# The standard headers each header uses are included by it (cpplint's include-what-you-use
+# check: std::move needs <utility>, std::max <algorithm>, ...), as the precompiled header above
+# no longer shows. Debian's cpplint; the test command installs it.
+find_program(DRL_CPPLINT cpplint)
+if(DRL_CPPLINT)
+  set(drl_header_paths)
+  foreach(header IN LISTS drl_public_headers)
+    list(APPEND drl_header_paths ${PROJECT_SOURCE_DIR}/include/${header})
+  endforeach()
+  foreach(header IN LISTS drl_tooling_headers)
+    list(APPEND drl_header_paths ${PROJECT_SOURCE_DIR}/tools/include/${header})
+  endforeach()
+  add_test(NAME drl_header_includes
+           COMMAND ${DRL_CPPLINT} --quiet --extensions=hpp --filter=-,+build/include_what_you_use
+                   ${drl_header_paths})
+  # ... and it would see one that is missing (a planted header, outside include/).
+  add_test(NAME drl_header_includes_catches_missing
+           COMMAND ${DRL_CPPLINT} --quiet --extensions=hpp --filter=-,+build/include_what_you_use
+                   ${CMAKE_CURRENT_SOURCE_DIR}/missing_std_include.hpp)
+  set_tests_properties(drl_header_includes_catches_missing
+                      PROPERTIES PASS_REGULAR_EXPRESSION "Add #include <utility> for move")
+else()
+  message(WARNING "cpplint not found: the drl_header_includes test is not run "
+                  "(scripts/install_deps.sh installs it)")
 endif()

@@ -23,6 +23,7 @@
 #include <memory>
 #include <sstream>
 #include <string>
+#include <utility>
 
 #include "drl/core/error.hpp"
 #include "drl/core/point_cloud.hpp"

@@ -10,6 +10,7 @@
 // output point; compute() gives one normal per input point instead (NaN where none).
 
 #include <Eigen/Core>
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <limits>

@@ -8,8 +8,10 @@
 // buffers (no allocation once warm). A point with no neighbour at all is an outlier.
 
 #include <Eigen/Core>
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <limits>
 #include <vector>
 
 #include "drl/core/error.hpp"

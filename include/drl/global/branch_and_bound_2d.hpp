@@ -35,6 +35,7 @@
 #include <limits>
 #include <numbers>
 #include <optional>
+#include <utility>
 #include <vector>
 
 #include "drl/core/error.hpp"

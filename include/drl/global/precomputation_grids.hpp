@@ -15,6 +15,7 @@
 // pyramid costs O(levels * cells). Windows hanging over the low edge of the map need cells at
 // negative x down to -(2^h - 1): each level is stored with that much padding.
 
+#include <algorithm>
 #include <cstdint>
 #include <vector>
 

@@ -3,6 +3,7 @@
 // ICP tracking and ICP recovery (objectives chosen at compile time), a lookup-grid map.
 
 #include <algorithm>
+#include <string>
 #include <type_traits>
 #include <utility>
 

@@ -6,6 +6,7 @@
 
 #include <Eigen/Geometry>
 #include <algorithm>
+#include <string>
 #include <type_traits>
 #include <utility>
 #include <vector>

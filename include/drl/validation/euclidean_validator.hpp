@@ -15,6 +15,7 @@
 // Every metric has a threshold; each stage (tracking, recovery, global) has its own config.
 
 #include <Eigen/Core>
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <numbers>

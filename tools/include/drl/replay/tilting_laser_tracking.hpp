@@ -12,10 +12,12 @@
 // choice of policies to its caller through the Localizer type below.
 
 #include <Eigen/Core>
+#include <algorithm>
 #include <chrono>
 #include <functional>
 #include <limits>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "drl/core/point_cloud.hpp"

@@ -16,6 +16,7 @@
 // one frame whatever the length. Noise streams: frame k draws from makeRng(seed, k + 1), the
 // odometry from makeRng(seed, 0), so every frame is a pure function of (map, pose, seed, k).
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdint>

@@ -13,6 +13,7 @@
 #include <limits>
 #include <random>
 #include <string>
+#include <utility>
 
 #include "drl/core/error.hpp"
 #include "drl/core/laser_scan.hpp"

@@ -17,6 +17,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <utility>
 
 #include "drl/core/error.hpp"
 #include "drl/core/occupancy_grid.hpp"

@@ -5,6 +5,7 @@
 // same kind of content: large planes plus a few objects that occlude each other.
 
 #include <Eigen/Core>
+#include <algorithm>
 #include <cmath>
 #include <vector>
 

@@ -22,6 +22,7 @@
 #include <memory>
 #include <numbers>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "drl/core/error.hpp"
