@@ -95,8 +95,10 @@ void collectRegion(Grid& g, std::int32_t k, BrushfireScratch& s) {
   });
 }
 
+/// Site k's own cell and its neighbours, where k is nearer than their stored site: given k
+/// and queued for the wavefront.
 template <class Grid>
-void insertSite(Grid& g, std::int32_t k, BrushfireScratch& s) {
+void seedSite(Grid& g, std::int32_t k, BrushfireScratch& s) {
   std::size_t c0;
   if (!g.cellOf(g.sitePoint(k), c0)) return;
   auto seed = [&](std::size_t c) {
@@ -107,6 +109,11 @@ void insertSite(Grid& g, std::int32_t k, BrushfireScratch& s) {
   };
   seed(c0);
   g.forNeighbours(c0, seed);
+}
+
+template <class Grid>
+void insertSite(Grid& g, std::int32_t k, BrushfireScratch& s) {
+  seedSite(g, k, s);
   propagate(g, s);
 }
 
@@ -206,17 +213,7 @@ void moveSite(Grid& g, std::vector<Vec>& points, std::int32_t k, const Vec& p, B
   points[static_cast<std::size_t>(k)] = p;
   s.candidates.push_back(k);
   assignRegion(g, s, k);
-  std::size_t c0;
-  if (g.cellOf(p, c0)) {
-    auto seed = [&](std::size_t c) {
-      if (claims(g, c, k)) {
-        g.setSite(c, k);
-        s.queue.push_back(c);
-      }
-    };
-    seed(c0);
-    g.forNeighbours(c0, seed);
-  }
+  seedSite(g, k, s);
   propagate(g, s);
 }
 
