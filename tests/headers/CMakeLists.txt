@@ -35,14 +35,12 @@ add_library(drl_header_check OBJECT ${drl_header_sources})
 # Unused inline code is not emitted at -O0: the cost is parsing the header.
 target_compile_options(drl_header_check PRIVATE -O0 -g0)
 # Parsing <Eigen/Core> was half of each unit's time (2.4 of 4.3 s): it is parsed once, as a
-# precompiled header, and so are the standard headers whose use cpplint checks (the
-# drl_header_includes test below). What this hides, a header that uses Eigen or one of these
-# without including it, is caught by scripts/check_layers.py (the drl_layers test) and by
-# cpplint instead.
-set(drl_cpplint_checked_std_headers
-    <algorithm> <deque> <functional> <limits> <list> <map> <memory> <queue> <set> <stack>
-    <string> <tuple> <unordered_map> <unordered_set> <utility> <vector>)
-target_precompile_headers(drl_header_check PRIVATE <Eigen/Core> ${drl_cpplint_checked_std_headers})
+# precompiled header. What this hides, a header that uses Eigen, or one of the standard headers
+# <Eigen/Core> includes (<algorithm>, <string>, <memory>, ...), without including it, is caught
+# by scripts/check_layers.py (the drl_layers test) and by cpplint (drl_header_includes, below).
+# Adding the standard headers cpplint checks to this precompiled header saved nothing (median
+# unit 1.26 s against 1.22 s, two fresh-clone runs): <Eigen/Core> already brings most of them.
+target_precompile_headers(drl_header_check PRIVATE <Eigen/Core>)
 # drl_warnings, not drl_project_options: whether a header compiles alone has nothing to do with
 # the sanitizers, and their flags made this check half again as expensive.
 target_link_libraries(drl_header_check PRIVATE drl_tooling drl_warnings)
@@ -54,8 +52,9 @@ if(TARGET drl::octomap)
 endif()
 
 # The standard headers each header uses are included by it (cpplint's include-what-you-use
-# check: std::move needs <utility>, std::max <algorithm>, ...), as the precompiled header above
-# no longer shows. Debian's cpplint; the test command installs it.
+# check: std::move needs <utility>, std::max <algorithm>, ...), which the precompiled header
+# above hides from the compile check: it found 35 missing. Debian's cpplint; the test command
+# installs it.
 find_program(DRL_CPPLINT cpplint)
 if(DRL_CPPLINT)
   set(drl_header_paths)

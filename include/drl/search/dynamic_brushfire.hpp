@@ -41,6 +41,7 @@
 #include <vector>
 
 #include "drl/core/error.hpp"
+#include "drl/search/nearest.hpp"
 
 namespace drl::detail {
 
@@ -52,7 +53,7 @@ struct BrushfireScratch {
 
 template <class Grid>
 float squaredDistanceToSite(const Grid& g, std::size_t cell, std::int32_t k) {
-  return (g.centre(cell) - g.sitePoint(k)).squaredNorm();
+  return squaredDistance(g.centre(cell), g.sitePoint(k));
 }
 
 /// Whether site k is nearer to `cell` than the cell's stored site (and within reach).

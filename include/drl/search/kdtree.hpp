@@ -20,6 +20,8 @@ namespace drl {
 
 template <int Dim>
 class KdTree {
+  static_assert(Dim == 2 || Dim == 3, "KdTree: 2D or 3D points");
+
  public:
   using Vec = Eigen::Matrix<float, Dim, 1>;
   static constexpr std::int32_t kLeafSize = 8;
@@ -110,7 +112,7 @@ class KdTree {
     const Node& n = nodes_[id];
     if (n.axis < 0) {
       for (std::int32_t i = n.begin; i < n.end; ++i) {
-        const float d = (sorted_[i] - q).squaredNorm();
+        const float d = detail::squaredDistance(sorted_[i], q);
         if (d < best.squared_distance) {
           best.squared_distance = d;
           best.index = i;
@@ -130,7 +132,7 @@ class KdTree {
     const Node& n = nodes_[id];
     if (n.axis < 0) {
       for (std::int32_t i = n.begin; i < n.end; ++i) {
-        const float d = (sorted_[i] - q).squaredNorm();
+        const float d = detail::squaredDistance(sorted_[i], q);
         if (d > max_sq) continue;
         if (heap.size() < k) {
           heap.push_back({d, i});

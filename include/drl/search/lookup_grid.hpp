@@ -66,8 +66,9 @@ class LookupGrid2 {
     // the same float, so the grid is the same.
     const auto siteDistance = [&](std::int32_t i, std::int32_t j, std::size_t c) {
       const std::int32_t site = cells_[c];
-      return site < 0 ? std::numeric_limits<float>::infinity()
-                      : (center(i, j) - points_[static_cast<std::size_t>(site)]).squaredNorm();
+      return site < 0
+                 ? std::numeric_limits<float>::infinity()
+                 : detail::squaredDistance(center(i, j), points_[static_cast<std::size_t>(site)]);
     };
 
     std::deque<std::int32_t> queue;
@@ -75,7 +76,7 @@ class LookupGrid2 {
       std::int32_t i, j;
       cellOf(points_[k], i, j);
       const std::size_t c = index(i, j);
-      const float d = (center(i, j) - points_[k]).squaredNorm();
+      const float d = detail::squaredDistance(center(i, j), points_[k]);
       if (d < siteDistance(i, j, c)) {
         if (cells_[c] < 0) queue.push_back(static_cast<std::int32_t>(c));
         cells_[c] = static_cast<std::int32_t>(k);
@@ -95,7 +96,7 @@ class LookupGrid2 {
           const std::int32_t ni = ci + di, nj = cj + dj;
           if ((di == 0 && dj == 0) || ni < 0 || nj < 0 || ni >= width_ || nj >= height_) continue;
           const std::size_t n = index(ni, nj);
-          const float d = (center(ni, nj) - site).squaredNorm();
+          const float d = detail::squaredDistance(center(ni, nj), site);
           if (d <= max_sq && d < siteDistance(ni, nj, n)) {
             cells_[n] = cells_[static_cast<std::size_t>(c)];
             queue.push_back(static_cast<std::int32_t>(n));
