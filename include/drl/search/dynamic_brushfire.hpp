@@ -201,9 +201,9 @@ void removeSiteMovingLast(Grid& g, std::vector<Vec>& points, std::int32_t k, Bru
 /// Moves site k of a structure whose sites index `points` to `p` (the grid already covers p):
 /// the cells it held go to the nearest of their bordering sites or to k at its new place, and
 /// a wavefront from k's cells claims those it is now nearer to. The result of removing and
-/// re-inserting the point, in one scan of its old reach instead of three (remove, the swap's
-/// relabel, insert), and the point keeps index k. Throws, naming `structure`, when there is
-/// no point k (the structure is unchanged).
+/// re-inserting the point, in one scan of its old reach instead of two (the removal's and the
+/// swap's relabel; the insertion's wavefront runs either way), and the point keeps index k. Throws,
+/// naming `structure`, when there is no point k (the structure is unchanged).
 template <class Grid, class Vec>
 void moveSite(Grid& g, std::vector<Vec>& points, std::int32_t k, const Vec& p, BrushfireScratch& s,
               const char* structure) {
