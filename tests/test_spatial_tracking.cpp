@@ -215,13 +215,19 @@ const Arena* arenaWithMap() {
 }
 }  // namespace
 
-TEST_CASE("6 DoF tracking, simulated Kinect in the ASL arena: free-fly path") {
+/// Tracks the camera along `motion` on the known arena map: tracked throughout, with a
+/// covariance consistent with the error.
+void checkTrackedOnKnownMap(drl::sim::CameraMotion motion) {
   const Arena* a = arenaWithMap();
   if (!a) return;
   REQUIRE(a->cloud.hasNormals());
-  const PathRun r = runPath(a->map, a->surfels, a->cfg, drl::sim::CameraMotion::FreeFly);
+  const PathRun r = runPath(a->map, a->surfels, a->cfg, motion);
   drl::test::checkTrackedThroughout(r);
   checkConsistentCovariance(r);
+}
+
+TEST_CASE("6 DoF tracking, simulated Kinect in the ASL arena: free-fly path") {
+  checkTrackedOnKnownMap(drl::sim::CameraMotion::FreeFly);
 }
 
 // SLAM (paper section 2.6): the same free-fly path from an empty map. The first frame becomes
@@ -287,11 +293,7 @@ TEST_CASE("6 DoF SLAM, simulated Kinect in the ASL arena: free-fly path from an 
 }
 
 TEST_CASE("6 DoF tracking, simulated Kinect in the ASL arena: translation path") {
-  const Arena* a = arenaWithMap();
-  if (!a) return;
-  const PathRun r = runPath(a->map, a->surfels, a->cfg, drl::sim::CameraMotion::Translation);
-  drl::test::checkTrackedThroughout(r);
-  checkConsistentCovariance(r);
+  checkTrackedOnKnownMap(drl::sim::CameraMotion::Translation);
 }
 
 TEST_CASE("6 DoF tracking, simulated Kinect in the ASL arena: rotation path, away and back") {

@@ -15,16 +15,6 @@ namespace drl::python {
 
 namespace {
 
-/// What align returns.
-struct AlignResult {
-  Pose3 transform = Pose3::Identity();
-  Termination termination = Termination::InvalidInput;
-  int iterations = 0;
-  std::uint32_t correspondences = 0;
-  double rmse = 0.0;
-  Eigen::Matrix<double, 6, 6> information = Eigen::Matrix<double, 6, 6>::Zero();
-};
-
 std::vector<Eigen::Vector3f> floatPoints(const PointsArg& p) {
   std::vector<Eigen::Vector3f> out;
   out.reserve(static_cast<std::size_t>(p.rows));
@@ -35,27 +25,28 @@ std::vector<Eigen::Vector3f> floatPoints(const PointsArg& p) {
   return out;
 }
 
-/// The settings every method shares.
+/// The settings every method shares, written into its config (NDT matches cells, not points
+/// within a distance: it keeps its own correspondence rule).
 struct AlignSettings {
   float max_distance = 1.0f;
   int max_iterations = 50;
   double max_time = 10.0;
   double min_information_ratio = 1e-2;
+
+  template <class Config>
+  Config applyTo(Config c) const {
+    if constexpr (requires { c.max_correspondence_distance; })
+      c.max_correspondence_distance = max_distance;
+    c.max_iterations = max_iterations;
+    c.max_time = max_time;
+    c.min_information_ratio = min_information_ratio;
+    return c;
+  }
 };
 
-template <class Config>
-Config commonConfig(const AlignSettings& s) {
-  Config c;
-  c.max_correspondence_distance = s.max_distance;
-  c.max_iterations = s.max_iterations;
-  c.max_time = s.max_time;
-  c.min_information_ratio = s.min_information_ratio;
-  return c;
-}
-
-AlignResult align(const PointsArg& target, const PointsArg& source, const Pose3& init,
-                  const std::string& method, const AlignSettings& s, int normal_neighbours,
-                  float ndt_resolution) {
+RegistrationResult align(const PointsArg& target, const PointsArg& source, const Pose3& init,
+                         const std::string& method, const AlignSettings& s, int normal_neighbours,
+                         float ndt_resolution) {
   const float max_distance = s.max_distance;
   SpatialPipelineConfig c;  // only the map preparation's part is used
   c.tracking.icp.max_correspondence_distance = max_distance;
@@ -65,48 +56,42 @@ AlignResult align(const PointsArg& target, const PointsArg& source, const Pose3&
   const SpatialMap<KdTree3> map =
       target.visit([&](const auto& cloud) { return makeSpatialMap<KdTree3>(cloud, c); });
   const std::vector<Eigen::Vector3f> src = floatPoints(source);
-  RegistrationResult r;
-  if (method == "point_to_plane") {
-    r = Icp3<PointToPlane>(commonConfig<Icp3Config>(s)).align(map, src, init);
-  } else if (method == "point_to_point") {
-    r = Icp3<PointToPoint>(commonConfig<Icp3Config>(s)).align(map, src, init);
-  } else if (method == "gicp") {
-    Gicp gicp(commonConfig<GicpConfig>(s));
+  if (method == "point_to_plane")
+    return Icp3<PointToPlane>(s.applyTo(Icp3Config{})).align(map, src, init);
+  if (method == "point_to_point")
+    return Icp3<PointToPoint>(s.applyTo(Icp3Config{})).align(map, src, init);
+  if (method == "gicp") {
+    Gicp gicp(s.applyTo(GicpConfig{}));
     gicp.prepare(map);
-    r = gicp.align(map, src, init);
-  } else {  // ndt
-    NdtConfig nc;
-    nc.resolution = ndt_resolution;
-    nc.max_iterations = s.max_iterations;
-    nc.max_time = s.max_time;
-    nc.min_information_ratio = s.min_information_ratio;
-    Ndt3 ndt(nc);
-    ndt.prepare(map);
-    r = ndt.align(map, src, init);
+    return gicp.align(map, src, init);
   }
-  return AlignResult{r.pose, r.termination, r.iterations, r.correspondences, r.rmse, r.information};
+  NdtConfig nc;
+  nc.resolution = ndt_resolution;
+  Ndt3 ndt(s.applyTo(nc));
+  ndt.prepare(map);
+  return ndt.align(map, src, init);
 }
 
 }  // namespace
 
 void bindAlign(py::module_& m) {
-  py::class_<AlignResult>(m, "AlignResult", "The result of drl.align.")
+  py::class_<RegistrationResult>(m, "AlignResult", "The result of drl.align.")
       .def_property_readonly(
-          "transform", [](const AlignResult& r) { return Eigen::Matrix4d(r.transform.matrix()); },
+          "transform", [](const RegistrationResult& r) { return Eigen::Matrix4d(r.pose.matrix()); },
           "source frame in the target frame (4 x 4)")
       .def_property_readonly("converged",
-                             [](const AlignResult& r) {
+                             [](const RegistrationResult& r) {
                                return r.termination == Termination::Converged ||
                                       r.termination == Termination::ErrorPlateau;
                              })
       .def_property_readonly("termination",
-                             [](const AlignResult& r) { return toString(r.termination); })
-      .def_readonly("iterations", &AlignResult::iterations)
-      .def_readonly("correspondences", &AlignResult::correspondences)
-      .def_readonly("rmse", &AlignResult::rmse)
-      .def_readonly("information", &AlignResult::information,
+                             [](const RegistrationResult& r) { return toString(r.termination); })
+      .def_readonly("iterations", &RegistrationResult::iterations)
+      .def_readonly("correspondences", &RegistrationResult::correspondences)
+      .def_readonly("rmse", &RegistrationResult::rmse)
+      .def_readonly("information", &RegistrationResult::information,
                     "6 x 6 over (x, y, z, roll, pitch, yaw) of the last iteration (J^T W J)")
-      .def("__repr__", [](const AlignResult& r) {
+      .def("__repr__", [](const RegistrationResult& r) {
         return std::string("<drl.AlignResult ") + toString(r.termination) + ", " +
                std::to_string(r.iterations) + " iterations, rmse " + std::to_string(r.rmse) + ">";
       });

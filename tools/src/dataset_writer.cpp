@@ -85,11 +85,17 @@ void writeFile(const std::filesystem::path& path, const std::string& content) {
 /// Relative file names already used by a dataset being written: two topics must not share one.
 class FileNames {
  public:
-  void claim(const std::string& rel, const std::string& topic) {
+  /// Checks a `kind` stream's topic and claims the path `relativePath(topic)` for it (a file or
+  /// a directory, relative to the dataset); returns that path.
+  template <class RelativePath>
+  std::string claimStream(const std::string& topic, const char* kind, RelativePath relativePath) {
+    checkTopic(topic, kind);
+    std::string rel = relativePath(topic);
     if (!names_.insert(rel).second) {
       throw Error("writeDataset: topic '" + topic + "' maps to the file '" + rel +
                   "' of another topic");
     }
+    return rel;
   }
 
  private:
@@ -117,9 +123,8 @@ std::string streamLine(const char* kind, const std::string& topic, const std::st
 /// scans/<topic>.txt; returns the manifest line.
 std::string writeScanStream(const std::filesystem::path& dir, const std::string& topic,
                             const std::vector<LaserScan>& scans, FileNames& names) {
-  checkTopic(topic, "scan");
-  const std::string rel = "scans/" + topicFileName(topic);
-  names.claim(rel, topic);
+  const std::string rel = names.claimStream(
+      topic, "scan", [](const std::string& t) { return "scans/" + topicFileName(t); });
   std::string out(kScanHeader);
   for (std::size_t k = 0; k < scans.size(); ++k) {
     const LaserScan& s = scans[k];
@@ -164,9 +169,7 @@ std::string writeScanStream(const std::filesystem::path& dir, const std::string&
 std::string writeCloudStream(const std::filesystem::path& dir, const std::string& topic,
                              const std::vector<CloudFrame>& frames, FileNames& names) {
   namespace fs = std::filesystem;
-  checkTopic(topic, "cloud");
-  const std::string rel = cloudStreamDir(topic);
-  names.claim(rel, topic);
+  const std::string rel = names.claimStream(topic, "cloud", cloudStreamDir);
   const fs::path stream_dir = dir / rel;
   std::error_code ec;
   fs::create_directories(stream_dir, ec);
@@ -207,9 +210,8 @@ std::string writeCloudStream(const std::filesystem::path& dir, const std::string
 /// odometry/<topic>.txt; returns the manifest line.
 std::string writeOdometryStream(const std::filesystem::path& dir, const std::string& topic,
                                 const std::vector<OdometrySample>& samples, FileNames& names) {
-  checkTopic(topic, "odometry");
-  const std::string rel = "odometry/" + topicFileName(topic);
-  names.claim(rel, topic);
+  const std::string rel = names.claimStream(
+      topic, "odometry", [](const std::string& t) { return "odometry/" + topicFileName(t); });
   std::string out(kOdometryHeader);
   for (const auto& s : samples) {
     const std::string what = "odometry of '" + topic + "'";

@@ -47,6 +47,7 @@
 #include "drl/adapters/pcl_feature_global_config.hpp"
 #include "drl/adapters/pcl_feature_ransac.hpp"
 #include "drl/adapters/pcl_feature_types.hpp"
+#include "drl/core/configured.hpp"
 #include "drl/core/error.hpp"
 #include "drl/core/pose.hpp"
 #include "drl/core/pose_hypothesis.hpp"
@@ -57,12 +58,9 @@ namespace drl {
 
 /// The Global stage: FeatureGlobalEstimator<descriptors::Fpfh> by default.
 template <FeatureDescriptor Descriptor = descriptors::Fpfh>
-class FeatureGlobalEstimator {
+class FeatureGlobalEstimator : public Configured<FeatureGlobalConfig> {
  public:
-  FeatureGlobalConfig config;
-
-  FeatureGlobalEstimator() = default;
-  explicit FeatureGlobalEstimator(FeatureGlobalConfig c) : config(std::move(c)) {}
+  using Configured<FeatureGlobalConfig>::Configured;
 
   /// Map keypoints and descriptors, from the cache file when it matches this map and these
   /// parameters, else computed (and the cache written). Called once per map by the Localizer.

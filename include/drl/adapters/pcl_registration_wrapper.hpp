@@ -42,6 +42,7 @@
 #include <vector>
 
 #include "drl/adapters/pcl_console_quiet.hpp"
+#include "drl/core/configured.hpp"
 #include "drl/core/error.hpp"
 #include "drl/core/pose.hpp"
 #include "drl/registration/fit_evaluation.hpp"
@@ -182,14 +183,11 @@ inline RegistrationResult invalidPclInput(const Pose3& guess) {
 }  // namespace detail
 
 template <class Policy>
-class PclRegistration {
+class PclRegistration : public Configured<typename Policy::Config> {
  public:
   using Config = typename Policy::Config;
-  static constexpr int kDof = 6;
-  Config config;
-
-  PclRegistration() = default;
-  explicit PclRegistration(Config c) : config(c) {}
+  using Configured<Config>::Configured;
+  using Configured<Config>::config;  // a dependent base: named here for the members below
 
   template <class Search>
   void prepare(const SpatialMap<Search>& map) {

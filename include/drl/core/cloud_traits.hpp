@@ -146,35 +146,23 @@ Eigen::Matrix<cloud_scalar_t<C>, 3, 1> cloudPosition(const C& c, std::size_t i) 
 
 /// True when the cloud type can carry normals and this instance does.
 template <Cloud C>
-bool cloudHasNormals(const C& c) {
-  if constexpr (CloudWithNormals<C>) {
-    return CloudTraits<C>::hasNormals(c);
-  } else {
-    (void)c;
-    return false;
-  }
+bool cloudHasNormals([[maybe_unused]] const C& c) {
+  if constexpr (CloudWithNormals<C>) return CloudTraits<C>::hasNormals(c);
+  return false;
 }
 
 /// True when the cloud type can carry intensities and this instance does.
 template <Cloud C>
-bool cloudHasIntensity(const C& c) {
-  if constexpr (CloudWithIntensity<C>) {
-    return CloudTraits<C>::hasIntensity(c);
-  } else {
-    (void)c;
-    return false;
-  }
+bool cloudHasIntensity([[maybe_unused]] const C& c) {
+  if constexpr (CloudWithIntensity<C>) return CloudTraits<C>::hasIntensity(c);
+  return false;
 }
 
 /// True when the cloud type can carry curvatures and this instance does.
 template <Cloud C>
-bool cloudHasCurvature(const C& c) {
-  if constexpr (CloudWithCurvature<C>) {
-    return CloudTraits<C>::hasCurvature(c);
-  } else {
-    (void)c;
-    return false;
-  }
+bool cloudHasCurvature([[maybe_unused]] const C& c) {
+  if constexpr (CloudWithCurvature<C>) return CloudTraits<C>::hasCurvature(c);
+  return false;
 }
 
 }  // namespace drl

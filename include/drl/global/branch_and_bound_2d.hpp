@@ -38,6 +38,7 @@
 #include <utility>
 #include <vector>
 
+#include "drl/core/configured.hpp"
 #include "drl/core/error.hpp"
 #include "drl/core/pose.hpp"
 #include "drl/core/pose_hypothesis.hpp"
@@ -63,12 +64,9 @@ struct BranchAndBoundResult {
   double time = 0.0;               // s
 };
 
-class BranchAndBound2D {
+class BranchAndBound2D : public Configured<BranchAndBoundConfig> {
  public:
-  BranchAndBoundConfig config;
-
-  BranchAndBound2D() = default;
-  explicit BranchAndBound2D(BranchAndBoundConfig c) : config(std::move(c)) {}
+  using Configured::Configured;
 
   /// Builds the likelihood and precomputation grids once per map (the Localizer calls this
   /// when the map is set; search() calls it on first use). A new map, or a change of

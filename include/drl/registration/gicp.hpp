@@ -28,6 +28,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "drl/core/configured.hpp"
 #include "drl/core/error.hpp"
 #include "drl/core/pose.hpp"
 #include "drl/registration/gauss_newton.hpp"
@@ -99,13 +100,9 @@ void planeCovariances(const Points& points, const Tree& tree, const GicpConfig& 
 
 }  // namespace detail
 
-class Gicp {
+class Gicp : public Configured<GicpConfig> {
  public:
-  static constexpr int kDof = 6;
-  GicpConfig config;
-
-  Gicp() = default;
-  explicit Gicp(GicpConfig c) : config(c) {}
+  using Configured::Configured;
 
   /// Computes the map covariances (once per map; the Localizer calls it on setMap).
   template <class Search>

@@ -20,6 +20,7 @@
 #include <type_traits>
 #include <vector>
 
+#include "drl/core/configured.hpp"
 #include "drl/core/pose.hpp"
 #include "drl/registration/gauss_newton.hpp"
 #include "drl/registration/icp_2d_config.hpp"
@@ -31,14 +32,10 @@
 namespace drl {
 
 template <class Objective = PointToLine>
-class Icp2 {
+class Icp2 : public Configured<Icp2Config> {
  public:
   static constexpr bool kPointToLine = std::is_same_v<Objective, PointToLine>;
-  static constexpr int kDof = 3;
-  Icp2Config config;
-
-  Icp2() = default;
-  explicit Icp2(Icp2Config c) : config(c) {}
+  using Configured<Icp2Config>::Configured;
 
   /// Aligns `source` (points in the robot frame) to the map starting from `guess`.
   template <class Search>

@@ -25,6 +25,7 @@
 #include <type_traits>
 #include <vector>
 
+#include "drl/core/configured.hpp"
 #include "drl/core/pose.hpp"
 #include "drl/registration/correspondences.hpp"
 #include "drl/registration/gauss_newton.hpp"
@@ -40,16 +41,12 @@
 namespace drl {
 
 template <class Objective = PointToPlane>
-class Icp3 {
+class Icp3 : public Configured<Icp3Config> {
  public:
   static_assert(std::is_same_v<Objective, PointToPoint> || std::is_same_v<Objective, PointToPlane>,
                 "Icp3 objectives: PointToPoint or PointToPlane");
   static constexpr bool kPointToPlane = std::is_same_v<Objective, PointToPlane>;
-  static constexpr int kDof = 6;
-  Icp3Config config;
-
-  Icp3() = default;
-  explicit Icp3(Icp3Config c) : config(c) {}
+  using Configured<Icp3Config>::Configured;
 
   /// Aligns `source` (points in the sensor frame) to the map starting from `guess` (sensor in
   /// map). Non-finite source points are skipped.

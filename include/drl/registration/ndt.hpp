@@ -34,6 +34,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "drl/core/configured.hpp"
 #include "drl/core/error.hpp"
 #include "drl/core/pose.hpp"
 #include "drl/registration/gauss_newton.hpp"
@@ -67,13 +68,9 @@ struct NdtConfig {
   double min_information_ratio = 1e-2;     // as Icp3Config
 };
 
-class Ndt3 {
+class Ndt3 : public Configured<NdtConfig> {
  public:
-  static constexpr int kDof = 6;
-  NdtConfig config;
-
-  Ndt3() = default;
-  explicit Ndt3(NdtConfig c) : config(c) {}
+  using Configured::Configured;
 
   /// Builds the cell Gaussians at config.resolution (once per map; the Localizer calls it).
   template <class Search>

@@ -198,17 +198,27 @@ void removeSiteMovingLast(Grid& g, std::vector<Vec>& points, std::int32_t k, Bru
   points.pop_back();
 }
 
+/// Throws, naming `structure`, unless site k exists and `p` is finite: what a move checks
+/// before the structure grows to cover p, so that a refused move leaves it unchanged.
+template <class Vec>
+void checkMove(const std::vector<Vec>& points, std::int32_t k, const Vec& p,
+               const char* structure) {
+  if (!p.allFinite())
+    throw Error(std::string(structure) + ": cannot move a point to a non-finite position");
+  if (k < 0 || static_cast<std::size_t>(k) >= points.size())
+    throw Error(std::string(structure) + ": no point " + std::to_string(k) + " to move");
+}
+
 /// Moves site k of a structure whose sites index `points` to `p` (the grid already covers p):
 /// the cells it held go to the nearest of their bordering sites or to k at its new place, and
 /// a wavefront from k's cells claims those it is now nearer to. The result of removing and
 /// re-inserting the point, in one scan of its old reach instead of two (the removal's and the
 /// swap's relabel; the insertion's wavefront runs either way), and the point keeps index k. Throws,
-/// naming `structure`, when there is no point k (the structure is unchanged).
+/// naming `structure`, as checkMove does (the structure is unchanged).
 template <class Grid, class Vec>
 void moveSite(Grid& g, std::vector<Vec>& points, std::int32_t k, const Vec& p, BrushfireScratch& s,
               const char* structure) {
-  if (k < 0 || static_cast<std::size_t>(k) >= points.size())
-    throw Error(std::string(structure) + ": no point " + std::to_string(k) + " to move");
+  checkMove(points, k, p, structure);
   collectRegion(g, k, s);  // at the old position
   collectBorderSites(g, s);
   points[static_cast<std::size_t>(k)] = p;

@@ -138,9 +138,7 @@ class LookupGrid2 {
   /// remove(k) then insert(p) would, but k keeps its index); a point beyond the grid first
   /// grows it. Throws on a non-finite point or no point k (the map is unchanged).
   void move(std::int32_t k, const Vec& p) {
-    if (!p.allFinite()) throw Error("lookup grid: cannot move a point to a non-finite position");
-    if (k < 0 || static_cast<std::size_t>(k) >= points_.size())
-      throw Error("lookup grid: no point " + std::to_string(k) + " to move");
+    detail::checkMove(points_, k, p, "lookup grid");
     growToCover(p);
     Cells g{*this};
     detail::moveSite(g, points_, k, p, scratch_, "lookup grid");

@@ -151,9 +151,7 @@ class VoxelHash3 {
   /// remove(k) then insert(p) would, but k keeps its index). Throws on a non-finite point, one
   /// beyond the key range or no point k (the map is unchanged).
   void move(std::int32_t k, const Vec& p) {
-    if (!p.allFinite()) throw Error("voxel hash: cannot move a point to a non-finite position");
-    if (k < 0 || static_cast<std::size_t>(k) >= points_.size())
-      throw Error("voxel hash: no point " + std::to_string(k) + " to move");
+    detail::checkMove(points_, k, p, "voxel hash");
     allocateBlocksAround(p);
     cells_.resize(block_keys_.size() * static_cast<std::size_t>(kBlockVoxels), -1);
     Cells g{*this};
@@ -167,9 +165,7 @@ class VoxelHash3 {
   /// moves it with move() once it has gone further): a query can then miss a nearer point by
   /// at most twice the move, of the order of the hash's own quantisation.
   void nudge(std::int32_t k, const Vec& p) {
-    if (k < 0 || static_cast<std::size_t>(k) >= points_.size())
-      throw Error("voxel hash: no point " + std::to_string(k) + " to move");
-    if (!p.allFinite()) throw Error("voxel hash: cannot move a point to a non-finite position");
+    detail::checkMove(points_, k, p, "voxel hash");
     points_[static_cast<std::size_t>(k)] = p;
     revision_ = detail::nextSearchRevision();
   }
