@@ -84,7 +84,7 @@ std::vector<Place> samplePlaces(const drl::OccupancyGrid& g, const Eigen::Vector
   for (const drl::Pose2& pose :
        drl::sim::randomClearPoses(g, bounds[0], bounds[1], bounds[2], bounds[3], count, seed)) {
     Place place;
-    place.cloud = drl::sim::stationaryScanCloud(drl::sim::exactRanges(caster, pose, m), m, rng);
+    place.cloud = drl::sim::stationaryScanCloud(caster, pose, m, rng);
     place.twin_difference = twin_difference(place.cloud, pose);
     place.truth = drl::toPose3(pose);
     places.push_back(std::move(place));

@@ -56,7 +56,7 @@ TEST_CASE("synthetic warehouse: racks, aisles and landmarks where the plan puts 
   const drl::Pose2 mid_aisle = drl::makePose2(15.0, plan.aisle_centres_y[1], drl::radians(20.0));
   std::mt19937_64 noise(5);
   const auto scanAt = [&](const drl::Pose2& p) {
-    return drl::sim::stationaryScanCloud(drl::sim::exactRanges(caster, p, laser), laser, noise);
+    return drl::sim::stationaryScanCloud(caster, p, laser, noise);
   };
   const drl::PointCloud aisle_scan = scanAt(mid_aisle);
   CHECK(drl::sim::offMapShare(g, aisle_scan, mid_aisle) < 0.01);  // it fits where it was taken
@@ -88,8 +88,7 @@ TEST_CASE("warehouse, single scans without a prior: twins are ambiguous, no wron
   // Places in the racked part of the hall and in front of it.
   for (const drl::Pose2& truth :
        drl::sim::randomClearPoses(g, 0.0, 0.0, layout.width, layout.depth, 12, 3)) {
-    const drl::PointCloud scan =
-        drl::sim::stationaryScanCloud(drl::sim::exactRanges(caster, truth, laser), laser, noise);
+    const drl::PointCloud scan = drl::sim::stationaryScanCloud(caster, truth, laser, noise);
     loc.clearPose();
     const drl::UpdateReport r = loc.update(scan, drl::Pose3::Identity(), stamp += 1.0);
     const drl::Pose2 pose = drl::toPose2(r.pose);

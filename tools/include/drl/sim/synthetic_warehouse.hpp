@@ -25,11 +25,11 @@
 #include <vector>
 
 #include "drl/core/error.hpp"
+#include "drl/core/laser_scan.hpp"
 #include "drl/core/occupancy_grid.hpp"
 #include "drl/core/point_cloud.hpp"
 #include "drl/core/pose.hpp"
 #include "drl/sim/laser_simulator.hpp"
-#include "drl/sim/random.hpp"
 #include "drl/sim/ray_caster.hpp"
 
 namespace drl::sim {
@@ -206,20 +206,6 @@ inline bool isClearFloor(const OccupancyGrid& g, const Eigen::Vector2d& p, doubl
   return true;
 }
 
-/// The exact ranges (no noise, +inf for no hit) of the laser `model` on a robot standing at
-/// `base`.
-inline std::vector<float> exactRanges(const RayCaster& caster, const Pose2& base,
-                                      const LaserModel& model) {
-  const Pose2 sensor = base * model.mount;
-  std::vector<float> r(static_cast<std::size_t>(model.beam_count));
-  for (int i = 0; i < model.beam_count; ++i) {
-    const double angle = yawOf(sensor) + model.angle_min + i * model.angle_increment;
-    r[static_cast<std::size_t>(i)] =
-        static_cast<float>(caster.cast(sensor.translation(), angle, model.range_max));
-  }
-  return r;
-}
-
 /// Share of `scan`'s points (base frame) that miss the map with the robot at `pose`: no
 /// occupied cell within `tolerance` (m; 5 cm, the validators' default inlier distance) of
 /// them. About 0 at the truth; a rival pose where it
@@ -267,16 +253,18 @@ inline std::vector<Pose2> randomClearPoses(const OccupancyGrid& g, double x0, do
   return poses;
 }
 
-/// The scan of a robot standing still as a base-frame cloud: `ranges` (exactRanges) with the
-/// model's range noise, returns outside [range_min, range_max] dropped.
-inline PointCloud stationaryScanCloud(const std::vector<float>& ranges, const LaserModel& model,
-                                      std::mt19937_64& rng) {
+/// The scan of a robot standing still at `base` (simulateScan: REP 117 ranges with the model's
+/// noise) as a base-frame cloud: the finite returns through the laser's mount (no motion, so
+/// nothing to de-skew).
+inline PointCloud stationaryScanCloud(const RayCaster& caster, const Pose2& base,
+                                      const LaserModel& model, std::mt19937_64& rng) {
+  const LaserScan scan = simulateScan(
+      caster, [&](double) { return base; }, 0.0, model, rng);
   PointCloud c;
-  for (std::size_t i = 0; i < ranges.size(); ++i) {
-    if (!std::isfinite(ranges[i])) continue;
-    const double r = ranges[i] + model.range_noise_sigma * standardNormal(rng);
-    if (r < model.range_min || r > model.range_max) continue;
-    const double a = model.angle_min + static_cast<double>(i) * model.angle_increment;
+  for (std::size_t i = 0; i < scan.ranges.size(); ++i) {
+    const double r = scan.ranges[i];
+    if (!std::isfinite(r)) continue;
+    const double a = scan.angle_min + static_cast<double>(i) * scan.angle_increment;
     const Eigen::Vector2d q = model.mount * Eigen::Vector2d(r * std::cos(a), r * std::sin(a));
     c.points.emplace_back(static_cast<float>(q.x()), static_cast<float>(q.y()), 0.0f);
   }
