@@ -84,6 +84,17 @@ std::size_t pointsNear(const std::vector<Eigen::Vector3f>& points,
   return near;
 }
 
+/// The ICP stages' wall-time limits lifted (tracking stops at 50 ms by default): under the
+/// sanitizers an update takes 30-50 ms on a slow machine, and a cut-off iteration count would
+/// make the poses, and the maps built from them, depend on the machine's speed and load.
+constexpr const char* kNoWallTimeLimit =
+    "tracking:\n  max_time: 1.0e9\nrecovery:\n  max_time: 1.0e9\n";
+
+/// A parameter file `file` in scratch directory `dir`: `text` without wall-time limits.
+std::string testConfig(const std::string& dir, const std::string& file, const std::string& text) {
+  return drl::test::writeScratchFile(dir, file, text + kNoWallTimeLimit);
+}
+
 std::size_t lines(const std::string& path) {
   std::ifstream in(path);
   std::size_t n = 0;
@@ -130,7 +141,7 @@ TEST_CASE("drl_localize_3d replays a simulated depth dataset") {
     // The runs that test the program rather than the documented parameters use a 4 cm
     // nearest-point hash: 8 times fewer voxels to precompute under the sanitizers.
     st.fast = (st.dir / "fast.yaml").string();
-    std::ofstream(st.fast) << "map:\n  search_resolution: 0.04\n";
+    std::ofstream(st.fast) << "map:\n  search_resolution: 0.04\n" << kNoWallTimeLimit;
     return st;
   }();
   const auto& dir = setup.dir;
@@ -187,11 +198,11 @@ TEST_CASE("drl_localize_3d replays a simulated depth dataset") {
     // 3.2 cm at 5 cm). Tracking stays within one voxel of the ground truth: the map is
     // quantised, and this scene's surfaces lie on voxel faces, the worst case (half a voxel
     // on each axis, 4.3 cm); a voxel misplaced by the loader would add a whole one.
-    const std::string voxel_config = drl::test::writeScratchFile(
-        "localize_3d_voxel_map", "voxel_map.yaml",
-        "map:\n  search_resolution: 0.04\n"
-        "tracking_validation:\n  inlier_distance: 0.08\n  max_inlier_rmse: 0.04\n"
-        "recovery_validation:\n  inlier_distance: 0.08\n  max_inlier_rmse: 0.04\n");
+    const std::string voxel_config =
+        testConfig("localize_3d_voxel_map", "voxel_map.yaml",
+                   "map:\n  search_resolution: 0.04\n"
+                   "tracking_validation:\n  inlier_distance: 0.08\n  max_inlier_rmse: 0.04\n"
+                   "recovery_validation:\n  inlier_distance: 0.08\n  max_inlier_rmse: 0.04\n");
     const std::string traj_bt = (dir / "est_bt.tum").string();
     CHECK(run({"--dataset", data, "--map", bt, "--initial-pose", pose.str(), "--trajectory",
                traj_bt, "--config", voxel_config, "--quiet"}) == 0);
@@ -230,8 +241,8 @@ TEST_CASE("drl_localize_3d replays a simulated depth dataset") {
           0.01f * static_cast<float>(drl::sim::standardNormal(rng)) * noisy.normals[i];
     const std::string noisy_map = (dir / "noisy.ply").string();
     writePly(noisy_map, noisy);
-    const std::string smooth = drl::test::writeScratchFile(
-        "localize_3d_mls", "mls.yaml", "map:\n  search_resolution: 0.04\n  mls_radius: 0.06\n");
+    const std::string smooth = testConfig("localize_3d_mls", "mls.yaml",
+                                          "map:\n  search_resolution: 0.04\n  mls_radius: 0.06\n");
     const auto mean_error = [&](const std::string& config) {
       const std::string traj = (dir / "mls.tum").string();
       CHECK(run({"--dataset", data, "--map", noisy_map, "--initial-pose", pose.str(), "--config",
@@ -255,11 +266,11 @@ TEST_CASE("drl_localize_3d replays a simulated depth dataset") {
     // depth frames carries their noise: the inlier RMSE against it is ~25 mm here, the
     // default bound, so the bound is examples/config/spatial_slam.yaml's 35 mm.
     const std::string slam =
-        drl::test::writeScratchFile("localize_3d_slam", "slam.yaml",
-                                    "preprocessing:\n  stride: 1\nmap:\n  search_resolution: 0.04\n"
-                                    "map_update:\n  merge_limit: 100\n"
-                                    "tracking_validation:\n  max_inlier_rmse: 0.035\n"
-                                    "recovery_validation:\n  max_inlier_rmse: 0.035\n");
+        testConfig("localize_3d_slam", "slam.yaml",
+                   "preprocessing:\n  stride: 1\nmap:\n  search_resolution: 0.04\n"
+                   "map_update:\n  merge_limit: 100\n"
+                   "tracking_validation:\n  max_inlier_rmse: 0.035\n"
+                   "recovery_validation:\n  max_inlier_rmse: 0.035\n");
     const std::string traj = (dir / "slam.tum").string(), built = (dir / "slam.pcd").string();
     CHECK(run({"--dataset", data, "--slam", "--initial-pose", pose.str(), "--config", slam,
                "--trajectory", traj, "--save-map", built, "--quiet"}) == 0);

@@ -396,7 +396,7 @@ using Updating =
 /// Drives an ellipse around the room centre; tracks with `Localizer` on `map_grid`.
 template <class Localizer, class Make>
 DynamicRun drive(const drl::OccupancyGrid& map_grid, Make make, bool with_person) {
-  drl::PlanarPipelineConfig cfg;
+  auto cfg = drl::test::withoutWallTimeLimits(drl::PlanarPipelineConfig{});
   Localizer loc = make(map_grid, cfg);
   std::mt19937 rng(3);
   std::normal_distribution<double> odo_noise(0.0, 0.005);
@@ -540,7 +540,7 @@ struct DoorRun : drl::test::PoseErrorTally {
 DoorRun driveThroughDoorway(double no_return_range) {
   const drl::OccupancyGrid given = rasterize5cm(doorRoom(true));
   const drl::OccupancyGrid now = rasterize5cm(doorRoom(false));
-  drl::PlanarPipelineConfig cfg;
+  auto cfg = drl::test::withoutWallTimeLimits(drl::PlanarPipelineConfig{});
   cfg.map_update.occupancy.no_return_range = no_return_range;
   auto loc = drl::makePlanarLocalizer<drl::Localizer<Updating>>(given, cfg);
   const std::vector<drl::test::Segment> world = doorRoom(false);
@@ -621,7 +621,7 @@ TEST_CASE("bounded map: ten laps of point integration grow the map little after 
   using PointsUpdating =
       drl::Override<drl::PlanarPolicies<>, drl::WithMapUpdater<drl::PointIntegration<2>>>;
   const std::vector<drl::test::Segment> world = worldAt(0.0, false);
-  drl::PlanarPipelineConfig cfg;
+  auto cfg = drl::test::withoutWallTimeLimits(drl::PlanarPipelineConfig{});
   cfg.map_update.mode = drl::MapUpdateMode::PointsOutliers;
   auto loc = drl::makePlanarLocalizer<drl::Localizer<PointsUpdating>>(
       rasterize5cm(drl::test::roomSegments()), cfg);

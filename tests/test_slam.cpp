@@ -65,7 +65,7 @@ std::vector<Eigen::Vector3f> laserScan(const std::vector<drl::test::Segment>& wa
 template <class Truth>
 SlamRun slam(const std::vector<drl::test::Segment>& walls, Truth truth, int scans, double max_range,
              double resolution) {
-  drl::PlanarPipelineConfig cfg;
+  auto cfg = drl::test::withoutWallTimeLimits(drl::PlanarPipelineConfig{});
   cfg.map_update.mode = drl::MapUpdateMode::Occupancy;
   cfg.map_update.occupancy.grow = true;
   const drl::Pose2 start = truth(0.0);

@@ -55,9 +55,9 @@ const Scene& scene() {
 }
 
 /// The documented parameters with a 4 cm nearest-point hash: 8 times fewer voxels to
-/// precompute under the sanitizers.
+/// precompute under the sanitizers; no wall-time limits.
 drl::SpatialPipelineConfig fastConfig() {
-  drl::SpatialPipelineConfig c;
+  drl::SpatialPipelineConfig c = drl::test::withoutWallTimeLimits(drl::SpatialPipelineConfig{});
   c.map.search_resolution = 0.04f;
   return c;
 }

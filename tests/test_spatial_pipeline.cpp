@@ -158,7 +158,7 @@ TEST_CASE("bad 6 DoF parameter files are errors naming the file and the key") {
 
 TEST_CASE("the ready-made 6 DoF localizer tracks in a synthetic room and rejects bad input") {
   const drl::PointCloud map_cloud = room();
-  drl::SpatialPipelineConfig cfg;
+  auto cfg = drl::test::withoutWallTimeLimits(drl::SpatialPipelineConfig{});
   cfg.map.search_resolution = 0.04f;  // a coarser voxel hash builds 8x faster (sanitizer runs)
   cfg.preprocessing.stride = 1;
   using L = drl::SpatialLocalizer<>;
@@ -191,7 +191,7 @@ TEST_CASE("the ready-made 6 DoF localizer tracks in a synthetic room and rejects
 
 TEST_CASE("orientation search re-acquires a camera turned 40 degrees from its last pose") {
   const drl::PointCloud map_cloud = room();
-  drl::SpatialPipelineConfig cfg;
+  auto cfg = drl::test::withoutWallTimeLimits(drl::SpatialPipelineConfig{});
   cfg.map.search_resolution = 0.04f;  // a coarser voxel hash builds 8x faster (sanitizer runs)
   const auto map = drl::makeSpatialMap<drl::VoxelHash3>(map_cloud, cfg);
   const drl::Pose3 truth = drl::makePose3(1.0, 1.5, 1.2, 0.0, 0.3, 0.2);

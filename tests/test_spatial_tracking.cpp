@@ -188,7 +188,7 @@ namespace {
 struct Arena {
   drl::PointCloud cloud;
   drl::sim::SurfelMap surfels;
-  drl::SpatialPipelineConfig cfg;
+  drl::SpatialPipelineConfig cfg = drl::test::withoutWallTimeLimits(drl::SpatialPipelineConfig{});
   drl::SpatialMap<drl::VoxelHash3> map;  // the known map, built by arenaWithMap() only
 };
 /// The arena cloud and surfels, loaded once per process; nullptr (after a skip message)

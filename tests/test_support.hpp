@@ -27,6 +27,17 @@ inline std::string sharedPathOrWarn(const std::string& relative) {
   return path;
 }
 
+/// `config` with the ICP stages' wall-time limits (max_time) lifted: tests check results, and
+/// under the sanitizers on a slow or loaded machine an alignment the clock cuts short would
+/// make them depend on the machine's speed (a 6 DoF update takes 30-50 ms there; tracking
+/// stops at 50 ms by default).
+template <class PipelineConfig>
+PipelineConfig withoutWallTimeLimits(PipelineConfig config) {
+  config.tracking.icp.max_time = 1e9;
+  config.recovery.icp.max_time = 1e9;
+  return config;
+}
+
 /// Directory of the built tools (set by ctest), falling back to the build tree.
 inline std::string toolsDir() {
   const char* env = std::getenv("DRL_TOOLS_DIR");
