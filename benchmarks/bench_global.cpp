@@ -3,6 +3,9 @@
 // iteration localizes one scan from nothing, cycling through the scans:
 //
 //   BM_Global_BranchAndBound_Search   drl's branch-and-bound search alone (hypotheses)
+//   BM_Global_BranchAndBound_Search_OneRotationPerRoot
+//                                     the same without rotation groups (rotation_group_levels
+//                                     0: Cartographer's roots, one per rotation)
 //   BM_Global_BranchAndBound_Update   the Localizer's whole update without a pose: search,
 //                                     refinement of every hypothesis, validation, ranking
 //   BM_Global_Features_Update         the same with drl's feature stage (FPFH through PCL,
@@ -158,6 +161,16 @@ int main(int argc, char** argv) {
       // the best lattice pose is already within 10 cm / 3 deg.
       return h.empty() ? Outcome{} : Outcome{true, h.front().pose};
     });
+    drl::BranchAndBoundConfig one_per_root;  // the defaults (cfg leaves them) without groups
+    one_per_root.rotation_group_levels = 0;
+    auto search_without_groups = std::make_shared<drl::BranchAndBound2D>(one_per_root);
+    search_without_groups->prepare(bnb_loc->map());
+    registerGlobal("BM_Global_BranchAndBound_Search_OneRotationPerRoot", cases,
+                   [search_without_groups, bnb_loc](const ScanCase& c) {
+                     const auto h = search_without_groups->estimate(bnb_loc->map(), c.points);
+                     benchmark::DoNotOptimize(h.data());
+                     return h.empty() ? Outcome{} : Outcome{true, h.front().pose};
+                   });
     // clearPose() before every update: each scan is localized from nothing. The stamps must
     // keep increasing across passes (an older stamp is ignored as time going backwards).
     auto clock = std::make_shared<double>(0.0);

@@ -10,6 +10,11 @@
 //                                   aisle and the update is rejected)
 //   BM_Warehouse_Global/<width>     one update without a pose: branch and bound over the whole
 //                                   hall, refinement of the hypotheses, validation, ranking
+//   BM_Warehouse_Search/<width>/rotation_groups:<g>
+//                                   the branch-and-bound search alone (every heading, the whole
+//                                   hall), with rotation groups of 2^g (the default) and without
+//                                   (g = 0, Cartographer's one root per rotation): the same
+//                                   best score, the nodes scored and the time
 //
 // Scans: 360 deg, 0.25 deg, 30 m, 1 cm noise, taken at random places at least 0.5 m from any
 // obstacle, at random headings, with the robot standing still (no de-skewing involved).
@@ -207,6 +212,45 @@ void registerGlobal(const Hall& hall) {
       ->Unit(benchmark::kMillisecond);
 }
 
+/// The branch-and-bound search alone over the places' scans (their x, y): the default
+/// parameters (those of the Localizer here) with rotation groups of up to 2^groups rotations.
+void registerSearch(const Hall& hall, int groups) {
+  drl::BranchAndBoundConfig c;
+  c.rotation_group_levels = groups;
+  auto search = std::make_shared<drl::BranchAndBound2D>(c);
+  search->prepare(hall.localizer->map());
+  auto scans = std::make_shared<std::vector<std::vector<Eigen::Vector2f>>>();
+  for (const Place& p : hall.places) {
+    auto& points = scans->emplace_back();
+    for (const Eigen::Vector3f& q : p.cloud.points) points.push_back(q.head<2>());
+  }
+  const std::string name =
+      "BM_Warehouse_Search/" + hall.name + "/rotation_groups:" + std::to_string(groups);
+  benchmark::RegisterBenchmark(
+      name.c_str(),
+      [search, scans, &hall](benchmark::State& state) {
+        double nodes = 0.0, found = 0.0;
+        std::size_t k = 0;
+        for (auto _ : state) {
+          const drl::BranchAndBoundResult r = search->search((*scans)[k]);
+          nodes += static_cast<double>(r.nodes_scored);
+          found +=
+              !r.hypotheses.empty() &&
+              (r.hypotheses[0].pose.translation() - hall.places[k].truth.translation()).norm() <
+                  0.15;
+          if (++k == scans->size()) k = 0;
+        }
+        using C = benchmark::Counter;
+        state.counters["nodes"] = C(nodes, C::kAvgIterations);
+        state.counters["best_is_truth"] = C(found, C::kAvgIterations);
+      })
+      ->Iterations(static_cast<benchmark::IterationCount>(scans->size()))
+      ->Repetitions(3)
+      ->ReportAggregatesOnly(true)
+      ->UseRealTime()
+      ->Unit(benchmark::kMillisecond);
+}
+
 std::vector<double> hallWidths() {
   std::vector<double> widths{20.0, 50.0, 100.0, 200.0};
   if (const char* env = std::getenv("DRL_BENCH_WAREHOUSE_WIDTHS")) {
@@ -258,6 +302,8 @@ int main(int argc, char** argv) {
       hall->localizer = prepare(*hall, cfg);
       registerTracking(*hall);
       registerGlobal(*hall);
+      for (const int groups : {drl::BranchAndBoundConfig{}.rotation_group_levels, 0})
+        registerSearch(*hall, groups);
     }
     drl::bench::runRegistered();
   });

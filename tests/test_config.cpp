@@ -62,6 +62,7 @@ TEST_CASE("the documented default parameter file matches the built-in defaults")
   start.recovery.objective = drl::PlanarObjective::PointToLine;
   start.global.method = drl::PlanarGlobalMethod::None;
   start.global.branch_and_bound.max_hypotheses = 1;
+  start.global.branch_and_bound.rotation_group_levels = 1;
   start.localizer.global_ranking.min_ratio_over_rival = 3.0;
   start.map_update.mode = drl::MapUpdateMode::Occupancy;
   start.map_update.occupancy.hit = 0.9;
@@ -74,6 +75,8 @@ TEST_CASE("the documented default parameter file matches the built-in defaults")
   const drl::PlanarPipelineConfig d;
   CHECK(c.global.method == d.global.method);
   CHECK(c.global.branch_and_bound.max_hypotheses == d.global.branch_and_bound.max_hypotheses);
+  CHECK(c.global.branch_and_bound.rotation_group_levels ==
+        d.global.branch_and_bound.rotation_group_levels);
   CHECK(c.global.branch_and_bound.nms_rotation == Approx(d.global.branch_and_bound.nms_rotation));
   CHECK(c.localizer.global_ranking.min_ratio_over_rival ==
         d.localizer.global_ranking.min_ratio_over_rival);
@@ -111,6 +114,9 @@ TEST_CASE("the global stage's parameters override the defaults, and bad ones are
                   "global:\n  branch_and_bound:\n    level: 3\n",
                   {"global.branch_and_bound.", "level"}},
                  {"gl.yaml", "global:\n  branch_and_bound:\n    levels: 40\n", {"levels"}},
+                 {"gg.yaml",
+                  "global:\n  branch_and_bound:\n    rotation_group_levels: -1\n",
+                  {"rotation_group_levels"}},
                  {"gr.yaml", "global:\n  min_ratio_over_rival: 0.5\n", {"min_ratio_over_rival"}}},
                 c);
   // A rejected file leaves the configuration as it was.

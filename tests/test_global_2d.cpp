@@ -188,6 +188,75 @@ TEST_CASE("precomputation grids: a coarse node bounds every finer translation un
   }
 }
 
+TEST_CASE("scan lattice: a rotation group's bound is at least every leaf under it") {
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<float> u(0.0f, 1.0f);
+  std::vector<Eigen::Vector2f> map_points;
+  for (int k = 0; k < 200; ++k) map_points.emplace_back(4.0f * u(rng), 3.0f * u(rng));
+  drl::LikelihoodGrid grid(drl::LikelihoodGridConfig{.resolution = 0.05f});
+  grid.build(map_points);
+  drl::PrecomputationGrids pyramid;
+  pyramid.build(grid, 5);
+  // Scan points from 0.1 m to 2.5 m away, 40 rotations 1 degree apart (groups of up to 16).
+  std::vector<Eigen::Vector2f> scan;
+  for (int k = 0; k < 30; ++k) {
+    const float range = 0.1f + 2.4f * u(rng), bearing = 6.2832f * u(rng);
+    scan.emplace_back(range * std::cos(bearing), range * std::sin(bearing));
+  }
+  std::vector<double> angles;
+  for (int a = 0; a < 40; ++a) angles.push_back(0.3 + drl::radians(1.0) * a);
+  drl::ScanLattice lattice;
+  lattice.build(scan, angles, drl::radians(1.0), grid, pyramid, 4);
+  REQUIRE(lattice.groupLevels() == 4);
+  const auto full = static_cast<std::uint32_t>(30 * drl::LikelihoodGrid::kMaxValue);
+  int below_full = 0;
+  for (int g = 1; g <= lattice.groupLevels(); ++g) {
+    for (int h = g; h < pyramid.levels(); ++h) {
+      for (std::uint32_t lo = 0; lo < 40; lo += 1u << g) {
+        for (int ty = 20; ty <= 60; ty += 20) {
+          for (int tx = 30; tx <= 80; tx += 25) {
+            std::uint32_t best_leaf = 0;
+            for (std::uint32_t a = lo; a < std::min(lo + (1u << g), 40u); ++a)
+              for (int b = 0; b < (1 << h); ++b)
+                for (int c = 0; c < (1 << h); ++c)
+                  best_leaf = std::max(best_leaf, lattice.bound(a, 0, tx + c, ty + b, 0));
+            const std::uint32_t bound = lattice.bound(lo, g, tx, ty, h);
+            INFO("g " << g << " h " << h << " rotations from " << lo << " at " << tx << ", " << ty);
+            REQUIRE(bound >= best_leaf);
+            below_full += bound < full;
+          }
+        }
+      }
+    }
+  }
+  // Not the trivial bound: most nodes bound below a perfect score.
+  CHECK(below_full > 50);
+}
+
+TEST_CASE("branch and bound finds the same best pose with and without rotation groups") {
+  const Map& map = syntheticMap();
+  drl::BranchAndBoundConfig single;
+  single.rotation_group_levels = 0;
+  drl::BranchAndBound2D grouped_search, single_search(single);
+  REQUIRE(grouped_search.config.rotation_group_levels > 0);
+  for (const drl::Pose2& truth : {drl::makePose2(4.0, 3.0, 0.7), drl::makePose2(8.3, 5.2, -2.4),
+                                  drl::makePose2(2.5, 6.0, 1.6)}) {
+    const std::vector<Eigen::Vector2f> source = simulate(syntheticRoom(), truth, 360, 0.01);
+    const drl::BranchAndBoundResult grouped = grouped_search.search(map, source);
+    const drl::BranchAndBoundResult each = single_search.search(map, source);
+    INFO("nodes scored " << grouped.nodes_scored << " grouped, " << each.nodes_scored
+                         << " one rotation per root");
+    REQUIRE_FALSE(grouped.hypotheses.empty());
+    REQUIRE_FALSE(each.hypotheses.empty());
+    // The bound is exact on the lattice: the same best score, found at the same pose.
+    CHECK(grouped.hypotheses[0].score == each.hypotheses[0].score);
+    CHECK(translationError(grouped.hypotheses[0].pose, drl::toPose2(each.hypotheses[0].pose)) <
+          1e-9);
+    CHECK(rotationError(grouped.hypotheses[0].pose, drl::toPose2(each.hypotheses[0].pose)) < 1e-9);
+    CHECK(translationError(grouped.hypotheses[0].pose, truth) < 0.08);
+  }
+}
+
 TEST_CASE("branch and bound finds a known pose in the synthetic room from one simulated scan") {
   const Map& map = syntheticMap();
   drl::BranchAndBound2D bnb;

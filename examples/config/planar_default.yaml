@@ -105,6 +105,7 @@ global:                         # paper section 2.3: start without a pose, reloc
     resolution: 0.05            # m, search lattice and likelihood grid cell
     sigma: 0.0                  # m, likelihood Gaussian; 0 = resolution
     levels: 7                   # precomputation grids; roots cover 2^(levels-1) cells
+    rotation_group_levels: 5    # roots hold 2^5 rotations, bounded together; 0 = one each
     angular_step_deg: 0.0       # 0 = from the farthest scan point, one cell per step
     max_points: 100             # scan points the search scores
     max_range: 1.0e9            # m

@@ -64,6 +64,7 @@ inline void readPlanarSections(YamlSection& top, PlanarPipelineConfig& config) {
   b.field("resolution", bc.grid.resolution)
       .field("sigma", bc.grid.sigma)
       .field("levels", bc.levels)
+      .field("rotation_group_levels", bc.rotation_group_levels)
       .degreesField("angular_step_deg", bc.angular_step)
       .field("max_points", bc.max_points)
       .field("max_range", bc.max_range)
@@ -91,6 +92,8 @@ inline void checkPlanarValues(const YamlSection& top, const PlanarPipelineConfig
   top.require(bc.grid.resolution > 0.0f, "global.branch_and_bound.resolution must be positive");
   top.require(bc.levels >= 1 && bc.levels <= 16,
               "global.branch_and_bound.levels must be within [1, 16]");
+  top.require(bc.rotation_group_levels >= 0 && bc.rotation_group_levels <= 16,
+              "global.branch_and_bound.rotation_group_levels must be within [0, 16]");
   top.require(bc.relative_score >= 0.0 && bc.relative_score <= 1.0,
               "global.branch_and_bound.relative_score must be within [0, 1]");
   top.require(config.localizer.global_ranking.min_ratio_over_rival >= 1.0,

@@ -12,9 +12,12 @@
 //    height h cover 2^h x 2^h lattice translations; the score of a node read from the level-h
 //    max-pooled precomputation grid bounds every translation under it from above (Hess et al.
 //    2016, "Real-Time Loop Closure in 2D LIDAR SLAM", Cartographer's
-//    FastCorrelativeScanMatcher2D). Roots of every rotation are scored and visited best first
-//    and children depth first, best first, so a good leaf comes early and raises the pruning
-//    threshold.
+//    FastCorrelativeScanMatcher2D). Beyond Cartographer, whose roots are every rotation, a
+//    node may also hold 2^g consecutive rotations (g <= h; rotation_group_levels at the
+//    roots), bounded together by widening each point's window by the most that the group's
+//    rotations move it (drl/global/scan_lattice.hpp); each step down halves the rotations
+//    and quarters the translations. Roots are scored and visited best first and children
+//    depth first, best first, so a good leaf comes early and raises the pruning threshold.
 //
 // Unlike Cartographer, which returns one best match, this keeps up to max_hypotheses leaves
 // that are DISTINCT from each other (greedy non-maximum suppression: a leaf within
@@ -45,6 +48,7 @@
 #include "drl/global/branch_and_bound_config.hpp"
 #include "drl/global/likelihood_grid.hpp"
 #include "drl/global/precomputation_grids.hpp"
+#include "drl/global/scan_lattice.hpp"
 #include "drl/search/planar_map.hpp"
 
 namespace drl {
@@ -78,6 +82,8 @@ class BranchAndBound2D : public Configured<BranchAndBoundConfig> {
   void prepare(const std::vector<Eigen::Vector2f>& map_points) {
     if (config.levels < 1 || config.levels > 16)
       throw Error("branch and bound: levels must be within [1, 16]");
+    if (config.rotation_group_levels < 0 || config.rotation_group_levels > 16)
+      throw Error("branch and bound: rotation_group_levels must be within [0, 16]");
     grid_ = LikelihoodGrid(config.grid);
     grid_.build(map_points);
     pyramid_ = PrecomputationGrids();
@@ -135,23 +141,6 @@ class BranchAndBound2D : public Configured<BranchAndBoundConfig> {
     std::uint32_t score = 0;      // sum of grid values (bound for inner nodes)
   };
 
-  std::uint32_t scoreNode(std::uint32_t angle, std::int32_t tx, std::int32_t ty, int h) const {
-    const PrecomputationGrids::Level L = pyramid_.level(h);
-    const std::size_t n = points_used_;
-    const std::int32_t* xs = cell_x_.data() + static_cast<std::size_t>(angle) * n;
-    const std::int32_t* ys = cell_y_.data() + static_cast<std::size_t>(angle) * n;
-    const std::int32_t ox = tx + L.offset, oy = ty + L.offset;
-    const auto stride = static_cast<std::uint32_t>(L.stride),
-               rows = static_cast<std::uint32_t>(L.rows);
-    std::uint32_t sum = 0;
-    for (std::size_t k = 0; k < n; ++k) {
-      const auto i = static_cast<std::uint32_t>(xs[k] + ox),
-                 j = static_cast<std::uint32_t>(ys[k] + oy);
-      if (i < stride && j < rows) sum += L.data[static_cast<std::size_t>(j) * stride + i];
-    }
-    return sum;
-  }
-
   std::size_t maxHypotheses() const { return std::max<std::uint32_t>(config.max_hypotheses, 1); }
   /// relative_score * best as a score sum.
   std::uint32_t relativeSum() const {
@@ -189,23 +178,30 @@ class BranchAndBound2D : public Configured<BranchAndBoundConfig> {
     if (kept_.size() > maxHypotheses()) kept_.resize(maxHypotheses());
   }
 
-  void descend(const Candidate& node, int h) {
-    if (h == 0) {
+  /// Visits the children of `node` (rotations [node.angle, + 2^g), translations 2^h cells per
+  /// axis): each halves the rotations (g > 0) and quarters the translations (h > 0).
+  void descend(const Candidate& node, int g, int h) {
+    if (g == 0 && h == 0) {
       offer(node);
       return;
     }
-    const std::int32_t s = 1 << (h - 1);
-    std::array<Candidate, 4> children;
+    const int cg = std::max(g - 1, 0), ch = h - 1;  // g <= h: h > 0 here
+    const std::int32_t s = 1 << ch;
+    std::array<Candidate, 8> children;
     int n = 0;
-    for (int c = 0; c < 4; ++c) {
-      const std::int32_t tx = node.tx + ((c & 1) ? s : 0), ty = node.ty + ((c & 2) ? s : 0);
-      if (tx > tx_max_ || ty > ty_max_) continue;
-      Candidate child{tx, ty, node.angle, scoreNode(node.angle, tx, ty, h - 1)};
-      ++nodes_;
-      if (child.score < threshold()) continue;
-      children[static_cast<std::size_t>(n++)] = child;
+    for (int half = 0; half < (g > 0 ? 2 : 1); ++half) {
+      const std::uint32_t lo = node.angle + (half ? 1u << (g - 1) : 0u);
+      if (lo >= lattice_.angles()) continue;
+      for (int c = 0; c < 4; ++c) {
+        const std::int32_t tx = node.tx + ((c & 1) ? s : 0), ty = node.ty + ((c & 2) ? s : 0);
+        if (tx > tx_max_ || ty > ty_max_) continue;
+        Candidate child{tx, ty, lo, lattice_.bound(lo, cg, tx, ty, ch)};
+        ++nodes_;
+        if (child.score < threshold()) continue;
+        children[static_cast<std::size_t>(n++)] = child;
+      }
     }
-    // Insertion sort, best first (at most four; std::sort trips GCC's -Warray-bounds here).
+    // Insertion sort, best first (at most eight; std::sort trips GCC's -Warray-bounds here).
     for (int c = 1; c < n; ++c) {
       for (int d = c; d > 0 && children[static_cast<std::size_t>(d)].score >
                                    children[static_cast<std::size_t>(d - 1)].score;
@@ -216,7 +212,7 @@ class BranchAndBound2D : public Configured<BranchAndBoundConfig> {
     for (int c = 0; c < n; ++c) {
       // The threshold rises as leaves are found: re-check before descending.
       if (children[static_cast<std::size_t>(c)].score < threshold()) break;
-      descend(children[static_cast<std::size_t>(c)], h - 1);
+      descend(children[static_cast<std::size_t>(c)], cg, ch);
     }
   }
 
@@ -228,7 +224,7 @@ class BranchAndBound2D : public Configured<BranchAndBoundConfig> {
   // Per-search state, kept to reuse the buffers.
   std::vector<Eigen::Vector2f> points_;
   std::vector<double> angles_;
-  std::vector<std::int32_t> cell_x_, cell_y_;  // [angle][point] rotated point cells
+  ScanLattice lattice_;
   std::vector<Candidate> roots_, kept_;
   std::size_t points_used_ = 0;
   std::int32_t tx_max_ = 0, ty_max_ = 0;
@@ -321,33 +317,21 @@ inline BranchAndBoundResult BranchAndBound2D::search(const std::vector<Eigen::Ve
   result.angles = static_cast<std::uint32_t>(angles_.size());
   result.angular_step = step;
 
-  // Rotated point cells relative to the grid: a point p at pose (R, r * t) lies in grid cell
-  // floor(R p / r) + t - origin, so the per-rotation part is computed once.
+  lattice_.build(points_, angles_, step, grid_, pyramid_, config.rotation_group_levels);
   const std::size_t n = points_used_;
-  cell_x_.resize(angles_.size() * n);
-  cell_y_.resize(angles_.size() * n);
-  const float inv_r = 1.0f / grid_.resolution();
-  for (std::size_t a = 0; a < angles_.size(); ++a) {
-    const Eigen::Matrix2f R = Eigen::Rotation2Df(static_cast<float>(angles_[a])).toRotationMatrix();
-    for (std::size_t k = 0; k < n; ++k) {
-      const Eigen::Vector2f q = R * points_[k] * inv_r;
-      cell_x_[a * n + k] = static_cast<std::int32_t>(std::floor(q.x())) - grid_.originX();
-      cell_y_[a * n + k] = static_cast<std::int32_t>(std::floor(q.y())) - grid_.originY();
-    }
-  }
 
   min_sum_ = static_cast<std::uint32_t>(std::ceil(
       std::clamp(config.min_score, 0.0, 1.0) * LikelihoodGrid::kMaxValue * static_cast<double>(n)));
   min_sum_ = std::max<std::uint32_t>(min_sum_, 1);  // a pose matching nothing is no hypothesis
 
-  // Roots at the top level of every rotation, visited best first.
-  const int top = pyramid_.levels() - 1;
+  // Roots at the top level of every rotation group, visited best first.
+  const int top = pyramid_.levels() - 1, groups = lattice_.groupLevels();
   const std::int32_t span = 1 << top;
   roots_.clear();
-  for (std::uint32_t a = 0; a < angles_.size(); ++a) {
+  for (std::uint32_t a = 0; a < lattice_.angles(); a += 1u << groups) {
     for (std::int32_t ty = ty_min; ty <= ty_max_; ty += span) {
       for (std::int32_t tx = tx_min; tx <= tx_max_; tx += span) {
-        const std::uint32_t s = scoreNode(a, tx, ty, top);
+        const std::uint32_t s = lattice_.bound(a, groups, tx, ty, top);
         ++nodes_;
         if (s >= min_sum_) roots_.push_back({tx, ty, a, s});
       }
@@ -357,7 +341,7 @@ inline BranchAndBoundResult BranchAndBound2D::search(const std::vector<Eigen::Ve
             [](const Candidate& a, const Candidate& b) { return a.score > b.score; });
   for (const Candidate& root : roots_) {
     if (root.score < threshold()) break;
-    descend(root, top);
+    descend(root, groups, top);
   }
 
   const double norm = 1.0 / (LikelihoodGrid::kMaxValue * static_cast<double>(n));

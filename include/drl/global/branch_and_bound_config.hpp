@@ -31,6 +31,12 @@ struct BranchAndBoundConfig {
   double angular_step = 0.0;
   double min_angular_step = radians(0.05);
   double max_angular_step = radians(5.0);
+  /// Rotation groups: a root holds up to 2^rotation_group_levels consecutive rotations (at
+  /// most 2^(levels-1)), bounded together (drl/global/scan_lattice.hpp); 0 = every rotation
+  /// is a root of its own (Hess et al. 2016). The best pose is the same, the work is not: on a
+  /// 50 m synthetic warehouse 5 scored the fewest nodes in the least time of 3, 4, 5 and 6;
+  /// bench_warehouse's BM_Warehouse_Search and bench_global pair it with 0 (1.2-1.6x faster).
+  int rotation_group_levels = 5;
   /// Where to search; nullopt = every position over the map's bounding box, every heading.
   std::optional<SearchRegion> region;
   /// Scan points used by the search (evenly strided subsample of the finite points); the
