@@ -11,11 +11,14 @@
 // rotations [lo, lo + 2^g), scored at c = lo + 2^(g-1). Under any rotation a of the node a scan
 // point at range d lands at most d |a - c| step <= d 2^(g-1) step from where rotation c puts
 // it, i.e. within e = ceil(d 2^(g-1) step / r) cells along each axis (the chord is shorter
-// than the arc). The level whose 2^L window spans the node's 2^h translations widened by e on
-// both sides therefore bounds the point under every rotation and translation of the node; a
-// point whose widened window exceeds the top level adds the grid's maximum. Near points widen
-// least, so the bound stays tight where most of a scan is. The bound is an upper bound of
-// every leaf under the node, so the search stays exact on its lattice.
+// than the arc). The max of the grid over the node's 2^h translations widened by e on both
+// sides therefore bounds the point under every rotation and translation of the node. Two reads
+// per axis at the largest level L with 2^L <= 2^h + 2e cover that window exactly (one read at
+// level L + 1 would be cheaper, but its looser bound scored 5-10 times more nodes on a
+// synthetic warehouse); a point whose window is wider than two top-level windows adds the
+// grid's maximum. Near points widen least, so the bound stays tight where most of a scan is.
+// The bound is an upper bound of every leaf under the node, so the search stays exact on its
+// lattice.
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
