@@ -30,8 +30,7 @@ using GlobalLocalizer =
 /// Default parameters without wall-time limits: results must not depend on the machine's load.
 drl::PlanarPipelineConfig untimedConfig() {
   drl::PlanarPipelineConfig c;
-  c.tracking.icp.max_time = 1e9;
-  c.recovery.icp.max_time = 1e9;
+  c = drl::test::withoutWallTimeLimits(c);  // results must not depend on load
   return c;
 }
 

@@ -6,6 +6,7 @@
 #include <drl/pipeline/planar_localizer.hpp>
 
 #include "planar_scene.hpp"
+#include "test_support.hpp"
 
 namespace test_input_faults {
 
@@ -24,8 +25,7 @@ double error(const drl::Pose3& p, double t) {
 
 Localizer makeLocalizer() {
   drl::PlanarPipelineConfig c;
-  c.tracking.icp.max_time = 1e9;  // no wall-time limits: results must not depend on load
-  c.recovery.icp.max_time = 1e9;
+  c = drl::test::withoutWallTimeLimits(c);  // results must not depend on load
   Localizer loc = drl::makePlanarLocalizer<Localizer>(world().grid, c);
   loc.setPose(drl::toPose3(truthAt(0.0)), 0.0);
   return loc;

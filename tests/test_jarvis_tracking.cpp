@@ -58,8 +58,7 @@ TEST_CASE("Jarvis circular path fast: accuracy against ground truth (paper tests
   if (!jarvis) return;
   const auto& [data, grid] = *jarvis;
   drl::PlanarPipelineConfig cfg;
-  cfg.tracking.icp.max_time = 1e9;  // no wall-time limit: results must not depend on load
-  cfg.recovery.icp.max_time = 1e9;
+  cfg = drl::test::withoutWallTimeLimits(cfg);  // results must not depend on load
 
   const RunResult r =
       run<drl::PlanarLocalizer<drl::PointToLine, drl::PointToPoint>>(data, grid, cfg);

@@ -4,6 +4,7 @@
 #include <drl/pipeline/planar_localizer.hpp>
 
 #include "planar_scene.hpp"
+#include "test_support.hpp"
 
 namespace test_localizer {
 
@@ -24,8 +25,7 @@ double err(const drl::Pose3& p, const drl::Pose2& truth) {
 // (sanitizer builds on a busy CI machine run many times slower).
 drl::PlanarPipelineConfig untimedConfig() {
   drl::PlanarPipelineConfig c;
-  c.tracking.icp.max_time = 1e9;
-  c.recovery.icp.max_time = 1e9;
+  c = drl::test::withoutWallTimeLimits(c);  // results must not depend on load
   return c;
 }
 

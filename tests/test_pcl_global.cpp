@@ -128,8 +128,7 @@ std::vector<Eigen::Vector3f> crop(const SpatialMapT& m, const drl::Pose3& sensor
 /// (the RANSAC has none unless ransac.max_time is set).
 drl::PlanarPipelineConfig untimedConfig() {
   drl::PlanarPipelineConfig c;
-  c.tracking.icp.max_time = 1e9;
-  c.recovery.icp.max_time = 1e9;
+  c = drl::test::withoutWallTimeLimits(c);  // results must not depend on load
   c.recovery.objective = drl::PlanarObjective::PointToLine;
   return c;
 }

@@ -189,8 +189,7 @@ TEST_CASE("intensity reaches the Validator policy through the cloud traits") {
   const auto segs = drl::test::roomSegments();
   const drl::OccupancyGrid grid = drl::test::rasterize(segs);
   drl::PlanarPipelineConfig cfg;
-  cfg.tracking.icp.max_time = 1e9;
-  cfg.recovery.icp.max_time = 1e9;
+  cfg = drl::test::withoutWallTimeLimits(cfg);  // results must not depend on load
   IntensityLocalizer loc = drl::makePlanarLocalizer<IntensityLocalizer>(grid, cfg);
   const drl::Pose2 truth = drl::makePose2(3.5, 3.0, 0.2);
   loc.setPose(drl::toPose3(truth), 0.0);

@@ -51,8 +51,7 @@ TEST_CASE("ready-made 3 DoF localizer from a map file: tracks, caches the map ne
   const std::string yaml = (dir / "room.yaml").string();
   drl::writeOccupancyGrid(drl::test::rasterize(room, 0.02), yaml);
   drl::PlanarPipelineConfig config;
-  config.tracking.icp.max_time = 1e9;  // results must not depend on the machine's load
-  config.recovery.icp.max_time = 1e9;
+  config = drl::test::withoutWallTimeLimits(config);  // results must not depend on load
 
   drl::MapCacheReport first, second;
   auto localizer = drl::loadReadyLocalizer<drl::ReadyPlanarGlobalLocalizer>(yaml, config, &first);
@@ -115,8 +114,7 @@ TEST_CASE("ready-made 6 DoF localizer from a map cloud corrects a 4 cm offset") 
   }
   drl::SpatialPipelineConfig config;
   config.map.search_resolution = 0.04f;  // a coarser nearest-point hash: less to precompute
-  config.tracking.icp.max_time = 1e9;
-  config.recovery.icp.max_time = 1e9;
+  config = drl::test::withoutWallTimeLimits(config);  // results must not depend on load
   drl::ReadySpatialLocalizer localizer(box, config);
   localizer.setSensorPose(drl::Pose3::Identity());
   const drl::Pose3 truth = drl::makePose3(sensor.x(), sensor.y(), sensor.z(), 0.0, 0.0, 0.0);

@@ -10,6 +10,8 @@
 #include <drl/sim/synthetic_map.hpp>
 #include <drl/sim/trajectory_generator.hpp>
 
+#include "test_support.hpp"
+
 namespace test_simulated_tracking {
 
 namespace {
@@ -36,8 +38,7 @@ Outcome simulateAndTrack(const drl::sim::PlanarCurve& curve, std::uint64_t seed,
   std::vector<std::string> topics{"/scan"};
   if (second_laser) topics.push_back("/scan_back");
   drl::PlanarPipelineConfig cfg;
-  cfg.tracking.icp.max_time = 1e9;  // no wall-time limit: results must not depend on load
-  cfg.recovery.icp.max_time = 1e9;
+  cfg = drl::test::withoutWallTimeLimits(cfg);  // results must not depend on load
   drl::ScanReplay replay(data, topics, cfg.assembly);
   Localizer loc = drl::makePlanarLocalizer<Localizer>(grid, cfg);
   loc.setPose(drl::toPose3(motion.startPose()), replay.scan(0).stamp);

@@ -18,6 +18,7 @@
 #include "allocation_counter.hpp"
 #include "planar_scene.hpp"
 #include "spatial_room.hpp"
+#include "test_support.hpp"
 
 namespace test_steady_state {
 
@@ -57,8 +58,7 @@ drl::Pose2 planarTruth(double t) {
 SteadyRun runPlanar(long updates) {
   const std::vector<drl::test::Segment> segs = drl::test::roomSegments();
   drl::PlanarPipelineConfig c;
-  c.tracking.icp.max_time = 1e9;  // no wall-time limits: results must not depend on load
-  c.recovery.icp.max_time = 1e9;
+  c = drl::test::withoutWallTimeLimits(c);  // results must not depend on load
   PlanarLoc loc = drl::makePlanarLocalizer<PlanarLoc>(drl::test::rasterize(segs), c);
   loc.setPose(drl::toPose3(planarTruth(0.0)), 0.0);
   const drl::Pose3 odom0_inv = drl::toPose3(planarTruth(0.0)).inverse();
@@ -106,8 +106,7 @@ SteadyRun runSpatial(long updates) {
   const drl::PointCloud map = drl::test::closedRoomCloud(0.0f);  // exact surfaces
   drl::SpatialPipelineConfig c;
   c.map.search_resolution = 0.04f;
-  c.tracking.icp.max_time = 1e9;
-  c.recovery.icp.max_time = 1e9;
+  c = drl::test::withoutWallTimeLimits(c);  // results must not depend on load
   SpatialLoc loc = drl::makeSpatialLocalizer<SpatialLoc>(map, c);
   loc.setPose(spatialTruth(0.0), 0.0);
   std::mt19937 rng(3);

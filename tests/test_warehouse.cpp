@@ -11,6 +11,8 @@
 #include <random>
 #include <vector>
 
+#include "test_support.hpp"
+
 namespace test_warehouse {
 
 using drl::sim::WarehouseLayout;
@@ -77,8 +79,7 @@ TEST_CASE("warehouse, single scans without a prior: twins are ambiguous, no wron
   const drl::sim::WarehousePlan plan = drl::sim::planWarehouse(layout);
   const drl::OccupancyGrid g = drl::sim::makeSyntheticWarehouse(layout);
   drl::PlanarPipelineConfig cfg;
-  cfg.tracking.icp.max_time = 1e9;  // the same result under the sanitizers
-  cfg.recovery.icp.max_time = 1e9;
+  cfg = drl::test::withoutWallTimeLimits(cfg);  // results must not depend on load
   Localizer loc = drl::makePlanarLocalizer<Localizer>(g, cfg);
   const drl::sim::LaserModel laser = drl::sim::warehouseLaser();
   const drl::sim::RayCaster caster(g);
