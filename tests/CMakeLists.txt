@@ -20,15 +20,17 @@ set(drl_tests_3d_sources test_depth_simulation.cpp test_filters_3d.cpp test_loca
 # Tests of PCL's registration, keypoint and descriptor templates (16-34 s per file to compile).
 set(drl_tests_pcl_sources test_feature_global_3d.cpp test_pcl_global.cpp
                           test_pcl_registration_3d.cpp)
-# test_pcl_registration_3d.cpp must include drl's PCL registration adapters before Eigen (their
-# pragmas silence GCC 12's false warnings in PCL's registration templates, which only work
-# ahead of the first Eigen line): no precompiled header in front of it.
-set_source_files_properties(test_pcl_registration_3d.cpp PROPERTIES SKIP_PRECOMPILE_HEADERS ON
-                                                                SKIP_UNITY_BUILD_INCLUSION ON)
-# Files that specialise drl's traits for their own point types (at namespace scope, outside
-# their file's namespace) compile alone.
-set_source_files_properties(test_point_types.cpp test_policies.cpp PROPERTIES
-                            SKIP_UNITY_BUILD_INCLUSION ON)
+# With GCC, test_pcl_registration_3d.cpp must include drl's PCL registration adapters before
+# Eigen (their pragmas silence GCC 12's false warnings in PCL's registration templates, which
+# only work ahead of the first Eigen line): no precompiled header in front of it. Clang (the
+# sanitized test build) does not warn there.
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+  set_source_files_properties(test_pcl_registration_3d.cpp PROPERTIES SKIP_PRECOMPILE_HEADERS ON
+                                                                  SKIP_UNITY_BUILD_INCLUSION ON)
+endif()
+# test_policies.cpp declares its policies at namespace scope, as docs/architecture.md quotes
+# them: it compiles alone.
+set_source_files_properties(test_policies.cpp PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
 file(GLOB drl_all_test_sources RELATIVE ${CMAKE_CURRENT_SOURCE_DIR} CONFIGURE_DEPENDS
      ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
 set(drl_tests_core_sources ${drl_all_test_sources})
@@ -57,12 +59,21 @@ foreach(group IN LISTS drl_test_groups)
                                               DRL_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
                                               DRL_BINARY_DIR="${PROJECT_BINARY_DIR}")
   target_precompile_headers(${group} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/${group}_pch.hpp)
-  # Unity build: a group's test files compile four at a time in one translation unit, so the
-  # templates they share (localizers, registrations, dataset readers) are compiled once per
-  # batch instead of once per file. Under ASan + UBSan one test file costs one to two minutes
-  # of CPU, four in one unit about 1.4 times one. Each file keeps its helpers apart by putting
-  # everything after its includes in a namespace named after the file (test_<name>).
-  set_target_properties(${group} PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 4)
+  # Unity build: a group's test files compile together in one translation unit, so the
+  # templates and inline functions they share (localizers, registrations, dataset readers,
+  # simulators) are compiled once per unit instead of once per file. Most of a unit's cost is
+  # that shared code: under ASan + UBSan (measured on the 2-core VM, one unit at a time) four
+  # files took 78-100 s, eight 112 s, fourteen 142 s against 300 s in four units of four.
+  # drl_tests_core is split in two units, one per core; the smaller groups are one unit each.
+  # Each file keeps its helpers apart by putting everything after its includes in a namespace
+  # named after the file (test_<name>).
+  list(LENGTH ${group}_sources sources_in_group)
+  if(group STREQUAL "drl_tests_core")
+    math(EXPR batch_size "(${sources_in_group} + 1) / 2")
+  else()
+    set(batch_size ${sources_in_group})
+  endif()
+  set_target_properties(${group} PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE ${batch_size})
   # A test name ctest cannot pass back to Catch (a ';' splits it) would match no test case
   # and pass without running: that is a failure.
   catch_discover_tests(${group} TEST_PREFIX "${group}: " WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}

@@ -27,6 +27,7 @@
 #include <drl/adapters/pcl_io.hpp>
 #endif
 
+namespace test_point_types {
 namespace {
 
 /// A map point as a UTM map stores it: position in double, normal in float.
@@ -36,14 +37,18 @@ struct UtmPoint {
 };
 
 }  // namespace
+}  // namespace test_point_types
 
+// A user's traits specialisation, at namespace scope as a user writes it.
 template <>
-struct drl::PointTraits<UtmPoint> {
+struct drl::PointTraits<test_point_types::UtmPoint> {
   using Scalar = double;
   static constexpr int kDimension = 3;
-  static const Eigen::Vector3d& position(const UtmPoint& p) { return p.position; }
-  static const Eigen::Vector3f& normal(const UtmPoint& p) { return p.normal; }
+  static const Eigen::Vector3d& position(const test_point_types::UtmPoint& p) { return p.position; }
+  static const Eigen::Vector3f& normal(const test_point_types::UtmPoint& p) { return p.normal; }
 };
+
+namespace test_point_types {
 
 static_assert(drl::Point3<UtmPoint> && drl::PointWithNormal<UtmPoint>);
 static_assert(!drl::PointWithIntensity<UtmPoint>);
@@ -236,3 +241,5 @@ TEST_CASE("cloud traits keep each storage's precision and attributes") {
   CHECK(drl::cloudHasNormals(u));
   CHECK(drl::CloudTraits<std::vector<UtmPoint>>::normal(u, 0) == Eigen::Vector3f(0, 0, 1));
 }
+
+}  // namespace test_point_types

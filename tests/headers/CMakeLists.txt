@@ -1,5 +1,5 @@
 # Every header compiles on its own: one generated translation unit per header, including it
-# alone (at -O0, where the cost is parsing the header). Adapters are checked
+# alone (syntax only: the cost is parsing the header). Adapters are checked
 # with their libraries; a header that forgot an include fails here, not in a user's build.
 file(GLOB_RECURSE drl_public_headers RELATIVE ${PROJECT_SOURCE_DIR}/include CONFIGURE_DEPENDS
      ${PROJECT_SOURCE_DIR}/include/drl/*.hpp)
@@ -32,7 +32,12 @@ foreach(header IN LISTS drl_public_headers drl_tooling_headers)
   list(APPEND drl_header_sources ${source})
 endforeach()
 add_library(drl_header_check OBJECT ${drl_header_sources})
-# Unused inline code is not emitted at -O0: the cost is parsing the header.
+# Whether a header compiles alone is the front end's question: each unit is compiled with
+# -fsyntax-only (syntax_only.sh; templates are still instantiated and every diagnostic is still
+# an error), which is 18 % faster than compiling it at -O0 (measured on 21 of these units:
+# 21.8 s against 26.6 s).
+set_target_properties(drl_header_check PROPERTIES
+                      CXX_COMPILER_LAUNCHER "sh;${CMAKE_CURRENT_SOURCE_DIR}/syntax_only.sh")
 target_compile_options(drl_header_check PRIVATE -O0 -g0)
 # Parsing <Eigen/Core> was half of each unit's time (2.4 of 4.3 s): it is parsed once, as a
 # precompiled header. What this hides, a header that uses Eigen, or one of the standard headers

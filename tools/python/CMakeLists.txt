@@ -24,7 +24,9 @@ endif()
 # NO_EXTRAS: no link-time optimisation (the localizers are already inlined per file; LTO only
 # lengthens the link) and no strip (keeps line tables for backtraces).
 pybind11_add_module(drl_python MODULE NO_EXTRAS module.cpp planar.cpp spatial.cpp align.cpp replay.cpp)
-set_target_properties(drl_python PROPERTIES OUTPUT_NAME drl)
+# One translation unit (unity build): the five files share most of what they compile (the
+# configured localizers' interfaces, pybind11, Eigen), which is then compiled once.
+set_target_properties(drl_python PROPERTIES OUTPUT_NAME drl UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 0)
 # The module is loaded into an interpreter that is not built with the sanitizers, so it links
 # drl_warnings (never drl_project_options): same warnings, no ASan / UBSan.
 target_link_libraries(drl_python PRIVATE drl drl_io drl_configured_plain drl_replay_plain drl_tooling

@@ -1,0 +1,17 @@
+#!/bin/sh
+# Compiler launcher for the header check (tests/headers/CMakeLists.txt): whether a header
+# compiles on its own is a question for the compiler's front end, so each unit is compiled with
+# -fsyntax-only (templates are still instantiated, every diagnostic still reported) and the
+# object file the build expects is an empty stamp. The precompiled header is built as usual.
+# Usage: syntax_only.sh <compiler> <arguments...>
+output=""
+previous=""
+for argument in "$@"; do
+  case "$argument" in
+    -emit-pch) exec "$@" ;;
+  esac
+  if [ "$previous" = "-o" ]; then output="$argument"; fi
+  previous="$argument"
+done
+"$@" -fsyntax-only || exit $?
+if [ -n "$output" ]; then : > "$output"; fi
