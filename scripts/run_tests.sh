@@ -38,12 +38,14 @@ stamp() { date +%s; }
 t0=$(stamp)
 if [ "$mode" = sanitize ]; then
   echo "== ASan + UBSan build =="
-  # -O1 with line tables only: as fast to compile as -O2 and much faster to run than -O0
-  # under ASan; the reports still name the file and line.
+  # -O2 with line tables only: the reports still name the file and line (inlined frames
+  # included). Under ASan + UBSan, -O2 compiles as fast as -O1 (the 6 DoF test unit: 133 s
+  # against 136 s) and runs faster, since -O1 leaves Eigen's small expression functions out
+  # of line (the 6 DoF tracking update: 12.8 ms median against 19.2 ms).
   # Clang: under ASan + UBSan it compiles drl's template-heavy translation units 1.6-1.8 times
   # faster than GCC 12 (measured per unit on the 2-core VM); the Release build, where the
   # speed figures come from, stays on the system compiler.
-  cmake -S . -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=Debug -DCMAKE_CXX_FLAGS_DEBUG="-O1 -g1" \
+  cmake -S . -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=Debug -DCMAKE_CXX_FLAGS_DEBUG="-O2 -g1" \
         -DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++ -DDRL_SANITIZE=ON
   export ASAN_OPTIONS=detect_leaks=1:abort_on_error=1
   export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
