@@ -5,6 +5,11 @@
 // not a header: it is a part of that file, kept apart so that each file holds one step of the
 // pipeline).
 
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+#include <cmath>
+#include <cstdint>
+
 namespace drl {
 
 template <class P>
