@@ -39,9 +39,11 @@ t0=$(stamp)
 if [ "$mode" = sanitize ]; then
   echo "== ASan + UBSan build =="
   # -O2 with line tables only: the reports still name the file and line (inlined frames
-  # included). Under ASan + UBSan, -O2 compiles as fast as -O1 (the 6 DoF test unit: 133 s
-  # against 136 s) and runs faster, since -O1 leaves Eigen's small expression functions out
-  # of line (the 6 DoF tracking update: 12.8 ms median against 19.2 ms).
+  # included). Under ASan + UBSan, -O2 compiles as fast as -O1 and runs faster, since -O1
+  # leaves Eigen's small expression functions out of line. Measured on the 2-core VM: the
+  # 6 DoF test unit 133 s to compile against 136 s, and the arena tracking update 12.8 ms
+  # median against 19.2 ms with that unit at -O2; two fresh-clone runs of this script, -O2
+  # then -O1: build 885 s and 882 s, tests 326 s and 350 s.
   # Clang: under ASan + UBSan it compiles drl's template-heavy translation units 1.6-1.8 times
   # faster than GCC 12 (measured per unit on the 2-core VM); the Release build, where the
   # speed figures come from, stays on the system compiler.
