@@ -51,18 +51,15 @@ struct BrushfireScratch {
   std::vector<std::int32_t> candidates;
 };
 
-template <class Grid>
-float squaredDistanceToSite(const Grid& g, std::size_t cell, std::int32_t k) {
-  return squaredDistance(g.centre(cell), g.sitePoint(k));
-}
-
 /// Whether site k is nearer to `cell` than the cell's stored site (and within reach).
 template <class Grid>
 bool claims(const Grid& g, std::size_t cell, std::int32_t k) {
-  const float d = squaredDistanceToSite(g, cell, k);
-  if (d > g.reachSquared()) return false;
   const std::int32_t current = g.site(cell);
-  return current < 0 || (current != k && d < squaredDistanceToSite(g, cell, current));
+  if (current == k) return false;
+  const auto centre = g.centre(cell);  // once for both distances
+  const float d = squaredDistance(centre, g.sitePoint(k));
+  if (d > g.reachSquared()) return false;
+  return current < 0 || d < squaredDistance(centre, g.sitePoint(current));
 }
 
 /// Wavefront from the queued cells: each passes its site on to the neighbours it claims.
@@ -144,8 +141,9 @@ void assignRegion(Grid& g, BrushfireScratch& s, std::int32_t queued) {
   for (std::size_t c : s.region) {
     std::int32_t best = -1;
     float best_d = reach2;
+    const auto centre = g.centre(c);
     for (std::int32_t t : s.candidates) {
-      const float d = squaredDistanceToSite(g, c, t);
+      const float d = squaredDistance(centre, g.sitePoint(t));
       if (d <= best_d) {
         best_d = d;
         best = t;

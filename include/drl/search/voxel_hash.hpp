@@ -23,6 +23,7 @@
 // drl/search/dynamic_brushfire.hpp runs over the voxels whose nearest point changes only.
 
 #include <Eigen/Core>
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstdint>
@@ -325,30 +326,71 @@ class VoxelHash3 {
       std::int32_t v[3];
       return hash.voxelOf(p, v) && cellAt(v[0], v[1], v[2], cell);
     }
+    /// The 26 neighbours in the same order as a loop over dz, dy, dx would give them. A voxel
+    /// inside its block (6^3 of the 512) finds them by offset; one on the block's border looks
+    /// up each neighbouring block it touches once, instead of one hash probe per neighbour (the
+    /// wavefronts of insert, remove and move spend most of their time here).
     template <class F>
     void forNeighbours(std::size_t cell, F f) const {
-      std::int32_t v[3];
-      voxel(cell, v);
-      std::size_t n;
+      const std::size_t block = cell / kBlockVoxels;
+      const auto local = static_cast<std::int32_t>(cell % kBlockVoxels);
+      const std::int32_t l[3] = {local & kMask, (local >> kBlockBits) & kMask,
+                                 local >> (2 * kBlockBits)};
+      if (l[0] > 0 && l[0] < kMask && l[1] > 0 && l[1] < kMask && l[2] > 0 && l[2] < kMask) {
+        for (std::int32_t dz = -1; dz <= 1; ++dz)
+          for (std::int32_t dy = -1; dy <= 1; ++dy)
+            for (std::int32_t dx = -1; dx <= 1; ++dx)
+              if ((dx | dy | dz) != 0)
+                f(static_cast<std::size_t>(static_cast<std::int64_t>(cell) + dx + dy * kBlockSide +
+                                           dz * kBlockSide * kBlockSide));
+        return;
+      }
+      const BlockCoord& b = hash.block_keys_[block];
+      std::int32_t blocks[27];  // per block offset (dbx, dby, dbz) + 1: its number, -1 absent
+      for (std::int32_t& n : blocks) n = -2;  // not looked up yet
+      blocks[13] = static_cast<std::int32_t>(block);
       for (std::int32_t dz = -1; dz <= 1; ++dz)
         for (std::int32_t dy = -1; dy <= 1; ++dy)
-          for (std::int32_t dx = -1; dx <= 1; ++dx)
-            if ((dx | dy | dz) != 0 && cellAt(v[0] + dx, v[1] + dy, v[2] + dz, n)) f(n);
+          for (std::int32_t dx = -1; dx <= 1; ++dx) {
+            if ((dx | dy | dz) == 0) continue;
+            const std::int32_t x = l[0] + dx, y = l[1] + dy, z = l[2] + dz;
+            const std::int32_t bx = x >> kBlockBits, by = y >> kBlockBits, bz = z >> kBlockBits;
+            std::int32_t& n = blocks[(bz + 1) * 9 + (by + 1) * 3 + (bx + 1)];
+            if (n == -2) n = hash.blocks_.find(packBlock(b.x + bx, b.y + by, b.z + bz));
+            if (n < 0) continue;
+            f(static_cast<std::size_t>(n) * kBlockVoxels +
+              static_cast<std::size_t>((x & kMask) | ((y & kMask) << kBlockBits) |
+                                       ((z & kMask) << (2 * kBlockBits))));
+          }
     }
+    /// Every allocated voxel within reach + one voxel of p (per axis), block by block in
+    /// increasing voxel index within each block.
     template <class F>
     void forCellsWithinReach(const Vec& p, F f) const {
       const float r = hash.reach() + hash.resolution;
       std::int32_t lo[3], hi[3];
       if (!hash.voxelOf(p - Vec::Constant(r), lo) || !hash.voxelOf(p + Vec::Constant(r), hi))
         return;
-      // Whole blocks: their cells are contiguous, one hash probe per block.
+      // One hash probe per block; only the block's voxels inside the box [lo, hi] are visited
+      // (the box is a few blocks wide: whole blocks visit up to twice as many). Cutting the
+      // rows to the sphere of radius r visits fewer still but costs more per row than it saves.
       for (std::int32_t bz = lo[2] >> kBlockBits; bz <= hi[2] >> kBlockBits; ++bz)
         for (std::int32_t by = lo[1] >> kBlockBits; by <= hi[1] >> kBlockBits; ++by)
           for (std::int32_t bx = lo[0] >> kBlockBits; bx <= hi[0] >> kBlockBits; ++bx) {
             const std::int32_t block = hash.blocks_.find(packBlock(bx, by, bz));
             if (block < 0) continue;
+            const std::int32_t b[3] = {bx, by, bz};
+            std::int32_t from[3], to[3];
+            for (int a = 0; a < 3; ++a) {
+              from[a] = std::max(lo[a] - b[a] * kBlockSide, 0);
+              to[a] = std::min(hi[a] - b[a] * kBlockSide, kMask);
+            }
             const std::size_t first = static_cast<std::size_t>(block) * kBlockVoxels;
-            for (std::size_t c = first; c < first + kBlockVoxels; ++c) f(c);
+            for (std::int32_t z = from[2]; z <= to[2]; ++z)
+              for (std::int32_t y = from[1]; y <= to[1]; ++y)
+                for (std::int32_t x = from[0]; x <= to[0]; ++x)
+                  f(first +
+                    static_cast<std::size_t>(x | (y << kBlockBits) | (z << (2 * kBlockBits))));
           }
     }
     std::int32_t site(std::size_t cell) const { return hash.cells_[cell]; }
