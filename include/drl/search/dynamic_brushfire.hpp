@@ -33,6 +33,9 @@
 //   Vec centre(std::size_t cell) const;
 //   const Vec& sitePoint(std::int32_t k) const;
 //   float reachSquared() const;                    cells further from their site stay -1
+// and optionally, where the grid keeps bounds of each site's cells (VoxelHash3):
+//   template <class F> void takeCellsOfSite(std::int32_t k, F f);  every cell that may hold
+//                                                  site k, instead of forCellsWithinReach
 // The scratch vectors are reused between calls (no allocation once they have grown).
 
 #include <cstddef>
@@ -86,11 +89,16 @@ void propagate(Grid& g, BrushfireScratch& s) {
 template <class Grid>
 void collectRegion(Grid& g, std::int32_t k, BrushfireScratch& s) {
   s.region.clear();
-  g.forCellsWithinReach(g.sitePoint(k), [&](std::size_t c) {
+  const auto take = [&](std::size_t c) {
     if (g.site(c) != k) return;
     g.setSite(c, -2);
     s.region.push_back(c);
-  });
+  };
+  if constexpr (requires { g.takeCellsOfSite(k, take); }) {
+    g.takeCellsOfSite(k, take);
+  } else {
+    g.forCellsWithinReach(g.sitePoint(k), take);
+  }
 }
 
 /// Site k's own cell and its neighbours, where k is nearer than their stored site: given k

@@ -101,6 +101,7 @@ class VoxelHash3 {
     blocks_.clear();
     cells_.clear();
     block_keys_.clear();
+    site_boxes_.assign(points_.size(), SiteBox{});
     if (points_.empty()) return;
 
     for (const Vec& p : points_) allocateBlocksAround(p);
@@ -117,7 +118,9 @@ class VoxelHash3 {
         const Vec centre((static_cast<float>(ix) + 0.5f) * resolution,
                          (static_cast<float>(iy) + 0.5f) * resolution,
                          (static_cast<float>(iz) + 0.5f) * resolution);
-        cells_[b * kBlockVoxels + static_cast<std::size_t>(local)] = tree.nearest(centre).index;
+        const std::int32_t k = tree.nearest(centre).index;
+        cells_[b * kBlockVoxels + static_cast<std::size_t>(local)] = k;
+        if (k >= 0) site_boxes_[static_cast<std::size_t>(k)].add(ix, iy, iz);
       }
     }
   }
@@ -135,6 +138,7 @@ class VoxelHash3 {
     if (blocks_.size() == 0) inv_resolution_ = 1.0f / resolution;  // never built
     allocateBlocksAround(p);
     cells_.resize(block_keys_.size() * static_cast<std::size_t>(kBlockVoxels), -1);
+    site_boxes_.emplace_back();
     Cells g{*this};
     detail::appendSite(g, points_, p, scratch_);
     revision_ = detail::nextSearchRevision();
@@ -145,6 +149,7 @@ class VoxelHash3 {
   void remove(std::int32_t k) {
     Cells g{*this};
     detail::removeSiteMovingLast(g, points_, k, scratch_, "voxel hash");
+    site_boxes_.resize(points_.size());  // the last point's box went to k with its cells
     revision_ = detail::nextSearchRevision();
   }
 
@@ -249,6 +254,13 @@ class VoxelHash3 {
     inv_resolution_ = 1.0f / resolution;
     points_ = std::move(points);
     cells_ = std::move(cells);
+    site_boxes_.assign(points_.size(), SiteBox{});
+    for (std::size_t c = 0; c < cells_.size(); ++c) {
+      if (cells_[c] < 0) continue;
+      std::int32_t v[3];
+      Cells{*this}.voxel(c, v);
+      site_boxes_[static_cast<std::size_t>(cells_[c])].add(v[0], v[1], v[2]);
+    }
   }
 
   std::size_t blockCount() const { return blocks_.size(); }
@@ -257,12 +269,34 @@ class VoxelHash3 {
   /// Bytes held: voxel cells, hash table and the copy of the map points.
   std::size_t memoryBytes() const {
     return cells_.size() * sizeof(std::int32_t) + blocks_.memoryBytes() +
-           block_keys_.size() * sizeof(BlockCoord) + points_.size() * sizeof(Vec);
+           block_keys_.size() * sizeof(BlockCoord) +
+           points_.size() * (sizeof(Vec) + sizeof(SiteBox));
   }
 
  private:
   struct BlockCoord {
     std::int32_t x, y, z;
+  };
+
+  /// Voxel bounds that hold every voxel naming a point (a point's cells may be split, see
+  /// drl/search/dynamic_brushfire.hpp), so that collecting them scans about as many voxels as
+  /// the point owns rather than its whole reach (a 0.6 m box of 2 cm voxels is 27 000, a
+  /// point of a dense map owns a few hundred). Grown at every assignment, never shrunk, and
+  /// started again when all the point's voxels are taken (a move or a removal).
+  struct SiteBox {
+    std::int32_t lo[3] = {1, 1, 1}, hi[3] = {0, 0, 0};  // empty: lo > hi
+    bool empty() const { return lo[0] > hi[0]; }
+    void add(std::int32_t x, std::int32_t y, std::int32_t z) {
+      if (empty()) {
+        lo[0] = hi[0] = x;
+        lo[1] = hi[1] = y;
+        lo[2] = hi[2] = z;
+        return;
+      }
+      lo[0] = std::min(lo[0], x), hi[0] = std::max(hi[0], x);
+      lo[1] = std::min(lo[1], y), hi[1] = std::max(hi[1], y);
+      lo[2] = std::min(lo[2], z), hi[2] = std::max(hi[2], z);
+    }
   };
 
   static std::uint64_t packBlock(std::int32_t bx, std::int32_t by, std::int32_t bz) {
@@ -371,9 +405,22 @@ class VoxelHash3 {
       std::int32_t lo[3], hi[3];
       if (!hash.voxelOf(p - Vec::Constant(r), lo) || !hash.voxelOf(p + Vec::Constant(r), hi))
         return;
-      // One hash probe per block; only the block's voxels inside the box [lo, hi] are visited
-      // (the box is a few blocks wide: whole blocks visit up to twice as many). Cutting the
-      // rows to the sphere of radius r visits fewer still but costs more per row than it saves.
+      forCellsInBox(lo, hi, f);
+    }
+    /// Every allocated voxel that may name site k, in the order forCellsWithinReach gives them
+    /// (its box lies within k's reach); the caller takes every voxel that does, so k's box
+    /// starts empty again afterwards.
+    template <class F>
+    void takeCellsOfSite(std::int32_t k, F f) {
+      SiteBox& box = hash.site_boxes_[static_cast<std::size_t>(k)];
+      if (!box.empty()) forCellsInBox(box.lo, box.hi, f);
+      box = SiteBox{};
+    }
+    /// The voxels of the box [lo, hi] (inclusive), block by block (one hash probe each) and
+    /// in increasing voxel index within each block. Cutting the rows to a sphere visits fewer
+    /// but costs more per row than it saves (measured).
+    template <class F>
+    void forCellsInBox(const std::int32_t lo[3], const std::int32_t hi[3], F f) const {
       for (std::int32_t bz = lo[2] >> kBlockBits; bz <= hi[2] >> kBlockBits; ++bz)
         for (std::int32_t by = lo[1] >> kBlockBits; by <= hi[1] >> kBlockBits; ++by)
           for (std::int32_t bx = lo[0] >> kBlockBits; bx <= hi[0] >> kBlockBits; ++bx) {
@@ -394,7 +441,13 @@ class VoxelHash3 {
           }
     }
     std::int32_t site(std::size_t cell) const { return hash.cells_[cell]; }
-    void setSite(std::size_t cell, std::int32_t k) { hash.cells_[cell] = k; }
+    void setSite(std::size_t cell, std::int32_t k) {
+      hash.cells_[cell] = k;
+      if (k < 0) return;
+      std::int32_t v[3];
+      voxel(cell, v);
+      hash.site_boxes_[static_cast<std::size_t>(k)].add(v[0], v[1], v[2]);
+    }
     Vec centre(std::size_t cell) const {
       std::int32_t v[3];
       voxel(cell, v);
@@ -412,6 +465,7 @@ class VoxelHash3 {
   std::vector<std::int32_t> cells_;     // kBlockVoxels per block, map point index or -1
   detail::VoxelKeyTable blocks_;        // block key -> block number
   std::vector<BlockCoord> block_keys_;  // block number -> block coordinates
+  std::vector<SiteBox> site_boxes_;     // per map point
   detail::BrushfireScratch scratch_;
   std::uint64_t revision_ = 0;
   float max_distance_ = 1.0f;
