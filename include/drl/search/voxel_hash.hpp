@@ -266,7 +266,7 @@ class VoxelHash3 {
   std::size_t blockCount() const { return blocks_.size(); }
   /// Allocated voxels (blocks * 512), including those left empty beyond the reach.
   std::size_t voxelCount() const { return cells_.size(); }
-  /// Bytes held: voxel cells, hash table and the copy of the map points.
+  /// Bytes held: voxel cells, hash table, the copy of the map points and their voxel bounds.
   std::size_t memoryBytes() const {
     return cells_.size() * sizeof(std::int32_t) + blocks_.memoryBytes() +
            block_keys_.size() * sizeof(BlockCoord) +
