@@ -87,8 +87,9 @@ class VoxelTable {
 
   /// Inserts `key` with `value` when it is new: (value, true); otherwise leaves the table as
   /// it is and returns (stored value, false). Grows (doubling) before passing half full.
-  std::pair<Value, bool> insert(const Key& key, Value value) {
-    if (2 * (size_ + 1) > slots_.size()) rehash(slots_.empty() ? 16 : 2 * slots_.size());
+  [[gnu::always_inline]] std::pair<Value, bool> insert(const Key& key, Value value) {
+    if (2 * (size_ + 1) > slots_.size()) [[unlikely]]
+      grow();
     for (std::size_t s = slotOf(key);; s = (s + 1) & mask_) {
       Slot& slot = slots_[s];
       if (slot.generation != generation_) {
@@ -150,6 +151,10 @@ class VoxelTable {
   std::size_t slotOf(const Key& key) const {
     return static_cast<std::size_t>(Hash{}(key) >> shift_);
   }
+
+  // Out of line and cold, so that insert() stays small enough to be inlined into the per-point
+  // loops that call it (a call there spills every vector register the loop keeps live).
+  [[gnu::noinline, gnu::cold]] void grow() { rehash(slots_.empty() ? 16 : 2 * slots_.size()); }
 
   void rehash(std::size_t capacity) {
     std::vector<Slot> old(capacity);

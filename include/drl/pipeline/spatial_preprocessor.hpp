@@ -24,6 +24,7 @@
 
 #include "drl/core/cloud_traits.hpp"
 #include "drl/core/error.hpp"
+#include "drl/core/floor_to_int.hpp"
 #include "drl/core/pose.hpp"
 #include "drl/core/voxel_table.hpp"
 #include "drl/filters/crop_box.hpp"
@@ -105,17 +106,28 @@ void SpatialPreprocessor::accumulate(const C& in) {
   const float hi2 = config_.max_range * config_.max_range;
   // Voxel keys beyond +-2^30 cannot be represented; such points are dropped.
   constexpr float kKeyLimit = 1073741824.0f;
+  // Written on scalars: this loop runs for every kept pixel (~40 000 per 640 x 480 frame at
+  // stride 5), and the scalar form compiles to about half the instructions of the Eigen one.
+  const float r00 = R_(0, 0), r01 = R_(0, 1), r02 = R_(0, 2), r10 = R_(1, 0), r11 = R_(1, 1),
+              r12 = R_(1, 2), r20 = R_(2, 0), r21 = R_(2, 1), r22 = R_(2, 2);
+  const float tx = t_.x(), ty = t_.y(), tz = t_.z();
   for (std::size_t i = 0; i < n; i += config_.stride) {
     const Vec s = cloudPoint(in, i);
-    const float d2 = s.squaredNorm();
+    const float sx = s.x(), sy = s.y(), sz = s.z();
+    const float d2 = sx * sx + sy * sy + sz * sz;
     if (!(d2 >= lo2 && d2 <= hi2)) continue;  // also drops NaN / inf
-    const Vec p = R_ * s + t_;
+    const Vec p(r00 * sx + r01 * sy + r02 * sz + tx, r10 * sx + r11 * sy + r12 * sz + ty,
+                r20 * sx + r21 * sy + r22 * sz + tz);
     if (config_.crop && !crop_.keeps(p)) continue;
-    const Vec f = (p * inv_leaf_).array().floor();
-    if (!(f.cwiseAbs().maxCoeff() < kKeyLimit)) continue;
+    const float fx = p.x() * inv_leaf_, fy = p.y() * inv_leaf_, fz = p.z() * inv_leaf_;
+    // floor(f) strictly inside (-2^30, 2^30), as a test on f itself.
+    if (!(fx >= 1.0f - kKeyLimit && fx < kKeyLimit && fy >= 1.0f - kKeyLimit && fy < kKeyLimit &&
+          fz >= 1.0f - kKeyLimit && fz < kKeyLimit))
+      continue;
     ++kept_;
     const auto [index, inserted] =
-        table_.insert(f.cast<std::int32_t>(), static_cast<std::uint32_t>(sums_.size()));
+        table_.insert(Eigen::Vector3i(floorToInt(fx), floorToInt(fy), floorToInt(fz)),
+                      static_cast<std::uint32_t>(sums_.size()));
     if (inserted) {
       sums_.emplace_back(p.x(), p.y(), p.z(), 1.0f);
     } else {

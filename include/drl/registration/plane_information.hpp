@@ -36,7 +36,12 @@ struct BasicPlaneInformation {
   void add(const Vector3& p, const Vector3& n, Scalar w) {
     Vector6 J;
     J << n, p.cross(n);
-    H.template selfadjointView<Eigen::Upper>().rankUpdate(J, w);
+    // The upper triangle of H += w J J^T, written out: it runs once per correspondence and
+    // iteration, and Eigen's rankUpdate is an out-of-line call of about 220 instructions for
+    // these 21 products (callgrind, the 6 DoF arena run).
+    const Vector6 wJ = w * J;
+    for (int c = 0; c < 6; ++c)
+      for (int r = 0; r <= c; ++r) H(r, c) += wJ(r) * J(c);
     sum_p += w * p;
     sum_sq += w * p.squaredNorm();
     weight += w;

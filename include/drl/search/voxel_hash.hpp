@@ -33,6 +33,7 @@
 #include <vector>
 
 #include "drl/core/error.hpp"
+#include "drl/core/floor_to_int.hpp"
 #include "drl/core/voxel_table.hpp"
 #include "drl/search/dynamic_brushfire.hpp"
 #include "drl/search/kdtree.hpp"
@@ -307,9 +308,11 @@ class VoxelHash3 {
   bool voxelOf(const Vec& p, std::int32_t v[3]) const {
     constexpr float kMax = static_cast<float>(detail::VoxelKey::kLimit) * kBlockSide - 1.0f;
     for (int a = 0; a < 3; ++a) {
-      const float f = std::floor(p[a] * inv_resolution_);
-      if (!(f > -kMax && f < kMax)) return false;  // also rejects NaN
-      v[a] = static_cast<std::int32_t>(f);
+      const float f = p[a] * inv_resolution_;
+      // floor(f) strictly inside (-kMax, kMax) (kMax is an integer), tested on f; also
+      // rejects NaN.
+      if (!(f >= 1.0f - kMax && f < kMax)) return false;
+      v[a] = floorToInt(f);
     }
     return true;
   }
