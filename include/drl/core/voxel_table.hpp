@@ -53,6 +53,23 @@ struct VoxelKeyHash {
   }
 };
 
+namespace detail {
+
+/// Integer voxel coordinates (floor(p / resolution)) packed into one 64-bit key, 21 bits per
+/// axis. Coordinates outside +-2^20 are rejected by the callers.
+struct VoxelKey {
+  static constexpr std::int32_t kLimit = 1 << 20;
+
+  static std::uint64_t pack(std::int32_t x, std::int32_t y, std::int32_t z) {
+    const auto ux = static_cast<std::uint64_t>(x + kLimit);
+    const auto uy = static_cast<std::uint64_t>(y + kLimit);
+    const auto uz = static_cast<std::uint64_t>(z + kLimit);
+    return ux | (uy << 21) | (uz << 42);
+  }
+};
+
+}  // namespace detail
+
 template <class Key, class Hash = VoxelKeyHash>
 class VoxelTable {
  public:

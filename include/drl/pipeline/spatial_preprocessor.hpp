@@ -88,7 +88,7 @@ class SpatialPreprocessor {
   Eigen::Matrix3f R_ = Eigen::Matrix3f::Identity();
   Eigen::Vector3f t_ = Eigen::Vector3f::Zero();
   float inv_leaf_ = 25.0f;
-  VoxelTable<Eigen::Vector3i> table_;  // voxel -> index into sums_ (first-seen order)
+  VoxelTable<std::uint64_t> table_;  // packed voxel key -> index into sums_ (first-seen order)
   std::vector<Eigen::Vector4f> sums_;  // x, y, z, count per voxel
   std::vector<Vec> centroids_;
   std::size_t kept_ = 0;
@@ -104,8 +104,11 @@ void SpatialPreprocessor::accumulate(const C& in) {
   const std::size_t n = cloudSize(in);
   const float lo2 = config_.min_range * config_.min_range;
   const float hi2 = config_.max_range * config_.max_range;
-  // Voxel keys beyond +-2^30 cannot be represented; such points are dropped.
-  constexpr float kKeyLimit = 1073741824.0f;
+  // Voxel keys are packed into 64 bits (detail::VoxelKey: +-2^20 voxels, 42 km at 4 cm and
+  // 1 km at 1 mm from the base); points beyond are dropped. The packed key keeps a table slot
+  // at 16 bytes: each kept point probes one slot at random, and those reads are a fifth of the
+  // loop's time (perf).
+  constexpr auto kKeyLimit = static_cast<float>(detail::VoxelKey::kLimit);
   // Written on scalars: this loop runs for every kept pixel (~40 000 per 640 x 480 frame at
   // stride 5), and the scalar form compiles to about half the instructions of the Eigen one.
   const float r00 = R_(0, 0), r01 = R_(0, 1), r02 = R_(0, 2), r10 = R_(1, 0), r11 = R_(1, 1),
@@ -120,18 +123,25 @@ void SpatialPreprocessor::accumulate(const C& in) {
                 r20 * sx + r21 * sy + r22 * sz + tz);
     if (config_.crop && !crop_.keeps(p)) continue;
     const float fx = p.x() * inv_leaf_, fy = p.y() * inv_leaf_, fz = p.z() * inv_leaf_;
-    // floor(f) strictly inside (-2^30, 2^30), as a test on f itself.
+    // floor(f) strictly inside (-kKeyLimit, kKeyLimit), as a test on f itself.
     if (!(fx >= 1.0f - kKeyLimit && fx < kKeyLimit && fy >= 1.0f - kKeyLimit && fy < kKeyLimit &&
           fz >= 1.0f - kKeyLimit && fz < kKeyLimit))
       continue;
     ++kept_;
     const auto [index, inserted] =
-        table_.insert(Eigen::Vector3i(floorToInt(fx), floorToInt(fy), floorToInt(fz)),
+        table_.insert(detail::VoxelKey::pack(floorToInt(fx), floorToInt(fy), floorToInt(fz)),
                       static_cast<std::uint32_t>(sums_.size()));
     if (inserted) {
       sums_.emplace_back(p.x(), p.y(), p.z(), 1.0f);
     } else {
-      sums_[index] += Eigen::Vector4f(p.x(), p.y(), p.z(), 1.0f);
+      // Added coordinate by coordinate: a Vector4f built from the point is assembled on the
+      // stack and read back as one 16-byte load, which stalls on store forwarding (perf
+      // showed a fifth of this loop's samples there).
+      Eigen::Vector4f& sum = sums_[index];
+      sum.x() += p.x();
+      sum.y() += p.y();
+      sum.z() += p.z();
+      sum.w() += 1.0f;
     }
   }
 }

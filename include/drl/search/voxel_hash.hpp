@@ -43,19 +43,6 @@ namespace drl {
 
 namespace detail {
 
-/// Integer voxel coordinates (floor(p / resolution)) packed into one 64-bit key, 21 bits per
-/// axis. Coordinates outside +-2^20 are rejected by the callers.
-struct VoxelKey {
-  static constexpr std::int32_t kLimit = 1 << 20;
-
-  static std::uint64_t pack(std::int32_t x, std::int32_t y, std::int32_t z) {
-    const auto ux = static_cast<std::uint64_t>(x + kLimit);
-    const auto uy = static_cast<std::uint64_t>(y + kLimit);
-    const auto uz = static_cast<std::uint64_t>(z + kLimit);
-    return ux | (uy << 21) | (uz << 42);
-  }
-};
-
 /// Packed voxel key -> dense index (int32, -1 = absent): the interface VoxelHash3 and NDT's
 /// cell table use, over the shared VoxelTable.
 class VoxelKeyTable {
