@@ -88,7 +88,7 @@ class SpatialPreprocessor {
   Eigen::Matrix3f R_ = Eigen::Matrix3f::Identity();
   Eigen::Vector3f t_ = Eigen::Vector3f::Zero();
   float inv_leaf_ = 25.0f;
-  VoxelTable<std::uint64_t> table_;  // packed voxel key -> index into sums_ (first-seen order)
+  VoxelTable<std::uint64_t> table_;    // packed voxel key -> index into sums_ (first-seen order)
   std::vector<Eigen::Vector4f> sums_;  // x, y, z, count per voxel
   std::vector<Vec> centroids_;
   std::size_t kept_ = 0;
