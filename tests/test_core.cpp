@@ -1,11 +1,38 @@
 #include <catch2/catch.hpp>
+#include <cmath>
 #include <drl/core/cloud_traits.hpp>
+#include <drl/core/floor_to_int.hpp>
 #include <drl/core/point_cloud.hpp>
 #include <drl/core/pose.hpp>
 #include <drl/core/transform_buffer.hpp>
 #include <numbers>
+#include <random>
 
 namespace test_core {
+
+TEST_CASE("floorToInt is std::floor for every float the voxel keys can meet") {
+  // Integers, their neighbours, halves, and values where float spacing exceeds 1 (2^24 and up).
+  std::vector<float> values = {0.0f,          -0.0f,         0.5f,          -0.5f,
+                               1e-30f,        -1e-30f,       16777216.0f,   -16777216.0f,
+                               16777217.0f,   -16777218.0f,  1073741823.0f, -1073741824.0f,
+                               2147483520.0f, -2147483648.0f};
+  for (int i = -40; i <= 40; ++i) {
+    const float f = static_cast<float>(i) * 0.25f;
+    values.push_back(f);
+    values.push_back(std::nextafter(f, 1e9f));
+    values.push_back(std::nextafter(f, -1e9f));
+  }
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<float> wide(-3.0e8f, 3.0e8f), narrow(-100.0f, 100.0f);
+  for (int i = 0; i < 20000; ++i) {
+    values.push_back(wide(rng));
+    values.push_back(narrow(rng));
+  }
+  std::size_t wrong = 0;
+  for (const float v : values)
+    if (drl::floorToInt(v) != static_cast<std::int32_t>(std::floor(v))) ++wrong;
+  CHECK(wrong == 0u);
+}
 
 TEST_CASE("SE(2) and SE(3) helpers round-trip") {
   const drl::Pose2 p = drl::makePose2(1.0, -2.0, 3.0);

@@ -1,6 +1,7 @@
 // The 6 DoF pipeline pieces without datasets: SpatialPreprocessor (stride, range, transform,
 // crop, voxel centroids, sample), the 6 DoF parameter file (defaults, unknown keys, bad values),
 // OrientationSearch and makeSpatialLocalizer on a synthetic room with exact ground truth.
+#include <algorithm>
 #include <catch2/catch.hpp>
 #include <cmath>
 #include <drl/adapters/yaml_spatial_config.hpp>
@@ -102,6 +103,35 @@ TEST_CASE("spatial preprocessing: stride, range, transform, crop, voxels and sam
     p.apply(std::vector<Eigen::Vector3f>{}, out);
     CHECK(out.empty());
   }
+}
+
+TEST_CASE("spatial preprocessing: voxels on both sides of the origin, keys beyond range dropped") {
+  drl::SpatialPreprocessConfig c;
+  c.stride = 1;
+  c.voxel_size = 0.1f;
+  drl::SpatialPreprocessor p(c);
+  // Two points each in the voxels [-0.1, 0) and [0, 0.1) along x: a floor that rounded towards
+  // zero would merge them into one centroid at x = 0.
+  const std::vector<Eigen::Vector3f> in = {
+      {-0.08f, 0.01f, 0.01f}, {-0.02f, 0.01f, 0.01f}, {0.02f, 0.01f, 0.01f}, {0.08f, 0.01f, 0.01f}};
+  std::vector<Eigen::Vector3f> out;
+  p.apply(in, out);
+  REQUIRE(out.size() == 2u);
+  std::vector<float> xs = {out[0].x(), out[1].x()};
+  std::sort(xs.begin(), xs.end());
+  CHECK(xs[0] == Approx(-0.05f));
+  CHECK(xs[1] == Approx(0.05f));
+
+  // 1 um voxels: a point 0.5 m away is 500 000 voxels out, inside the packed key's +-2^20;
+  // one 2 m away (2 000 000 voxels) cannot be keyed and is dropped, not wrapped onto another.
+  c.voxel_size = 1e-6f;
+  drl::SpatialPreprocessor fine(c);
+  fine.apply(
+      std::vector<Eigen::Vector3f>{{0.5f, 0.0f, 0.0f}, {2.0f, 0.0f, 0.0f}, {0.0f, -2.0f, 0.0f}},
+      out);
+  CHECK(fine.keptBeforeVoxels() == 1u);
+  REQUIRE(out.size() == 1u);
+  CHECK(out[0].x() == Approx(0.5f));
 }
 
 TEST_CASE("the documented 6 DoF parameter file matches the built-in defaults") {

@@ -110,7 +110,8 @@ void SpatialPreprocessor::accumulate(const C& in) {
   // loop's time (perf).
   constexpr auto kKeyLimit = static_cast<float>(detail::VoxelKey::kLimit);
   // Written on scalars: this loop runs for every kept pixel (~40 000 per 640 x 480 frame at
-  // stride 5), and the scalar form compiles to about half the instructions of the Eigen one.
+  // stride 5), and the scalar form compiles to a quarter fewer instructions than the Eigen one
+  // (callgrind: 117 -> 87 per point, table insert not counted).
   const float r00 = R_(0, 0), r01 = R_(0, 1), r02 = R_(0, 2), r10 = R_(1, 0), r11 = R_(1, 1),
               r12 = R_(1, 2), r20 = R_(2, 0), r21 = R_(2, 1), r22 = R_(2, 2);
   const float tx = t_.x(), ty = t_.y(), tz = t_.z();
