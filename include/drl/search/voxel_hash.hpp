@@ -272,15 +272,11 @@ class VoxelHash3 {
   /// point of a dense map owns a few hundred). Grown at every assignment, never shrunk, and
   /// started again when all the point's voxels are taken (a move or a removal).
   struct SiteBox {
-    std::int32_t lo[3] = {1, 1, 1}, hi[3] = {0, 0, 0};  // empty: lo > hi
+    static constexpr std::int32_t kLow = std::numeric_limits<std::int32_t>::min();
+    static constexpr std::int32_t kHigh = std::numeric_limits<std::int32_t>::max();
+    std::int32_t lo[3] = {kHigh, kHigh, kHigh}, hi[3] = {kLow, kLow, kLow};  // empty: lo > hi
     bool empty() const { return lo[0] > hi[0]; }
     void add(std::int32_t x, std::int32_t y, std::int32_t z) {
-      if (empty()) {
-        lo[0] = hi[0] = x;
-        lo[1] = hi[1] = y;
-        lo[2] = hi[2] = z;
-        return;
-      }
       lo[0] = std::min(lo[0], x), hi[0] = std::max(hi[0], x);
       lo[1] = std::min(lo[1], y), hi[1] = std::max(hi[1], y);
       lo[2] = std::min(lo[2], z), hi[2] = std::max(hi[2], z);
